@@ -1,0 +1,56 @@
+# hrc: `make demo` and `make test` each set up everything they need (idempotent, fast when done).
+SHELL := /bin/bash
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := $(CURDIR)/.venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
+PKGS := hrc_kinematics hrc_avoidance hrc_perception hrc_sim src/hrc_bringup
+PKG_FILES := $(foreach p,$(PKGS),$(p)/setup.py $(p)/package.xml)
+# Two cores: no solver/BLAS thread pools spinning for nothing.
+export OMP_NUM_THREADS := 1
+export OPENBLAS_NUM_THREADS := 1
+export MKL_NUM_THREADS := 1
+export PIP_DISABLE_PIP_VERSION_CHECK := 1
+export PYTHONDONTWRITEBYTECODE := 1
+
+.PHONY: setup test demo lint bench clean distclean
+
+setup: $(VENV)/.stamp-pkgs
+
+# Debian libraries the wheels need: open3d's wheel links libusb-1.0.
+$(VENV)/.stamp-sys:
+	@if ! ldconfig -p | grep -q 'libusb-1.0.so.0'; then \
+	  echo ">> installing Debian libusb-1.0-0 (needed by open3d)"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq libusb-1.0-0 >/dev/null; \
+	fi
+	@mkdir -p $(VENV) && touch $@
+
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
+
+$(VENV)/.stamp-reqs: requirements.lock | $(VENV)/bin/python
+	$(PIP) install -q --upgrade "pip==26.3" "setuptools==80.9.0" "wheel==0.45.1"
+	$(PIP) install -q -r requirements.lock
+	@touch $@
+
+$(VENV)/.stamp-pkgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs $(PKG_FILES)
+	$(PIP) install -q --no-deps --no-build-isolation $(foreach p,$(PKGS),-e $(p))
+	@touch $@
+
+test: setup
+	$(PY) -m pytest
+
+demo: setup
+	$(VENV)/bin/hrc demo
+
+lint: setup
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+clean:
+	rm -rf build .pytest_cache .hypothesis
+	find . -name __pycache__ -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV)

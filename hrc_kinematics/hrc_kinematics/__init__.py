@@ -1,0 +1,1 @@
+"""Elfin 5 and planar robot models, kinematics and capsule geometry for hrc."""

@@ -1,0 +1,26 @@
+"""ament_python / pip install script for hrc_sim."""
+
+from setuptools import find_packages, setup
+
+package_name = "hrc_sim"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf"]},
+    include_package_data=True,
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=False,
+    maintainer="hrc developers",
+    maintainer_email="hrc@example.org",
+    description="Simulated Elfin 5, scenarios, synthetic camera, bag replay.",
+    license="BSD-3-Clause",
+    entry_points={
+        "console_scripts": [],
+    },
+)

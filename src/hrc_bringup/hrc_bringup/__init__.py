@@ -1,0 +1,1 @@
+"""The hrc command-line tool, launcher, parameter files and DDS profile."""
