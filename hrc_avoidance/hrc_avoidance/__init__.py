@@ -1,1 +1,1 @@
-"""CLIKFR and NMPC human-robot collision avoidance controllers and the avoidance node."""
+"""CLIKFR and NMPC human-robot collision avoidance controllers."""
