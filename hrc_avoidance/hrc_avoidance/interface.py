@@ -15,6 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hrc_kinematics.obstacles import HumanModel
+from hrc_kinematics.trajectory import PoseSample
+
+__all__ = ["ArmState", "Command", "Controller", "Mode", "PoseSample", "Reference"]
 
 FloatArray = NDArray[np.float64]
 
@@ -35,14 +38,6 @@ class ArmState:
     q: FloatArray
     dq: FloatArray
     t: float
-
-
-@dataclass(frozen=True)
-class PoseSample:
-    """Reference tool pose (4×4, base frame) and twist ``[v; ω]`` (m/s, rad/s) at one instant."""
-
-    pose: FloatArray
-    twist: FloatArray
 
 
 class Reference(Protocol):
