@@ -8,21 +8,20 @@ import here or in any controller.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any, Protocol
 
 import numpy as np
-from numpy.typing import NDArray
-
 from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import PoseSample
+from numpy.typing import NDArray
 
 __all__ = ["ArmState", "Command", "Controller", "Mode", "PoseSample", "Reference"]
 
 FloatArray = NDArray[np.float64]
 
 
-class Mode(str, Enum):
+class Mode(StrEnum):
     """What the controller is doing (reported in AvoidanceStatus)."""
 
     FULL_POSE = "full_pose"  # position + orientation rows

@@ -9,7 +9,7 @@ Spheres are kept as stacked arrays so every consumer can vectorize over them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
-class Seeding(str, Enum):
+class Seeding(StrEnum):
     """How perception found the person (reported with every model)."""
 
     SKIN = "skin"  # skin-colour seeds confirmed by geometry
@@ -43,7 +43,9 @@ class Plane:
         n = np.asarray(self.normal, dtype=float).reshape(3)
         norm = float(np.linalg.norm(n))
         if not np.isfinite(norm) or norm < 1e-9 or not np.isfinite(self.offset):
-            raise ValueError(f"plane needs a finite non-zero normal and offset, got {n}, {self.offset}")
+            raise ValueError(
+                f"plane needs a finite non-zero normal and offset, got {n}, {self.offset}"
+            )
         object.__setattr__(self, "normal", _readonly(n / norm))
         object.__setattr__(self, "offset", float(self.offset) / norm)
 

@@ -67,7 +67,9 @@ def time_calls(
     return stats(samples, name, batch=batch, **extra)
 
 
-def write_report(results: list[dict[str, Any]], path: str | Path | None, **meta: Any) -> dict[str, Any]:
+def write_report(
+    results: list[dict[str, Any]], path: str | Path | None, **meta: Any
+) -> dict[str, Any]:
     """Write ``{"machine", "results", **meta}`` to ``path`` (if given) and return it."""
     for row in results:
         missing = {"name", "median_s", "p99_s", "n"} - row.keys()
@@ -85,4 +87,6 @@ def print_table(results: list[dict[str, Any]]) -> None:
     width = max(len(r["name"]) for r in results)
     print(f"{'name':<{width}}  {'median':>12}  {'p99':>12}  {'n':>6}")
     for r in results:
-        print(f"{r['name']:<{width}}  {r['median_s']*1e6:10.1f}µs  {r['p99_s']*1e6:10.1f}µs  {r['n']:>6}")
+        print(
+            f"{r['name']:<{width}}  {r['median_s'] * 1e6:10.1f}µs  {r['p99_s'] * 1e6:10.1f}µs  {r['n']:>6}"
+        )
