@@ -15,7 +15,7 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 .PHONY: setup test demo lint bench clean distclean
 
-setup: $(VENV)/.stamp-pkgs
+setup: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs
 
 # Debian libraries the wheels need: open3d's wheel links libusb-1.0.
 $(VENV)/.stamp-sys:
@@ -36,6 +36,16 @@ $(VENV)/.stamp-reqs: requirements.lock | $(VENV)/bin/python
 
 $(VENV)/.stamp-pkgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs $(PKG_FILES)
 	$(PIP) install -q --no-deps --no-build-isolation $(foreach p,$(PKGS),-e $(p))
+	@touch $@
+
+# ROS messages (src/hrc_interfaces, ament_cmake + rosidl): built with cmake from the pinned
+# wheels in requirements-msgs.lock and installed into the venv prefix (~15 s).
+MSG_PKG := src/hrc_interfaces
+MSG_FILES := $(MSG_PKG)/CMakeLists.txt $(MSG_PKG)/package.xml $(wildcard $(MSG_PKG)/msg/*.msg)
+MSG_TOOLS := src/hrc_bringup/scripts/build_interfaces.sh src/hrc_bringup/scripts/venv_wheel_fixups.cmake
+$(VENV)/.stamp-msgs: $(VENV)/.stamp-reqs requirements-msgs.lock $(MSG_FILES) $(MSG_TOOLS)
+	$(PIP) install -q -r requirements-msgs.lock
+	bash src/hrc_bringup/scripts/build_interfaces.sh $(VENV) $(MSG_PKG) build/hrc_interfaces
 	@touch $@
 
 test: setup
