@@ -1,0 +1,1 @@
+"""Robot model data files (YAML, URDF) shipped with hrc_kinematics."""
