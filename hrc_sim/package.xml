@@ -13,6 +13,11 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
 
+  <exec_depend>hrc_perception</exec_depend>
+  <exec_depend>hrc_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -1,0 +1,1 @@
+"""ROS 2 shell of hrc_avoidance: message conversions and the avoidance node."""

@@ -1,0 +1,186 @@
+"""Messages ↔ controller data: JointState ↔ arrays, PoseStamped ↔ 4×4, status and capsule markers."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, Vector3
+from hrc_perception.ros.conversions import stamp_to_sec
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from hrc_avoidance.interface import ArmState, Command
+from hrc_avoidance.ros.errors import JointStateMessageError, PoseMessageError
+from hrc_interfaces.msg import AvoidanceStatus
+
+__all__ = [
+    "arm_state_from_msg",
+    "capsule_markers",
+    "joint_command_to_msg",
+    "joint_state_to_arrays",
+    "pose_from_msg",
+    "pose_to_msg",
+    "status_to_msg",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def joint_state_to_arrays(
+    msg: JointState, names: Sequence[str], *, need_velocity: bool = False
+) -> tuple[FloatArray, FloatArray]:
+    """Positions and velocities of ``names`` (in that order) from a JointState.
+
+    Joints not in ``names`` (e.g. a gripper) are ignored. An empty velocity array reads as
+    zeros unless ``need_velocity``.
+
+    Raises:
+        JointStateMessageError: a joint of ``names`` missing, duplicate names, position or
+            velocity length unequal to the names, or a non-finite value.
+    """
+    got = list(msg.name)
+    if len(set(got)) != len(got):
+        raise JointStateMessageError(f"duplicate joint names {got}")
+    missing = [n for n in names if n not in got]
+    if missing:
+        raise JointStateMessageError(f"joints {missing} missing (got names {got})")
+    pos, vel = np.asarray(msg.position, float), np.asarray(msg.velocity, float)
+    if pos.shape != (len(got),):
+        raise JointStateMessageError(f"{len(got)} names but {pos.size} positions")
+    if vel.size == 0 and not need_velocity:
+        vel = np.zeros(len(got))
+    elif vel.shape != (len(got),):
+        raise JointStateMessageError(f"{len(got)} names but {vel.size} velocities")
+    idx = [got.index(n) for n in names]
+    q, dq = pos[idx], vel[idx]
+    bad = [
+        n
+        for n, a, b in zip(names, q, dq, strict=True)
+        if not (math.isfinite(a) and math.isfinite(b))
+    ]
+    if bad:
+        raise JointStateMessageError(f"non-finite position/velocity of {bad}")
+    return q, dq
+
+
+def arm_state_from_msg(msg: JointState, names: Sequence[str]) -> ArmState:
+    """JointState → :class:`ArmState` (time from the header stamp)."""
+    q, dq = joint_state_to_arrays(msg, names)
+    return ArmState(q=q, dq=dq, t=stamp_to_sec(msg.header.stamp))
+
+
+def joint_command_to_msg(
+    names: Sequence[str], q: FloatArray, dq: FloatArray, stamp: Time
+) -> JointState:
+    """Joint positions + velocities (rad, rad/s) → JointState command."""
+    q, dq = np.asarray(q, float), np.asarray(dq, float)
+    if q.shape != (len(names),) or dq.shape != (len(names),):
+        raise ValueError(f"{len(names)} joints but q {q.shape}, dq {dq.shape}")
+    return JointState(
+        header=Header(stamp=stamp), name=list(names), position=q.tolist(), velocity=dq.tolist()
+    )
+
+
+def pose_from_msg(msg: PoseStamped, frame: str) -> FloatArray:
+    """PoseStamped in ``frame`` → 4×4 homogeneous transform (m).
+
+    Raises:
+        PoseMessageError: another frame, non-finite values or a zero quaternion.
+    """
+    if msg.header.frame_id != frame:
+        raise PoseMessageError(f"goal must be in frame {frame!r}, got {msg.header.frame_id!r}")
+    p, o = msg.pose.position, msg.pose.orientation
+    quat = np.array([o.x, o.y, o.z, o.w])
+    pos = np.array([p.x, p.y, p.z])
+    if not (np.isfinite(quat).all() and np.isfinite(pos).all()) or np.linalg.norm(quat) < 1e-6:
+        raise PoseMessageError(f"non-finite position {pos} or invalid quaternion {quat}")
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_quat(quat / np.linalg.norm(quat)).as_matrix()
+    T[:3, 3] = pos
+    return T
+
+
+def pose_to_msg(T: FloatArray, frame: str, stamp: Time) -> PoseStamped:
+    """4×4 transform → PoseStamped."""
+    x, y, z, w = Rotation.from_matrix(np.asarray(T)[:3, :3]).as_quat()
+    return PoseStamped(
+        header=Header(frame_id=frame, stamp=stamp),
+        pose=Pose(
+            position=Point(x=float(T[0, 3]), y=float(T[1, 3]), z=float(T[2, 3])),
+            orientation=Quaternion(x=float(x), y=float(y), z=float(z), w=float(w)),
+        ),
+    )
+
+
+def status_to_msg(
+    command: Command,
+    *,
+    controller: str,
+    frame: str,
+    stamp: Time,
+    position_error: float = float("nan"),
+    orientation_error: float = float("nan"),
+    model_age: float = float("inf"),
+    goal_reached: bool = False,
+) -> AvoidanceStatus:
+    """One controller :class:`Command` plus node-level facts → AvoidanceStatus."""
+    return AvoidanceStatus(
+        header=Header(frame_id=frame, stamp=stamp),
+        controller=controller,
+        mode=str(command.mode),
+        min_distance=float(command.min_distance),
+        closest_link=command.closest_link,
+        active=list(command.active),
+        solve_time=float(command.solve_time_s),
+        fallbacks=int(command.fallbacks),
+        position_error=float(position_error),
+        orientation_error=float(orientation_error),
+        model_age=float(model_age),
+        goal_reached=bool(goal_reached),
+    )
+
+
+def capsule_markers(
+    segments: FloatArray,
+    radii: FloatArray,
+    frame: str,
+    stamp: Time,
+    *,
+    closest: int | None = None,
+    ns: str = "arm",
+) -> MarkerArray:
+    """Arm capsules (m, 2, 3) as a cylinder plus two end spheres each; the closest in red."""
+    header = Header(frame_id=frame, stamp=stamp)
+    markers = []
+    for k, ((a, b), r) in enumerate(zip(np.asarray(segments), np.asarray(radii), strict=True)):
+        color = (
+            ColorRGBA(r=0.9, g=0.1, b=0.1, a=0.7)
+            if k == closest
+            else ColorRGBA(r=0.6, g=0.6, b=0.7, a=0.5)
+        )
+        axis = b - a
+        length = float(np.linalg.norm(axis))
+        mid = 0.5 * (a + b)
+        z = axis / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
+        rot, _ = Rotation.align_vectors([z], [[0.0, 0.0, 1.0]])
+        qx, qy, qz, qw = rot.as_quat()
+        d = float(2 * r)
+        markers.append(Marker(
+            header=header, ns=ns, id=3 * k, type=Marker.CYLINDER, action=Marker.ADD,
+            pose=Pose(position=Point(x=float(mid[0]), y=float(mid[1]), z=float(mid[2])),
+                      orientation=Quaternion(x=float(qx), y=float(qy), z=float(qz), w=float(qw))),
+            scale=Vector3(x=d, y=d, z=max(length, 1e-4)), color=color,
+        ))  # fmt: skip
+        for j, end in enumerate((a, b)):
+            markers.append(Marker(
+                header=header, ns=ns, id=3 * k + 1 + j, type=Marker.SPHERE, action=Marker.ADD,
+                pose=Pose(position=Point(x=float(end[0]), y=float(end[1]), z=float(end[2]))),
+                scale=Vector3(x=d, y=d, z=d), color=color,
+            ))  # fmt: skip
+    return MarkerArray(markers=markers)

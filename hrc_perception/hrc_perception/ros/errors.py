@@ -1,0 +1,36 @@
+"""Errors of the ROS layer: a received message that cannot be converted (logged and dropped).
+
+:class:`MessageError` is the one root for the ROS shells of every hrc package (hrc_avoidance
+and hrc_sim subclass it), so a node catches one type around its conversions.
+"""
+
+from __future__ import annotations
+
+__all__ = ["HumanModelMessageError", "MessageError", "PointCloudMessageError"]
+
+
+class MessageError(ValueError):
+    """A ROS message that is malformed or inconsistent; carries the topic-level reason.
+
+    Attributes:
+        msg_type: ROS type name of the offending message, e.g. ``sensor_msgs/PointCloud2``.
+        reason: what is wrong with it.
+    """
+
+    msg_type = "message"
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f"{self.msg_type}: {reason}")
+
+
+class PointCloudMessageError(MessageError):
+    """A PointCloud2 without float32 x/y/z, with a wrong size, or no finite point."""
+
+    msg_type = "sensor_msgs/PointCloud2"
+
+
+class HumanModelMessageError(MessageError):
+    """An hrc_interfaces/HumanModel with non-finite, negative or inconsistent fields."""
+
+    msg_type = "hrc_interfaces/HumanModel"
