@@ -1,0 +1,276 @@
+"""Parameters of the perception pipeline: one frozen, validated dataclass, loadable from YAML.
+
+Shipped presets live in ``hrc_perception/presets/*.yaml`` (load by name with :func:`load_config`).
+Distances are in metres, angles in degrees where the name says ``_deg``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hrc_perception.errors import InvalidConfig
+
+__all__ = ["PerceptionConfig", "load_config", "preset_names"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _readonly(a: FloatArray) -> FloatArray:
+    a.setflags(write=False)
+    return a
+
+
+def _rpy(rpy: FloatArray) -> FloatArray:
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Every parameter of :class:`hrc_perception.pipeline.Perception`.
+
+    Attributes:
+        extrinsic: (4, 4) camera optical frame → robot base frame, ``p_base = T @ p_cam``.
+        workspace_min: (3,) lower corner of the volume of interest, base frame (m).
+        workspace_max: (3,) upper corner (m). Its floor is the "height above the table".
+        base_frame: frame id of the output model.
+        pixel_stride: take every n-th row and column of an organized cloud (speed; the 20 mm
+            voxels are still oversampled: at 1 m a D415 pixel is 1.5 mm, stride 2 gives 3 mm).
+        voxel_size_m: voxel edge (thesis: 20 mm).
+        seeding: ``"auto"`` (skin when the cloud has colour, else geometry), ``"skin"`` or
+            ``"geometry"``.
+        cb_range / cr_range: skin chroma thresholds, inclusive (thesis 3.5: Cb 77–230, Cr 140–165).
+        skin_min_fraction: a voxel is skin when at least this fraction of its points is.
+        min_cluster_voxels: smallest foreground cluster considered at all.
+        cluster_gap_voxels: voxels at most this many cells apart (Chebyshev) are connected.
+        min_skin_voxels: smallest skin blob that can seed a person.
+        max_skin_extent_m: a skin blob longer than this (bounding-box diagonal) is a floor,
+            wall or desk, not a hand/forearm/face.
+        min_skin_thickness_m: a skin blob whose RMS distance to its own best plane is below this
+            is a flat surface (poster, desk), not a limb.
+        min_person_voxels: a person cluster has at least this many voxels.
+        max_people: keep at most this many person clusters (largest first).
+        segmentation: ``"euclidean"`` (voxel connectivity) or ``"region_growing"``
+            (thesis Algorithm 3.1 on voxels, k-NN PCA normals).
+        rg_k / rg_angle_deg / rg_curvature: Algorithm 3.1 parameters (thesis: 10, 10°, 0.05).
+        plane_threshold_m: MLESAC inlier threshold (distance to plane).
+        plane_iterations: MLESAC hypotheses.
+        min_plane_inliers: fewer inlier voxels → no torso plane.
+        min_plane_extent_m: the inliers must span this much in both in-plane directions.
+        max_plane_tilt_deg: the torso normal must be within this angle of horizontal.
+        plane_tolerance_m: d_pst of Algorithm 3.2; the published plane is shifted this far toward
+            the robot so that the points not given to spheres are behind it.
+        sphere_radius_m: R_s of Algorithm 3.2 (neighbourhood radius of the mean shift).
+        sphere_min_voxels: N_min of Algorithm 3.2.
+        limb_radius_m: assumed radius of the limb behind the visible surface; sphere centres
+            are pushed this far back along the viewing ray and radii grow by it.
+        sphere_margin_m: extra radius added to every sphere.
+        max_spheres: cap on spheres per person.
+        track_gate_m: largest centre jump associated to an existing track.
+        track_max_missed: frames a track survives unobserved.
+        track_meas_noise_m: measurement noise σ of a sphere centre (Kalman filter).
+        track_accel_noise: white-acceleration spectral density (m/s²)²·s of the Kalman filter.
+        background_dilate_voxels: background voxels are grown by this many cells.
+    """
+
+    extrinsic: FloatArray = field(default_factory=lambda: np.eye(4))
+    workspace_min: FloatArray = field(default_factory=lambda: np.array([-1.0, -1.0, 0.02]))
+    workspace_max: FloatArray = field(default_factory=lambda: np.array([1.0, 1.0, 1.5]))
+    base_frame: str = "elfin_base_link"
+    pixel_stride: int = 2
+    voxel_size_m: float = 0.02
+    seeding: str = "auto"
+    cb_range: tuple[float, float] = (77.0, 230.0)
+    cr_range: tuple[float, float] = (140.0, 165.0)
+    skin_min_fraction: float = 0.5
+    min_cluster_voxels: int = 20
+    cluster_gap_voxels: int = 1
+    min_skin_voxels: int = 4
+    max_skin_extent_m: float = 0.8
+    min_skin_thickness_m: float = 0.004
+    min_person_voxels: int = 40
+    max_people: int = 1
+    segmentation: str = "euclidean"
+    rg_k: int = 10
+    rg_angle_deg: float = 10.0
+    rg_curvature: float = 0.05
+    plane_threshold_m: float = 0.03
+    plane_iterations: int = 128
+    min_plane_inliers: int = 60
+    min_plane_extent_m: float = 0.2
+    max_plane_tilt_deg: float = 45.0
+    plane_tolerance_m: float = 0.03
+    sphere_radius_m: float = 0.06
+    sphere_min_voxels: int = 3
+    limb_radius_m: float = 0.045
+    sphere_margin_m: float = 0.01
+    max_spheres: int = 40
+    track_gate_m: float = 0.15
+    track_max_missed: int = 3
+    track_meas_noise_m: float = 0.01
+    track_accel_noise: float = 4.0
+    background_dilate_voxels: int = 1
+    source: str = "<defaults>"
+
+    def __post_init__(self) -> None:
+        src = self.source
+        T = np.array(self.extrinsic, dtype=float)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise InvalidConfig(src, "extrinsic", f"must be a finite 4×4 matrix, got {T.shape}")
+        R = T[:3, :3]
+        if not np.allclose(R @ R.T, np.eye(3), atol=1e-5) or np.linalg.det(R) < 0:
+            raise InvalidConfig(src, "extrinsic", "rotation part is not a proper rotation")
+        if not np.allclose(T[3], [0, 0, 0, 1]):
+            raise InvalidConfig(src, "extrinsic", "last row must be [0, 0, 0, 1]")
+        lo = np.array(self.workspace_min, dtype=float).reshape(-1)
+        hi = np.array(self.workspace_max, dtype=float).reshape(-1)
+        if lo.shape != (3,) or hi.shape != (3,) or not np.all(np.isfinite(lo) & np.isfinite(hi)):
+            raise InvalidConfig(src, "workspace_min/max", "must be finite 3-vectors")
+        if np.any(hi <= lo):
+            raise InvalidConfig(src, "workspace_max", f"must exceed workspace_min {lo}, got {hi}")
+        for name, arr in (("extrinsic", T), ("workspace_min", lo), ("workspace_max", hi)):
+            object.__setattr__(self, name, _readonly(arr))
+        if self.seeding not in ("auto", "skin", "geometry"):
+            raise InvalidConfig(
+                src, "seeding", f"must be auto, skin or geometry, not {self.seeding!r}"
+            )
+        if self.segmentation not in ("euclidean", "region_growing"):
+            raise InvalidConfig(
+                src,
+                "segmentation",
+                f"must be euclidean or region_growing, not {self.segmentation!r}",
+            )
+        for name in ("cb_range", "cr_range"):
+            rng = tuple(float(v) for v in getattr(self, name))
+            if len(rng) != 2 or not (0 <= rng[0] <= rng[1] <= 255):
+                raise InvalidConfig(src, name, f"must be [lo, hi] within 0..255, got {rng}")
+            object.__setattr__(self, name, rng)
+        positive = (
+            "voxel_size_m", "max_skin_extent_m", "plane_threshold_m", "min_plane_extent_m",
+            "sphere_radius_m", "track_gate_m", "track_meas_noise_m", "track_accel_noise",
+        )  # fmt: skip
+        for name in positive:
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise InvalidConfig(src, name, f"must be > 0, got {v}")
+        non_negative = (
+            "min_skin_thickness_m", "plane_tolerance_m", "limb_radius_m", "sphere_margin_m",
+            "rg_curvature",
+        )  # fmt: skip
+        for name in non_negative:
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise InvalidConfig(src, name, f"must be >= 0, got {v}")
+        counts = {
+            "pixel_stride": 1, "min_cluster_voxels": 1,
+            "min_skin_voxels": 1, "min_person_voxels": 1, "max_people": 1, "rg_k": 3,
+            "plane_iterations": 1, "min_plane_inliers": 3, "sphere_min_voxels": 1,
+            "max_spheres": 1, "track_max_missed": 0, "background_dilate_voxels": 0,
+        }  # fmt: skip
+        for name, lo_ in counts.items():
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo_:
+                raise InvalidConfig(src, name, f"must be an integer >= {lo_}, got {v!r}")
+        if self.cluster_gap_voxels not in (1, 2):
+            raise InvalidConfig(
+                src, "cluster_gap_voxels", f"must be 1 or 2, got {self.cluster_gap_voxels!r}"
+            )
+        if not (0 < self.skin_min_fraction <= 1):
+            raise InvalidConfig(
+                src, "skin_min_fraction", f"must be in (0, 1], got {self.skin_min_fraction}"
+            )
+        for name in ("rg_angle_deg", "max_plane_tilt_deg"):
+            v = getattr(self, name)
+            if not (0 < v <= 90):
+                raise InvalidConfig(src, name, f"must be in (0, 90] degrees, got {v}")
+
+    # Derived values.
+
+    @property
+    def camera_position(self) -> FloatArray:
+        """Camera centre in the base frame (m)."""
+        return np.array(self.extrinsic[:3, 3])
+
+    def replace(self, **changes: Any) -> PerceptionConfig:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> PerceptionConfig:
+        """Build from a mapping; ``extrinsic`` may be a 4×4 list or ``{translation, rpy}``.
+
+        Raises:
+            InvalidConfig: unknown keys, wrong types or values out of range.
+        """
+        if not isinstance(data, dict):
+            raise InvalidConfig(source, "<root>", f"must be a mapping, got {type(data).__name__}")
+        names = {f.name for f in dataclasses.fields(cls)} - {"source"}
+        unknown = set(data) - names
+        if unknown:
+            raise InvalidConfig(source, sorted(unknown)[0], "unknown parameter")
+        kw = dict(data)
+        ext = kw.get("extrinsic")
+        if isinstance(ext, dict):
+            try:
+                t = np.asarray(ext.get("translation", [0, 0, 0]), dtype=float).reshape(3)
+                rpy = np.asarray(ext.get("rpy", [0, 0, 0]), dtype=float).reshape(3)
+            except (TypeError, ValueError) as exc:
+                raise InvalidConfig(source, "extrinsic", f"translation/rpy: {exc}") from None
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = _rpy(rpy), t
+            kw["extrinsic"] = T
+        try:
+            for key in ("extrinsic", "workspace_min", "workspace_max"):
+                if key in kw:
+                    kw[key] = np.asarray(kw[key], dtype=float)
+            return cls(**kw, source=source)
+        except (TypeError, ValueError) as exc:
+            raise InvalidConfig(source, "<root>", str(exc)) from None
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> PerceptionConfig:
+        """Load a YAML file (see the presets in ``hrc_perception/presets``)."""
+        import yaml
+
+        try:
+            data = yaml.safe_load(Path(path).read_text())
+        except OSError as exc:
+            raise InvalidConfig(path, "<file>", f"cannot read: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            raise InvalidConfig(path, "<file>", f"bad YAML: {exc}") from None
+        return cls.from_dict(data or {}, source=str(path))
+
+
+def _presets_dir() -> Path:
+    # Next to this file rather than importlib.resources.files("hrc_perception"): run from the
+    # repository root, the folder hrc_perception/ (no __init__) shadows the package as a
+    # namespace package and resources.files() then points at the wrong directory.
+    return Path(__file__).resolve().parent / "presets"
+
+
+def preset_names() -> list[str]:
+    """Names of the shipped presets (``hrc_perception/presets/NAME.yaml``)."""
+    return sorted(p.stem for p in _presets_dir().glob("*.yaml"))
+
+
+def load_config(name_or_path: str | Path) -> PerceptionConfig:
+    """Load a shipped preset by name, or a YAML file by path."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return PerceptionConfig.from_yaml(p)
+    if str(name_or_path) not in preset_names():
+        raise InvalidConfig(name_or_path, "<name>", f"no such preset; have {preset_names()}")
+    return PerceptionConfig.from_yaml(_presets_dir() / f"{name_or_path}.yaml")

@@ -1,0 +1,57 @@
+"""Errors of hrc_perception: one root, :class:`PerceptionError`, and specific subclasses."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["EmptyCloud", "InvalidCloud", "InvalidConfig", "PcdFormatError", "PerceptionError"]
+
+
+class PerceptionError(Exception):
+    """Root of every error raised by hrc_perception."""
+
+
+class InvalidConfig(PerceptionError):  # noqa: N818 (style guide naming)
+    """A perception parameter (YAML field or keyword) is missing or out of range.
+
+    Attributes:
+        source: file (or ``"<dict>"``) that was being read.
+        field: dotted path of the offending field, e.g. ``workspace.min``.
+        reason: what is wrong with it.
+    """
+
+    def __init__(self, source: str | Path, field: str, reason: str) -> None:
+        self.source = str(source)
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{self.source}: field '{field}': {reason}")
+
+
+class InvalidCloud(PerceptionError):  # noqa: N818 (style guide naming)
+    """A point cloud or depth/colour image has the wrong shape, dtype or values.
+
+    Attributes:
+        reason: what is wrong.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(reason)
+
+
+class EmptyCloud(InvalidCloud):
+    """A cloud has no valid (finite, non-zero-depth) point at all."""
+
+
+class PcdFormatError(PerceptionError):
+    """A PCD file cannot be read (bad header, unsupported field layout, truncated data).
+
+    Attributes:
+        path: the file.
+        reason: what is wrong with it.
+    """
+
+    def __init__(self, path: str | Path, reason: str) -> None:
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{self.path}: {reason}")

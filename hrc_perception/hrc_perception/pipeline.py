@@ -1,0 +1,389 @@
+"""The perception pipeline: cloud → workspace crop → voxels → person clusters → plane + spheres.
+
+Stages (thesis 3.2, reordered for speed; deviations are listed in ``hrc_perception/README.md``):
+  1. crop: camera → base transform and the workspace box on the (strided) organized grid;
+     optional self-filter (robot capsules) and background model (voxels seen in empty frames);
+  2. voxelize (20 mm) — before clustering, not after it as in the thesis;
+  3. cluster: 26-connected voxel components (Euclidean clustering), or Algorithm 3.1;
+  4. seed: skin blobs confirmed by geometry (colour), or the largest cluster(s) (no colour);
+  5. plane: MLESAC torso plane per person, normal toward the robot (base origin);
+  6. spheres: repaired Algorithm 3.2 on the voxels in front of the plane, made conservative;
+  7. track (:class:`Perception` only): ids and filtered velocities.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from hrc_kinematics.obstacles import HumanModel, Plane, Seeding
+from numpy.typing import NDArray
+
+from hrc_perception.cloud import Cloud
+from hrc_perception.config import PerceptionConfig
+from hrc_perception.errors import InvalidCloud
+from hrc_perception.plane import fit_plane_mlesac, orient_toward
+from hrc_perception.segmentation import SkinBlob, region_grow, skin_blobs
+from hrc_perception.skin import skin_mask
+from hrc_perception.spheres import fit_spheres
+from hrc_perception.tracking import SphereTracker
+from hrc_perception.voxels import VoxelGrid, components, dilate_ids, grid_dims, voxel_ids, voxelize
+
+__all__ = [
+    "Background",
+    "FrameDebug",
+    "FrameResult",
+    "Perception",
+    "crop_to_workspace",
+    "learn_background",
+    "perceive_frame",
+]
+
+FloatArray = NDArray[np.float64]
+_UP = np.array([0.0, 0.0, 1.0])  # REP 103 base frame: z up
+
+
+@dataclass(frozen=True)
+class Background:
+    """Workspace voxels occupied in empty frames (table, fixtures), dilated; removed from every frame.
+
+    Attributes:
+        ids: sorted linear voxel ids in the workspace grid of the config it was learned with.
+        voxel_size_m / workspace_min / workspace_max: the grid it belongs to.
+    """
+
+    ids: NDArray[np.int64]
+    voxel_size_m: float
+    workspace_min: tuple[float, float, float]
+    workspace_max: tuple[float, float, float]
+
+    def matches(self, cfg: PerceptionConfig) -> bool:
+        """True when ``cfg`` uses the same voxel grid."""
+        return (
+            self.voxel_size_m == cfg.voxel_size_m
+            and np.allclose(self.workspace_min, cfg.workspace_min)
+            and np.allclose(self.workspace_max, cfg.workspace_max)
+        )
+
+
+@dataclass(frozen=True)
+class FrameDebug:
+    """Intermediate results of one frame, for plots and tests (base frame, m).
+
+    Attributes:
+        points: (N, 3) foreground points in the workspace.
+        skin: (N,) skin mask of those points, or None without colour.
+        grid: their voxels.
+        labels: (n,) cluster label per voxel.
+        person: (n,) person index per voxel, -1 for none.
+        plane_inlier: (n,) voxels inlying a torso plane.
+        seed: (n,) voxels of accepted skin blobs.
+        blobs: every skin blob with its verdict.
+        visible_centers: (k, 3) sphere centres before the conservative push-back.
+        n_valid: valid points in the (strided) input.
+        dropped_voxels: voxels dropped by Algorithm 3.2 as small groups.
+    """
+
+    points: FloatArray
+    skin: NDArray[np.bool_] | None
+    grid: VoxelGrid
+    labels: NDArray[np.int64]
+    person: NDArray[np.int64]
+    plane_inlier: NDArray[np.bool_]
+    seed: NDArray[np.bool_]
+    blobs: tuple[SkinBlob, ...]
+    visible_centers: FloatArray
+    n_valid: int
+    dropped_voxels: int
+
+
+@dataclass(frozen=True)
+class FrameResult:
+    """One frame's model (ids 0..k-1, zero velocities: no tracking) and its debug data."""
+
+    model: HumanModel
+    debug: FrameDebug
+    person_of_sphere: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+
+
+def crop_to_workspace(
+    cloud: Cloud, cfg: PerceptionConfig
+) -> tuple[FloatArray, NDArray[np.uint8] | None, int]:
+    """Valid points inside the workspace box, in the base frame; (points, rgb, n_valid).
+
+    Organized clouds are strided by ``cfg.pixel_stride`` first (cheap index arithmetic).
+    Invalid (NaN) points fail the box test by themselves.
+    """
+    xyz, rgb = cloud.xyz, cloud.rgb
+    if cloud.organized:
+        s = cfg.pixel_stride
+        xyz = xyz[::s, ::s].reshape(-1, 3)
+        rgb = None if rgb is None else rgb[::s, ::s].reshape(-1, 3)
+    # Column by column, not ``xyz @ R.T``: BLAS sgemm on arrays with NaN (invalid pixels) took
+    # 22 ms for 76.8k points here, the elementwise form 0.4 ms.
+    T = cfg.extrinsic.astype(np.float32)
+    lo = cfg.workspace_min.astype(np.float32)
+    hi = cfg.workspace_max.astype(np.float32)
+    x, y, z = xyz[:, 0], xyz[:, 1], xyz[:, 2]
+    cols = []
+    m = None
+    for a in (2, 0, 1):  # z (height) first: it rejects most of a room
+        ca = x * T[a, 0] + y * T[a, 1] + z * T[a, 2] + T[a, 3]
+        ma = (ca >= lo[a]) & (ca <= hi[a])
+        m = ma if m is None else m & ma
+        cols.append(ca)
+    p = np.stack([cols[1], cols[2], cols[0]], axis=1)
+    n_valid = int(np.count_nonzero(np.isfinite(xyz[:, 2]))) if cloud.organized else xyz.shape[0]
+    idx = np.nonzero(m)[0]
+    return p[idx].astype(np.float64), (None if rgb is None else rgb[idx]), n_valid
+
+
+def _segment_distance(points: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """Distance (N, m) from points to segments a–b."""
+    ab = b - a
+    ap = points[:, None, :] - a[None]
+    t = np.clip(np.einsum("nmi,mi->nm", ap, ab) / np.maximum((ab * ab).sum(1), 1e-12), 0, 1)
+    return np.linalg.norm(ap - t[..., None] * ab[None], axis=2)
+
+
+def learn_background(clouds: Sequence[Cloud], cfg: PerceptionConfig) -> Background:
+    """Voxels occupied in any of the empty frames, dilated by ``cfg.background_dilate_voxels``."""
+    dims = grid_dims(cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
+    ids = [np.zeros(0, dtype=np.int64)]
+    for c in clouds:
+        p, _, _ = crop_to_workspace(c, cfg)
+        ids.append(voxel_ids(p, cfg.workspace_min, cfg.voxel_size_m, dims))
+    all_ids = dilate_ids(np.unique(np.concatenate(ids)), dims, cfg.background_dilate_voxels)
+    return Background(
+        all_ids,
+        cfg.voxel_size_m,
+        tuple(float(v) for v in cfg.workspace_min),
+        tuple(float(v) for v in cfg.workspace_max),
+    )
+
+
+def _resolve_seeding(cloud: Cloud, cfg: PerceptionConfig) -> Seeding:
+    if cfg.seeding == "auto":
+        return Seeding.SKIN if cloud.has_colour else Seeding.GEOMETRY
+    if cfg.seeding == "skin" and not cloud.has_colour:
+        raise InvalidCloud("seeding 'skin' needs a coloured cloud; use 'auto' or 'geometry'")
+    return Seeding(cfg.seeding)
+
+
+def perceive_frame(
+    cloud: Cloud,
+    cfg: PerceptionConfig,
+    *,
+    background: Background | None = None,
+    robot_segments: FloatArray | None = None,
+    robot_radii: FloatArray | None = None,
+    robot_margin_m: float = 0.03,
+    seed: int = 0,
+) -> FrameResult:
+    """Run stages 1–6 on one cloud (pure: same inputs, same output).
+
+    Args:
+        cloud: the camera cloud.
+        cfg: parameters.
+        background: voxels to ignore (from :func:`learn_background`).
+        robot_segments: (m, 2, 3) robot capsule end points in the base frame (self-filter).
+        robot_radii: (m,) capsule radii; points within radius + ``robot_margin_m`` are removed.
+        robot_margin_m: extra self-filter margin (m).
+        seed: seed of the MLESAC sampler.
+
+    Returns:
+        The model (ids 0..k-1, zero velocities) and the debug data.
+    """
+    clock = time.perf_counter
+    tm: dict[str, float] = {}
+    t0 = clock()
+    mode = _resolve_seeding(cloud, cfg)
+    pts, rgb, n_valid = crop_to_workspace(cloud, cfg)
+    if robot_segments is not None and pts.shape[0]:
+        seg = np.asarray(robot_segments, dtype=float).reshape(-1, 2, 3)
+        rad = np.asarray(robot_radii, dtype=float).reshape(-1)
+        if rad.shape[0] != seg.shape[0]:
+            raise InvalidCloud(f"robot_radii {rad.shape} does not match segments {seg.shape}")
+        far = np.all(_segment_distance(pts, seg[:, 0], seg[:, 1]) > rad + robot_margin_m, axis=1)
+        pts = pts[far]
+        rgb = None if rgb is None else rgb[far]
+    t1 = clock()
+    tm["crop"] = t1 - t0
+    grid = voxelize(pts, cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
+    if background is not None and grid.n:
+        if not background.matches(cfg):
+            raise InvalidCloud("background model was learned on a different workspace grid")
+        pos = np.searchsorted(background.ids, grid.ids)
+        pos = np.minimum(pos, max(background.ids.shape[0] - 1, 0))
+        is_bg = (
+            background.ids[pos] == grid.ids
+            if background.ids.size
+            else np.zeros(grid.n, dtype=bool)
+        )
+        if is_bg.any():
+            keep_pts = ~is_bg[grid.point_voxel]
+            pts = pts[keep_pts]
+            rgb = None if rgb is None else rgb[keep_pts]
+            grid = voxelize(pts, cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
+    t2 = clock()
+    tm["voxelize"] = t2 - t1
+    skin_pts = None
+    skin_vox = np.zeros(grid.n, dtype=bool)
+    if mode is Seeding.SKIN and grid.n:
+        skin_pts = skin_mask(rgb, cfg.cb_range, cfg.cr_range)
+        frac = np.bincount(grid.point_voxel, weights=skin_pts, minlength=grid.n) / grid.counts
+        skin_vox = frac >= cfg.skin_min_fraction
+    t3 = clock()
+    tm["skin"] = t3 - t2
+    _, labels = components(grid.ids, grid.dims, cfg.cluster_gap_voxels)
+    sizes = np.bincount(labels, minlength=1) if grid.n else np.zeros(0, dtype=np.int64)
+    t4 = clock()
+    tm["cluster"] = t4 - t3
+    person = np.full(grid.n, -1, dtype=np.int64)
+    seed_vox = np.zeros(grid.n, dtype=bool)
+    blobs: list[SkinBlob] = []
+    people: list[NDArray[np.int64]] = []
+    if grid.n:
+        big = sizes >= max(cfg.min_person_voxels, cfg.min_cluster_voxels)
+        if mode is Seeding.SKIN:
+            blobs = skin_blobs(
+                grid.ids, grid.dims, grid.centroids, skin_vox & big[labels],
+                gap=cfg.cluster_gap_voxels, min_voxels=cfg.min_skin_voxels,
+                max_extent_m=cfg.max_skin_extent_m, min_thickness_m=cfg.min_skin_thickness_m,
+            )  # fmt: skip
+            for b in blobs:
+                if b.accepted:
+                    seed_vox[b.voxels] = True
+            if cfg.segmentation == "region_growing" and seed_vox.any():
+                region = region_grow(
+                    grid.centroids, np.nonzero(seed_vox)[0], k=cfg.rg_k,
+                    angle_deg=cfg.rg_angle_deg, curvature=cfg.rg_curvature,
+                    max_link_m=(cfg.cluster_gap_voxels + 1) * cfg.voxel_size_m * np.sqrt(3),
+                )  # fmt: skip
+                # One region per cluster it started in; the clusters keep people apart.
+                cand = np.unique(labels[seed_vox])
+                groups = [np.nonzero(region & (labels == c))[0] for c in cand]
+            else:
+                cand = np.unique(labels[seed_vox])
+                groups = [np.nonzero(labels == c)[0] for c in cand]
+        else:
+            cand = np.nonzero(big)[0]
+            groups = [np.nonzero(labels == c)[0] for c in cand]
+        groups = [g for g in groups if g.size >= cfg.min_person_voxels]
+        groups.sort(key=lambda g: -g.size)
+        people = groups[: cfg.max_people]
+        for i, g in enumerate(people):
+            person[g] = i
+    t5 = clock()
+    tm["seed"] = t5 - t4
+    rng = np.random.default_rng(seed)
+    robot = np.zeros(3)
+    plane_inl = np.zeros(grid.n, dtype=bool)
+    planes: list[Plane] = []
+    sphere_sets: list[tuple[FloatArray, FloatArray, FloatArray, int]] = []
+    t_plane = 0.0
+    for i, g in enumerate(people):
+        ta = clock()
+        P = grid.centroids[g]
+        fit = fit_plane_mlesac(
+            P, cfg.plane_threshold_m, cfg.plane_iterations, rng, up=_UP,
+            max_tilt_deg=cfg.max_plane_tilt_deg,
+        )  # fmt: skip
+        if (
+            fit is not None
+            and int(fit.inliers.sum()) >= cfg.min_plane_inliers
+            and float(fit.extent.min()) >= cfg.min_plane_extent_m
+        ):
+            n, d = orient_toward(fit.normal, fit.offset, robot)
+            planes.append(Plane(n, d - cfg.plane_tolerance_m, int(fit.inliers.sum())))
+            plane_inl[g[fit.inliers]] = True
+            s = P @ n + d
+            front = s > cfg.plane_tolerance_m
+            Q, prio = P[front], s[front]
+        else:
+            Q, prio = P, -np.linalg.norm(P - robot, axis=1)
+        tb = clock()
+        t_plane += tb - ta
+        sf = fit_spheres(
+            Q, prio, cfg.camera_position, radius=cfg.sphere_radius_m,
+            min_points=cfg.sphere_min_voxels, limb_radius=cfg.limb_radius_m,
+            margin=cfg.sphere_margin_m, max_spheres=cfg.max_spheres,
+        )  # fmt: skip
+        sphere_sets.append((sf.centers, sf.radii, sf.visible_centers, sf.dropped))
+        tm["spheres"] = tm.get("spheres", 0.0) + clock() - tb
+        _ = i
+    tm["plane"] = t_plane
+    tm.setdefault("spheres", 0.0)
+    if sphere_sets:
+        centers = np.concatenate([s[0] for s in sphere_sets])
+        radii = np.concatenate([s[1] for s in sphere_sets])
+        vis = np.concatenate([s[2] for s in sphere_sets])
+        owner = np.concatenate([np.full(s[0].shape[0], i) for i, s in enumerate(sphere_sets)])
+        dropped = sum(s[3] for s in sphere_sets)
+    else:
+        centers, radii, vis = np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+        owner, dropped = np.zeros(0, dtype=np.int64), 0
+    tm["total"] = clock() - t0
+    found = Seeding.NONE if not people else mode
+    model = HumanModel(
+        centers=centers, radii=radii, planes=tuple(planes), stamp=cloud.stamp,
+        frame=cfg.base_frame, seeding=found, timings_s=tm,
+    )  # fmt: skip
+    debug = FrameDebug(
+        pts, skin_pts, grid, labels, person, plane_inl, seed_vox, tuple(blobs), vis, n_valid,
+        dropped,
+    )  # fmt: skip
+    return FrameResult(model, debug, owner.astype(np.int64))
+
+
+class Perception:
+    """Stateful front door: :func:`perceive_frame` plus sphere tracking (ids, velocities).
+
+    Attributes:
+        config: the parameters.
+        background: voxels ignored in every frame (None: no background model).
+        last: the previous frame's :class:`FrameResult` (for plots and diagnostics).
+    """
+
+    def __init__(self, config: PerceptionConfig, background: Background | None = None) -> None:
+        self.config = config
+        self.background = background
+        self.tracker = SphereTracker(
+            config.track_gate_m, config.track_max_missed, config.track_meas_noise_m,
+            config.track_accel_noise,
+        )  # fmt: skip
+        self.last: FrameResult | None = None
+        self._frame = 0
+
+    def reset(self) -> None:
+        """Forget the tracks."""
+        self.tracker.reset()
+        self.last = None
+
+    def process(
+        self,
+        cloud: Cloud,
+        *,
+        robot_segments: FloatArray | None = None,
+        robot_radii: FloatArray | None = None,
+    ) -> HumanModel:
+        """One frame → the tracked human model (base frame, m, m/s); stamp from the cloud."""
+        res = perceive_frame(
+            cloud, self.config, background=self.background, robot_segments=robot_segments,
+            robot_radii=robot_radii, seed=self._frame,
+        )  # fmt: skip
+        self._frame += 1
+        t0 = time.perf_counter()
+        tr = self.tracker.update(res.model.centers, cloud.stamp)
+        tm = dict(res.model.timings_s)
+        tm["track"] = time.perf_counter() - t0
+        tm["total"] += tm["track"]
+        m = res.model
+        model = HumanModel(
+            centers=m.centers, radii=m.radii, velocities=tr.velocities, ids=tr.ids,
+            planes=m.planes, stamp=m.stamp, frame=m.frame, seeding=m.seeding, timings_s=tm,
+        )  # fmt: skip
+        self.last = FrameResult(model, res.debug, res.person_of_sphere)
+        return model

@@ -1,0 +1,125 @@
+"""Torso plane by MLESAC (Torr & Zisserman 2000; the thesis uses MATLAB's pcfitplane, also MLESAC).
+
+Hypotheses are drawn from 3 voxel centroids and scored all at once (hypotheses × points array):
+the negative log-likelihood of a Gaussian-inlier / uniform-outlier mixture whose mixing weight is
+estimated by a few EM steps per hypothesis. Hypotheses whose normal is tilted more than
+``max_tilt_deg`` from horizontal are discarded before scoring, so a table or floor patch cannot
+become the torso. The winner is refined by least squares (SVD) on its inliers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["PlaneFit", "fit_plane_mlesac", "orient_toward"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PlaneFit:
+    """A fitted plane ``n·p + d = 0`` with its inliers.
+
+    Attributes:
+        normal: (3,) unit normal.
+        offset: d (m).
+        inliers: (N,) bool mask over the input points.
+        extent: (2,) spread (m) of the inliers along the two in-plane principal axes (5–95 %).
+    """
+
+    normal: FloatArray
+    offset: float
+    inliers: NDArray[np.bool_]
+    extent: FloatArray
+
+
+def fit_plane_mlesac(
+    points: FloatArray,
+    threshold: float,
+    iterations: int,
+    rng: np.random.Generator,
+    *,
+    up: FloatArray | None = None,
+    max_tilt_deg: float = 90.0,
+    em_steps: int = 3,
+    max_score_points: int = 256,
+) -> PlaneFit | None:
+    """Fit one plane to (N, 3) points; None when fewer than 3 points or no valid hypothesis.
+
+    Args:
+        points: (N, 3) points (m).
+        threshold: inlier distance (m); the inlier σ is ``threshold / 1.96``.
+        iterations: number of 3-point hypotheses.
+        rng: random generator (seeded by the caller for reproducible frames).
+        up: unit "up" vector; with ``max_tilt_deg`` < 90 only near-vertical planes are kept.
+        max_tilt_deg: largest angle between the plane normal and the horizontal.
+        em_steps: EM iterations for the inlier fraction of each hypothesis.
+        max_score_points: hypotheses are scored on a random subset of this many points
+            (5 people × 2.5k voxels × 128 hypotheses took 115 ms scored on all points).
+    """
+    n_pts = points.shape[0]
+    if n_pts < 3:
+        return None
+    idx = rng.integers(0, n_pts, size=(iterations, 3))
+    a, b, c = points[idx[:, 0]], points[idx[:, 1]], points[idx[:, 2]]
+    nrm = np.cross(b - a, c - a)
+    norm = np.linalg.norm(nrm, axis=1)
+    ok = norm > 1e-9
+    nrm = nrm[ok] / norm[ok, None]
+    a = a[ok]
+    if up is not None and max_tilt_deg < 90.0:
+        keep = np.abs(nrm @ up) <= np.sin(np.radians(max_tilt_deg))
+        nrm, a = nrm[keep], a[keep]
+    if nrm.shape[0] == 0:
+        return None
+    d = -np.einsum("ij,ij->i", nrm, a)
+    sub = points
+    if n_pts > max_score_points:
+        sub = points[rng.choice(n_pts, max_score_points, replace=False)]
+    res = sub @ nrm.T + d  # (N', H)
+    sigma = threshold / 1.96
+    span = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) + threshold
+    g_in = np.exp(-0.5 * (res / sigma) ** 2) / (np.sqrt(2 * np.pi) * sigma)
+    p_out = 1.0 / span
+    gamma = np.full(nrm.shape[0], 0.5)
+    for _ in range(em_steps):
+        num = gamma * g_in
+        w = num / (num + (1 - gamma) * p_out)
+        gamma = w.mean(axis=0)
+    nll = -np.log(gamma * g_in + (1 - gamma) * p_out).sum(axis=0)
+    best = int(np.argmin(nll))
+    inl = np.abs(points @ nrm[best] + d[best]) <= threshold
+    if inl.sum() < 3:
+        return None
+    # Least-squares refinement on the inliers (twice: the inlier set moves a little).
+    normal, offset = nrm[best], float(d[best])
+    for _ in range(2):
+        q = points[inl]
+        mu = q.mean(axis=0)
+        _, _, vt = np.linalg.svd(q - mu, full_matrices=False)
+        cand = vt[2]
+        if up is not None and max_tilt_deg < 90.0:
+            if abs(cand @ up) > np.sin(np.radians(max_tilt_deg)):
+                break
+        normal, offset = cand, float(-cand @ mu)
+        inl = np.abs(points @ normal + offset) <= threshold
+        if inl.sum() < 3:
+            return None
+    q = points[inl]
+    mu = q.mean(axis=0)
+    _, _, vt = np.linalg.svd(q - mu, full_matrices=False)
+    u = (q - mu) @ vt[:2].T
+    extent = np.percentile(u, 95, axis=0) - np.percentile(u, 5, axis=0)
+    return PlaneFit(normal, offset, inl, np.abs(extent))
+
+
+def orient_toward(
+    normal: FloatArray, offset: float, target: FloatArray
+) -> tuple[FloatArray, float]:
+    """Flip (n, d) so the signed distance of ``target`` is positive (normal toward the robot)."""
+    if float(normal @ target + offset) < 0:
+        return -normal, -offset
+    return normal, offset
