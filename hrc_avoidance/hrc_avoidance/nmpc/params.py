@@ -1,0 +1,130 @@
+"""Parameters of the NMPC controller, validated once at construction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from hrc_avoidance.nmpc.errors import InvalidNmpcParameter
+
+__all__ = ["THESIS_PERIOD_S", "NmpcParams"]
+
+THESIS_PERIOD_S = 1.0 / 30.0  # T_s = 33.3 ms, the D415 frame rate (thesis 5.5.1)
+QP_SOLVERS = ("daqp", "qpoases")
+
+
+@dataclass(frozen=True)
+class NmpcParams:
+    """Tuning of :class:`~hrc_avoidance.nmpc.controller.NmpcController`.
+
+    Attributes:
+        horizon: N_p, number of future joint commands optimized (thesis: 9 Elfin, 4 planar).
+        delay_steps: τ_d, samples between sending a position command and the arm reaching it
+            (thesis 3.20: ``θ_a(t+1) = θ_c(t+1−τ_d)``).
+        period_s: control period T_s (s).
+        pose_weights: diagonal of Q on the pose error, in the order of the robot's task-space
+            rows (``x y z rx ry rz`` for the Elfin; ``x y rz`` for the planar arm); error in
+            m and rad. ``None`` = thesis values (1,1,1,50,50,50) / (1,1,100).
+        accel_weight: weight on joint acceleration ``‖q̈‖²`` ((rad/s²)⁻²), smoothing.
+        velocity_weight: weight on joint velocity ``‖q̇‖²`` ((rad/s)⁻²), regularization.
+        sphere_margin_m: d_s, required surface distance capsule–sphere (m).
+        plane_margin_m: d_p, required surface distance capsule–plane (m).
+        max_spheres: fixed number of sphere slots (closest spheres kept, rest padded).
+        max_planes: fixed number of plane slots.
+        slack_l1: exact L1 penalty per metre of violation of the soft distance rows.
+        slack_l2: quadratic penalty on the same slack (keeps the QP strictly convex).
+        cost_scale: factor on the tracking cost so that 1 cm error ≈ 1 cost unit.
+        damping: Levenberg–Marquardt term on the joint step of each SQP iteration.
+        qp_solver: CasADi conic plugin, ``daqp`` (measured fastest) or ``qpoases``.
+        qp_max_iter: active-set iteration limit of the QP solver.
+        sqp_iterations: Gauss-Newton QPs per control step (1 = real-time iteration).
+        time_budget_s: a solve slower than this is discarded (fallback), None = period_s.
+        codegen: compile the QP-data function to C (cached); False = CasADi VM.
+        cache_dir: where compiled code is cached (default ``$HRC_CACHE_DIR`` or
+            ``~/.cache/hrc/nmpc``).
+    """
+
+    horizon: int = 9
+    delay_steps: int = 0
+    period_s: float = THESIS_PERIOD_S
+    pose_weights: tuple[float, ...] | None = None
+    accel_weight: float = 1e-6
+    velocity_weight: float = 1e-6
+    sphere_margin_m: float = 0.02
+    plane_margin_m: float = 0.02
+    max_spheres: int = 8
+    max_planes: int = 2
+    slack_l1: float = 1e6
+    slack_l2: float = 1e6
+    cost_scale: float = 1e4
+    damping: float = 1e-3
+    qp_solver: str = "daqp"
+    qp_max_iter: int = 1000
+    sqp_iterations: int = 1
+    time_budget_s: float | None = None
+    codegen: bool = True
+    cache_dir: str | None = None
+
+    def __post_init__(self) -> None:
+        def need(name: str, ok: bool, reason: str) -> None:
+            if not ok:
+                raise InvalidNmpcParameter(name, getattr(self, name), reason)
+
+        for name in ("horizon", "max_spheres", "qp_max_iter", "sqp_iterations"):
+            v = getattr(self, name)
+            need(name, isinstance(v, int) and not isinstance(v, bool) and v >= 1, "int ≥ 1")
+        v = self.delay_steps
+        need("delay_steps", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
+        v = self.max_planes
+        need("max_planes", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
+        for name in ("period_s", "cost_scale", "slack_l1", "slack_l2"):
+            v = getattr(self, name)
+            need(name, _finite(v) and v > 0.0, "finite and > 0")
+        for name in (
+            "accel_weight",
+            "velocity_weight",
+            "sphere_margin_m",
+            "plane_margin_m",
+            "damping",
+        ):
+            v = getattr(self, name)
+            need(name, _finite(v) and v >= 0.0, "finite and ≥ 0")
+        need("qp_solver", self.qp_solver in QP_SOLVERS, f"one of {QP_SOLVERS}")
+        if self.time_budget_s is not None:
+            need("time_budget_s", _finite(self.time_budget_s) and self.time_budget_s > 0, "> 0")
+        if self.pose_weights is not None:
+            w = np.asarray(self.pose_weights, dtype=float)
+            need(
+                "pose_weights",
+                w.ndim == 1
+                and w.size >= 1
+                and bool(np.all(np.isfinite(w)))
+                and bool(np.all(w >= 0)),
+                "a list of finite weights ≥ 0",
+            )
+            object.__setattr__(self, "pose_weights", tuple(float(x) for x in w))
+
+    @property
+    def budget_s(self) -> float:
+        """Solve-time budget (s)."""
+        return self.period_s if self.time_budget_s is None else float(self.time_budget_s)
+
+    @classmethod
+    def from_mapping(cls, raw: dict[str, Any] | None) -> NmpcParams:
+        """Build from a mapping (scenario YAML / registry params); unknown keys are an error."""
+        raw = dict(raw or {})
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(raw) - known)
+        if unknown:
+            raise InvalidNmpcParameter(
+                unknown[0], raw[unknown[0]], f"unknown; known: {sorted(known)}"
+            )
+        if "pose_weights" in raw and raw["pose_weights"] is not None:
+            raw["pose_weights"] = tuple(raw["pose_weights"])
+        return cls(**raw)
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and bool(np.isfinite(v))

@@ -1,0 +1,355 @@
+r"""The NMPC optimal-control problem (thesis 4.54–4.64), lifted and solved by SQP-RTI.
+
+Symbols (one table, as in mink's derivations):
+
+=========  ==============================================================================
+n, N       joints, horizon N_p
+τ_d        delay in samples: the arm reaches command ``u_k`` at sample ``k+1+τ_d`` (3.20)
+x_i        predicted actual joint position at sample ``k+τ_d+i``, i = 1..N (decision var.)
+x_0, x_-1  the last two actual positions already fixed by past commands / measurement
+s_i ≥ 0    slack of every distance row at step i (one per step, exact L1 penalty)
+m, K, P    capsules, sphere slots, plane slots (fixed; unused slots padded, rows disabled)
+=========  ==============================================================================
+
+Decision vector ``w = [x_1 … x_N, s_1 … s_N]`` — joint positions, not single-shooting
+increments (the Hessian is block-banded). The commanded positions are the x_i themselves
+(``u_{k+i−1} = x_i``), so the delay enters only through which samples are fixed and at
+which times the reference and the obstacles are predicted.
+
+Cost (4.54, squared so that it is smooth at zero)::
+
+    Σ_i ‖√Q_p (p_d,i − p(x_i))‖² + ‖vec((R_d,iᵀ R(x_i) − I) D)‖²
+        + w_a ‖(x_i − 2x_{i−1} + x_{i−2})/T²‖² + w_v ‖(x_i − x_{i−1})/T‖²
+        + ρ₁ s_i + ρ₂/2 s_i²
+
+Constraints (4.56, all smooth)::
+
+    lower ≤ x_i ≤ upper                               (C1, simple bounds)
+    |x_i − x_{i−1}| ≤ v_max T                         (C2, linear)
+    |x_i − 2x_{i−1} + x_{i−2}| ≤ a_max T²             (C3, linear)
+    (d²_jl(x_i) − D_jl²)/(2 D_jl) + s_i ≥ 0           (C4, D = r_j + r_l + d_s; ≈ d − D)
+    n_l·e(x_i) + d_l − r_j − d_p + s_i ≥ 0            (C5, e = both capsule endpoints)
+
+``d²`` is the squared axis-to-centre distance with the segment parameter clamped by
+fmin/fmax (C¹). The thesis's 0/1 indicator functions (4.60–4.62) have zero gradient almost
+everywhere; they are replaced by these inequalities. C4/C5 are soft (L1 slack) because with
+a two-sample delay and N = 9 the arm cannot always stop in time (braking from full speed
+takes ≈ 10 samples): a hard row would make the QP infeasible exactly when it matters.
+
+Each control step solves one Gauss-Newton QP around the shifted previous plan (real-time
+iteration): ``H = J_rᵀJ_r + diag(μ I, ρ₂ I)``, ``g = J_rᵀ r + [0; ρ₁ + ρ₂ s]``, rows
+linearized at the same point. The QP data are one CasADi function (C code compiled once
+and cached, or the CasADi VM); the QP goes to DAQP.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from hrc_avoidance.nmpc.codegen import compiled_function
+from hrc_avoidance.nmpc.params import NmpcParams
+from hrc_avoidance.nmpc.symbolic import (
+    Chain,
+    capsule_endpoints,
+    capsule_plane_rows,
+    fk_all,
+    orientation_residual,
+    rotation_weights,
+    segment_sphere_sq_distance,
+)
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["NmpcProblem", "ProblemData", "QpResult"]
+
+_INF = np.inf
+DUMMY_DISTANCE_M = 50.0  # padded sphere slots sit this far away (and their rows are disabled)
+
+
+@dataclass(frozen=True)
+class ProblemData:
+    """Numeric parameters of one control step (everything that is not a decision variable).
+
+    Attributes:
+        x_prev: (2, n) actual positions x_{−1}, x_0 fixed before the horizon.
+        ref_pos: (N, 3) reference tool positions at the horizon samples.
+        ref_rot: (N, 3, 3) reference tool orientations.
+        centers: (N, K, 3) predicted sphere centres at the horizon samples.
+        radii: (K,) sphere radii.
+        sphere_active: (K,) False for padded slots.
+        plane_normals: (P, 3) unit normals toward the robot.
+        plane_offsets: (P,) offsets (n·p + d = signed distance).
+        plane_active: (P,) False for padded slots.
+    """
+
+    x_prev: FloatArray
+    ref_pos: FloatArray
+    ref_rot: FloatArray
+    centers: FloatArray
+    radii: FloatArray
+    sphere_active: NDArray[np.bool_]
+    plane_normals: FloatArray
+    plane_offsets: FloatArray
+    plane_active: NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class QpResult:
+    """Outcome of one SQP iteration (Gauss-Newton QP)."""
+
+    w: FloatArray  # new iterate (decision vector)
+    success: bool
+    status: str
+    solve_time_s: float
+    iterations: int
+
+
+class NmpcProblem:
+    """The NLP built once for a robot and :class:`NmpcParams`; solved by SQP-RTI each step."""
+
+    def __init__(
+        self,
+        chain: Chain,
+        lower: FloatArray,
+        upper: FloatArray,
+        velocity: FloatArray,
+        acceleration: FloatArray,
+        task_space: tuple[int, ...],
+        params: NmpcParams,
+    ) -> None:
+        self.chain = chain
+        self.params = params
+        self.n, self.N = chain.n, params.horizon
+        self.m, self.K, self.P = chain.m, params.max_spheres, params.max_planes
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+        self.v_step = np.asarray(velocity, dtype=float) * params.period_s  # rad per sample
+        self.a_step = np.asarray(acceleration, dtype=float) * params.period_s**2
+        self.w_pos, self.w_rot = _pose_weights(task_space, params.pose_weights)
+        self.nw = self.N * (self.n + 1)
+        self._build()
+        self._qp = ca.conic(
+            "nmpc_qp",
+            params.qp_solver,
+            {"h": self.H_sparsity, "a": self.A_sparsity},
+            _qp_options(params),
+        )
+        n_q = self.N * self.n
+        self.lbx_const = np.concatenate([np.tile(self.lower, self.N), np.zeros(self.N)])
+        self.ubx_const = np.concatenate([np.tile(self.upper, self.N), np.full(self.N, _INF)])
+        self._n_q = n_q
+
+    # ------------------------------------------------------------------ construction
+
+    def _build(self) -> None:
+        n, N, m, K, P = self.n, self.N, self.m, self.K, self.P
+        prm, T = self.params, self.params.period_s
+        w = ca.SX.sym("w", self.nw)
+        x_prev = ca.SX.sym("x_prev", 2 * n)
+        ref = ca.SX.sym("ref", 12 * N)  # per step: p (3), vec(R) column-major (9)
+        cen = ca.SX.sym("centers", 3 * K * N)  # per step, per sphere
+        rad = ca.SX.sym("radii", K)
+        pln = ca.SX.sym("planes", 4 * P)  # per plane: n (3), d
+        p_all = ca.vertcat(x_prev, ref, cen, rad, pln)
+        xs = [x_prev[:n], x_prev[n:]] + [w[i * n : (i + 1) * n] for i in range(N)]
+        slack = w[N * n :]
+        sc = np.sqrt(prm.cost_scale)
+        D_rot = rotation_weights(self.w_rot)
+        r_cap = ca.DM(self.chain.capsule_radii)
+
+        res, vel, acc, sph, pla = [], [], [], [], []
+        for i in range(N):
+            x, x1, x2 = xs[i + 2], xs[i + 1], xs[i]
+            frames = fk_all(self.chain, x)
+            tool = frames[-1]
+            pd = ref[12 * i : 12 * i + 3]
+            Rd = ca.reshape(ref[12 * i + 3 : 12 * i + 12], 3, 3)
+            res.append(sc * np.sqrt(self.w_pos) * (tool[:3, 3] - pd))
+            res.append(sc * orientation_residual(tool[:3, :3], Rd, D_rot))
+            res.append(sc * np.sqrt(prm.accel_weight) * (x - 2 * x1 + x2) / T**2)
+            res.append(sc * np.sqrt(prm.velocity_weight) * (x - x1) / T)
+            vel.append(x - x1)
+            acc.append(x - 2 * x1 + x2)
+            ends = capsule_endpoints(self.chain, frames)
+            for j, (a, b) in enumerate(ends):
+                for k in range(K):
+                    c = cen[3 * (K * i + k) : 3 * (K * i + k) + 3]
+                    D = r_cap[j] + rad[k] + prm.sphere_margin_m
+                    sph.append((segment_sphere_sq_distance(a, b, c) - D**2) / (2 * D) + slack[i])
+                for l in range(P):
+                    nrm, off = pln[4 * l : 4 * l + 3], pln[4 * l + 3]
+                    rows = capsule_plane_rows(a, b, nrm, off)
+                    pla.append(rows - r_cap[j] - prm.plane_margin_m + slack[i])
+        r = ca.vertcat(*res)
+        G = ca.vertcat(*vel, *acc, *sph, *pla)
+        Jr = ca.jacobian(r, w)
+        JG = ca.jacobian(G, w)
+        diag = np.concatenate([np.full(N * n, prm.damping), np.full(N, prm.slack_l2)])
+        H = ca.mtimes(Jr.T, Jr) + ca.diag(ca.DM(diag))
+        g = ca.mtimes(Jr.T, r) + ca.vertcat(
+            ca.DM.zeros(N * n, 1), prm.slack_l1 + prm.slack_l2 * slack
+        )
+        cost = (
+            0.5 * ca.dot(r, r)
+            + prm.slack_l1 * ca.sum1(slack)
+            + 0.5 * prm.slack_l2 * ca.dot(slack, slack)
+        )
+        self.n_rows_lin = 2 * N * n
+        self.n_rows_sph = N * m * K
+        self.n_rows_pla = N * m * P * 2
+        self.n_rows = self.n_rows_lin + self.n_rows_sph + self.n_rows_pla
+        fn = ca.Function(
+            "nmpc_qp_data",
+            [w, p_all],
+            [H, g, JG, G, cost],
+            ["w", "p"],
+            ["H", "g", "A", "G", "cost"],
+        )
+        self.H_sparsity = fn.sparsity_out(0)
+        self.A_sparsity = fn.sparsity_out(2)
+        self._fn_sx = fn
+        self.qp_data = compiled_function(fn, self.params) if prm.codegen else fn
+        self.rows_fn = ca.Function("nmpc_rows", [w, p_all], [G])
+        self.codegen_used = self.qp_data is not fn
+        # Row bounds on G(w): linear rows from the limits, distance rows ≥ 0.
+        self.lbg_const = np.concatenate(
+            [
+                np.tile(-self.v_step, N),
+                np.tile(-self.a_step, N),
+                np.zeros(self.n_rows_sph + self.n_rows_pla),
+            ]
+        )
+        self.ubg_const = np.concatenate(
+            [
+                np.tile(self.v_step, N),
+                np.tile(self.a_step, N),
+                np.full(self.n_rows_sph + self.n_rows_pla, _INF),
+            ]
+        )
+        # Row masks: which sphere / plane slot each distance row belongs to.
+        self._sph_slot = np.tile(np.arange(K), N * m)
+        self._pla_slot = np.tile(np.repeat(np.arange(P), 2), N * m)
+        self._sph_step = np.repeat(np.arange(N), m * K)
+        self._pla_step = np.repeat(np.arange(N), m * P * 2)
+
+    # ------------------------------------------------------------------ per step
+
+    def pack(self, data: ProblemData) -> FloatArray:
+        """Flatten :class:`ProblemData` into the parameter vector of the CasADi functions."""
+        ref = np.concatenate(
+            [
+                np.concatenate([data.ref_pos[i], data.ref_rot[i].reshape(-1, order="F")])
+                for i in range(self.N)
+            ]
+        )
+        planes = np.column_stack([data.plane_normals, data.plane_offsets]).reshape(-1)
+        return np.concatenate(
+            [data.x_prev.reshape(-1), ref, data.centers.reshape(-1), data.radii, planes]
+        )
+
+    def row_bounds(self, data: ProblemData) -> tuple[FloatArray, FloatArray]:
+        """Lower/upper bounds on G(w) with the rows of padded obstacle slots disabled."""
+        lbg = self.lbg_const.copy()
+        off = self.n_rows_lin
+        lbg[off : off + self.n_rows_sph][~data.sphere_active[self._sph_slot]] = -_INF
+        off += self.n_rows_sph
+        lbg[off:][~data.plane_active[self._pla_slot]] = -_INF
+        return lbg, self.ubg_const
+
+    def sqp_step(
+        self, w0: FloatArray, p: FloatArray, lbg: FloatArray, ubg: FloatArray
+    ) -> QpResult:
+        """One Gauss-Newton QP at ``w0``; returns the full step (no line search: RTI)."""
+        t0 = time.perf_counter()
+        H, g, A, G, _ = self.qp_data(w0, p)
+        Gv = np.asarray(G).reshape(-1)
+        try:
+            sol = self._qp(
+                h=H,
+                g=g,
+                a=A,
+                lba=lbg - Gv,
+                uba=ubg - Gv,
+                lbx=self.lbx_const - w0,
+                ubx=self.ubx_const - w0,
+            )
+            stats = self._qp.stats()
+            ok = bool(stats.get("success", False))
+            status = str(stats.get("return_status", "unknown"))
+            iters = int(stats.get("iter_count", -1)) if "iter_count" in stats else -1
+            dw = np.asarray(sol["x"]).reshape(-1)
+        except RuntimeError as exc:  # CasADi raises when the plugin errors out
+            ok, status, iters, dw = False, f"error: {exc}", -1, np.zeros_like(w0)
+        if not np.all(np.isfinite(dw)):
+            ok, status = False, "non-finite step"
+        return QpResult(
+            w=w0 + dw,
+            success=ok,
+            status=status,
+            solve_time_s=time.perf_counter() - t0,
+            iterations=iters,
+        )
+
+    def rows(self, w: FloatArray, p: FloatArray) -> FloatArray:
+        """Constraint rows G(w) (for checking plans)."""
+        return np.asarray(self.rows_fn(w, p)).reshape(-1)
+
+    def distance_rows(self, w: FloatArray, p: FloatArray, data: ProblemData) -> FloatArray:
+        """(N,) most violated active distance row per step, without slack (≈ m; ≥ 0 = safe)."""
+        G = self.rows(w, p)
+        s = w[self.N * self.n :]
+        out = np.full(self.N, _INF)
+        sph = G[self.n_rows_lin : self.n_rows_lin + self.n_rows_sph] - s[self._sph_step]
+        act = data.sphere_active[self._sph_slot]
+        if np.any(act):
+            np.minimum.at(out, self._sph_step[act], sph[act])
+        pla = G[self.n_rows_lin + self.n_rows_sph :] - s[self._pla_step]
+        act = data.plane_active[self._pla_slot]
+        if np.any(act):
+            np.minimum.at(out, self._pla_step[act], pla[act])
+        return out
+
+    def pack_w(self, x: FloatArray, slack: FloatArray | None = None) -> FloatArray:
+        """Decision vector from a (N, n) plan and optional (N,) slacks."""
+        s = np.zeros(self.N) if slack is None else slack
+        return np.concatenate([np.asarray(x, dtype=float).reshape(-1), s])
+
+    def unpack_w(self, w: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(N, n) plan and (N,) slacks of a decision vector."""
+        return w[: self.N * self.n].reshape(self.N, self.n), w[self.N * self.n :]
+
+
+def _pose_weights(
+    task_space: tuple[int, ...], weights: tuple[float, ...] | None
+) -> tuple[FloatArray, FloatArray]:
+    """Split Q (given in task-space row order) into position (3,) and rotation (3,) weights."""
+    rows = tuple(task_space)
+    if weights is None:  # thesis: Elfin diag(1,1,1,50,50,50), planar diag(1,1,100)
+        weights = tuple(1.0 if r < 3 else (100.0 if len(rows) < 6 else 50.0) for r in rows)
+    if len(weights) == 6 and len(rows) != 6:
+        rows = (0, 1, 2, 3, 4, 5)
+    if len(weights) != len(rows):
+        from hrc_avoidance.nmpc.errors import InvalidNmpcParameter
+
+        raise InvalidNmpcParameter(
+            "pose_weights", weights, f"need {len(rows)} weights (task-space rows {rows}) or 6"
+        )
+    w6 = np.zeros(6)
+    w6[list(rows)] = weights
+    return w6[:3], w6[3:]
+
+
+def _qp_options(params: NmpcParams) -> dict[str, object]:
+    if params.qp_solver == "daqp":
+        return {"daqp": {"iter_limit": params.qp_max_iter}, "error_on_fail": False}
+    return {
+        "printLevel": "none",
+        "nWSR": params.qp_max_iter,
+        "error_on_fail": False,
+        "sparse": True,
+    }
