@@ -290,7 +290,7 @@ def solve_numeric(
     tol_pos: float = 1e-9,
     tol_rot: float = 1e-9,
     max_iter: int = 100,
-    restarts: int = 10,
+    restarts: int = 30,
     damping: float = 1e-9,
     seed: int = 0,
 ) -> IKResult:

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from hrc_kinematics import load_robot, shipped_models
 
 
