@@ -36,7 +36,8 @@ def make_nmpc(
     robot (thesis: N_p = 9 for the Elfin 5, 4 for the planar arm).
     """
     raw = dict(params or {})
+    limits = raw.pop("joint_limits", None)  # the runner passes the scenario's arm limits
     raw.setdefault("period_s", float(period))
     raw.setdefault("delay_steps", int(delay))
     raw.setdefault("horizon", 9 if getattr(robot, "n", 6) >= 6 else 4)
-    return NmpcController(robot, NmpcParams.from_mapping(raw))
+    return NmpcController(robot, NmpcParams.from_mapping(raw), limits=limits)

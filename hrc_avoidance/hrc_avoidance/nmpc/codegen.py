@@ -67,7 +67,9 @@ def _build(fn: ca.Function, cc: str, directory: Path, lib: Path) -> None:
     directory.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=directory) as tmp:
         src = f"{fn.name()}.c"
-        ca.CodeGenerator(src, {"with_header": False}).add(fn).generate(tmp + os.sep)
+        gen = ca.CodeGenerator(src, {"with_header": False})
+        gen.add(fn)
+        gen.generate(tmp + os.sep)
         out = Path(tmp) / lib.name
         _LOG.info("compiling %s (one-off, cached at %s)", fn.name(), lib)
         subprocess.run(

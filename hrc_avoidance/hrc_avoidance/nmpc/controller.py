@@ -45,11 +45,14 @@ class NmpcController:
 
     name = "nmpc"
 
-    def __init__(self, robot: object, params: NmpcParams | None = None) -> None:
+    def __init__(
+        self, robot: object, params: NmpcParams | None = None, *, limits: object | None = None
+    ) -> None:
+        """Build the NLP once; ``limits`` (e.g. a scenario's) override ``robot.limits``."""
         self.params = params or NmpcParams()
         self.period = self.params.period_s
         self.robot = robot
-        lim = robot.limits  # type: ignore[attr-defined]
+        lim = limits if limits is not None else robot.limits  # type: ignore[attr-defined]
         model = getattr(robot, "model", robot)
         self.chain = Chain.from_robot(robot)
         if self.chain.m == 0:
@@ -72,6 +75,7 @@ class NmpcController:
         self.fallbacks = 0
         self._plan: FloatArray = np.zeros((0, self.n))  # future commands not yet sent
         self._slack: FloatArray = np.zeros(0)
+        self._braking = False  # the current plan is a braking plan, not a solution
         self._sent: deque[FloatArray] = deque(maxlen=max(self.params.delay_steps, 1))
         self._last_q: FloatArray | None = None
         self.force_failure = False  # test hook: treat the next solves as failed (real path)
@@ -84,6 +88,7 @@ class NmpcController:
         self.fallbacks = 0
         self._plan = np.zeros((0, self.n))
         self._slack = np.zeros(0)
+        self._braking = False
         self._sent.clear()
         for _ in range(self.params.delay_steps):
             self._sent.append(q.copy())  # commands in flight = hold position
@@ -116,13 +121,17 @@ class NmpcController:
         if ok and not over_budget and not self.force_failure:
             plan, slack = self.problem.unpack_w(w)
             self._plan, self._slack = plan.copy(), slack.copy()
+            self._braking = False
         else:
             self.fallbacks += 1
             why = "forced" if self.force_failure else ("over budget" if ok else status)
             plan, fallback = self._fallback_plan(x_prev, p, data)
             fallback = f"{fallback} ({why})"
             self._plan, self._slack = plan, np.zeros(len(plan))
-            mode = Mode.STOPPING if fallback.startswith("brake") else Mode.FULL_POSE
+            self._braking = fallback.startswith("brake")
+            mode = Mode.STOPPING if self._braking else Mode.FULL_POSE
+        plan_now = self._plan.copy()
+        max_slack = float(np.max(self._slack, initial=0.0))
         u = self._clamp(self._plan[0], x_prev)
         if mode is Mode.STOPPING and np.allclose(u, x_prev[1], atol=1e-9):
             mode = Mode.STOPPED
@@ -137,7 +146,9 @@ class NmpcController:
             "qp_iterations": iters,
             "over_budget": over_budget,
             "fallback": fallback,
-            "max_slack_m": float(np.max(self._slack, initial=0.0)),
+            "max_slack_m": max_slack,
+            "plan": plan_now,  # predicted actual positions at samples k+τ_d+1 … (rad)
+            "fixed_states": x_prev,  # x_{−1}, x_0 fixed by the past (rad)
             "codegen": self.problem.codegen_used,
             "step_time_s": time.perf_counter() - t_start,
         }
@@ -231,7 +242,7 @@ class NmpcController:
         self, x_prev: FloatArray, p: FloatArray, data: ProblemData
     ) -> tuple[FloatArray, str]:
         """Shifted previous plan if it still keeps its distance rows, else a braking plan."""
-        if len(self._plan):
+        if len(self._plan) and not self._braking:
             w = self._warm_start(x_prev)
             w[self.problem.N * self.n :] = 0.0
             rows = self.problem.distance_rows(w, p, data)[: len(self._plan)]

@@ -68,6 +68,17 @@ FloatArray = NDArray[np.float64]
 __all__ = ["NmpcProblem", "ProblemData", "QpResult"]
 
 _INF = np.inf
+# DAQP exit flags (daqp.dev/api): what the numbers in the QP stats mean.
+DAQP_STATUS = {
+    1: "optimal",
+    2: "soft optimal",
+    -1: "infeasible",
+    -2: "cycling",
+    -3: "unbounded",
+    -4: "iteration limit",
+    -5: "nonconvex",
+    -6: "initial working set overdetermined",
+}
 DUMMY_DISTANCE_M = 50.0  # padded sphere slots sit this far away (and their rows are disabled)
 
 
@@ -280,7 +291,8 @@ class NmpcProblem:
             )
             stats = self._qp.stats()
             ok = bool(stats.get("success", False))
-            status = str(stats.get("return_status", "unknown"))
+            raw = stats.get("return_status", "unknown")
+            status = DAQP_STATUS.get(raw, str(raw)) if isinstance(raw, int) else str(raw)
             iters = int(stats.get("iter_count", -1)) if "iter_count" in stats else -1
             dw = np.asarray(sol["x"]).reshape(-1)
         except RuntimeError as exc:  # CasADi raises when the plugin errors out

@@ -1,0 +1,240 @@
+"""NMPC controller: symbolic model = robot model, plan constraints, delay model, fallbacks."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+from hrc_avoidance.errors import InvalidParameter
+from hrc_avoidance.interface import ArmState, Mode
+from hrc_avoidance.nmpc import InvalidNmpcParameter, NmpcController, NmpcParams, make_nmpc
+from hrc_avoidance.nmpc.symbolic import (
+    Chain,
+    capsule_endpoints,
+    fk_all,
+    segment_sphere_sq_distance,
+)
+from hrc_kinematics.geometry import capsule_plane, capsule_sphere
+from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
+from hrc_sim.arm import ArmLimits, DelayedArm
+
+from hrc_kinematics import HumanModel, LinePoseReference, Plane, load_robot
+
+ELFIN = load_robot("elfin5")
+T_S = 1.0 / 30.0
+
+
+def _elfin_task() -> tuple[np.ndarray, LinePoseReference]:
+    """A reachable straight line with the tool pointing down (0.78 m in 2 s)."""
+    T0 = homogeneous(rpy_to_matrix([np.pi, 0, 0]), [-0.45, -0.2, 0.3])
+    T1 = homogeneous(rpy_to_matrix([np.pi, 0, 0]), [0.1, -0.5, 0.3])
+    ik = ELFIN.ik(T0)
+    assert ik.success
+    return ik.q, LinePoseReference(T0, T1, 2.0)
+
+
+def _controller(**kw: object) -> NmpcController:
+    kw.setdefault("codegen", False)  # tests use the CasADi VM; codegen is tested on its own
+    return NmpcController(ELFIN, NmpcParams(**kw))  # type: ignore[arg-type]
+
+
+def _sphere_on_path(ref: LinePoseReference, t: float) -> np.ndarray:
+    return ref.sample(t).pose[:3, 3] + np.array([0.0, 0.0, 0.02])
+
+
+@pytest.mark.parametrize("name", ["elfin5", "elfin5_thesis", "planar3"])
+def test_symbolic_fk_and_capsules_equal_the_robot_model_at_random_q(name: str) -> None:
+    robot = load_robot(name)
+    chain = Chain.from_robot(robot)
+    q = ca.SX.sym("q", robot.n)
+    frames = fk_all(chain, q)
+    ends = capsule_endpoints(chain, frames)
+    f = ca.Function("f", [q], [*frames, *[ca.horzcat(a, b).T for a, b in ends]])
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        qq = robot.random_q(rng)
+        out = [np.array(x) for x in f(qq)]
+        np.testing.assert_allclose(np.array(out[: robot.n + 2]), robot.fk_all(qq), atol=1e-12)
+        np.testing.assert_allclose(
+            np.array(out[robot.n + 2 :]), robot.capsule_segments(qq), atol=1e-12
+        )
+
+
+def test_squared_segment_distance_matches_geometry_and_has_a_continuous_gradient() -> None:
+    a, b, c = ca.SX.sym("a", 3), ca.SX.sym("b", 3), ca.SX.sym("c", 3)
+    d2 = segment_sphere_sq_distance(a, b, c)
+    f = ca.Function("f", [a, b, c], [d2, ca.gradient(d2, c)])
+    rng = np.random.default_rng(3)
+    A, B = np.zeros(3), np.array([1.0, 0.0, 0.0])
+    for _ in range(50):
+        C = rng.uniform(-1, 2, 3)
+        ref = capsule_sphere(A[None], B[None], np.zeros(1), C[None], np.zeros(1)).distance[0, 0]
+        assert float(f(A, B, C)[0]) == pytest.approx(ref**2, abs=1e-12)
+    # across the clamp at t = 1 the gradient is continuous (C¹): both sides → 2(c − b)
+    left = np.array(f(A, B, [1.0 - 1e-7, 0.3, 0.0])[1]).ravel()
+    right = np.array(f(A, B, [1.0 + 1e-7, 0.3, 0.0])[1]).ravel()
+    np.testing.assert_allclose(left, right, atol=1e-5)
+
+
+def test_predicted_plan_keeps_distance_and_joint_limits_near_a_moving_sphere() -> None:
+    q0, ref = _elfin_task()
+    ctrl = _controller(horizon=9, delay_steps=2)
+    arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=2)
+    ctrl.reset(arm.state)
+    v = np.array([-0.3, 0.0, 0.0])
+    c0 = _sphere_on_path(ref, 1.0) - v * 1.0  # crosses the path at t = 1 s
+    lim = ELFIN.limits
+    checked = 0
+    for _ in range(45):
+        st = arm.state
+        hm = HumanModel(centers=[c0 + v * st.t], radii=[0.05], velocities=[v], stamp=st.t)
+        cmd = ctrl.step(st, hm, ref)
+        assert cmd.info["qp_success"], cmd.info["qp_status"]
+        plan, fixed = cmd.info["plan"], cmd.info["fixed_states"]
+        if cmd.info["max_slack_m"] < 1e-6:  # rows hard-satisfied: check them independently
+            for i, qi in enumerate(plan):
+                t_i = st.t + (2 + i + 1) * T_S
+                seg = ELFIN.capsule_segments(qi)
+                d = capsule_sphere(
+                    seg[:, 0], seg[:, 1], ELFIN.capsule_radii, hm.predicted_centers(t_i), hm.radii
+                )
+                assert d.distance.min() >= ctrl.params.sphere_margin_m - 2e-3
+            checked += 1
+        xs = np.vstack([fixed, plan])
+        vel, acc = np.diff(xs, axis=0) / T_S, np.diff(xs, 2, axis=0) / T_S**2
+        assert np.all(plan >= lim.lower - 1e-9) and np.all(plan <= lim.upper + 1e-9)
+        assert np.all(np.abs(vel) <= lim.velocity + 1e-6)
+        assert np.all(np.abs(acc) <= lim.acceleration + 1e-6)
+        arm.step(cmd.q)
+    assert checked > 30
+    assert arm.clamp_events == 0  # the arm never had to limit an NMPC command
+
+
+@pytest.mark.parametrize("delay", [0, 1, 2])
+def test_predicted_states_equal_the_delayed_arm_when_nothing_moves(delay: int) -> None:
+    q0, ref = _elfin_task()
+    ctrl = _controller(horizon=9, delay_steps=delay)
+    arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=delay)
+    ctrl.reset(arm.state)
+    static = HumanModel(centers=[[0.5, 0.5, 1.5]], radii=[0.05])  # far away, not moving
+    for _ in range(12):  # get moving
+        arm.step(ctrl.step(arm.state, static, ref).q)
+    cmd = ctrl.step(arm.state, static, ref)
+    plan, fixed = cmd.info["plan"], cmd.info["fixed_states"]
+    # open loop: send the plan; the arm's actual states must be x_1 … x_N, τ_d samples later
+    states = [arm.step(u).q for u in plan]
+    assert arm.clamp_events == 0  # the arm applied the plan unchanged
+    v_end = plan[-1] - plan[-2]
+    states += [arm.step(plan[-1] + v_end * (j + 1)).q for j in range(delay)]  # flush the delay
+    if delay >= 1:  # the fixed state x_0 is the arm's position after the commands in flight
+        np.testing.assert_allclose(states[delay - 1], fixed[1], atol=1e-12)
+    np.testing.assert_allclose(np.array(states[delay : delay + len(plan)]), plan, atol=1e-12)
+
+
+def test_forced_qp_failure_falls_back_and_commands_stay_within_limits() -> None:
+    q0, ref = _elfin_task()
+    ctrl = _controller(horizon=9, delay_steps=2)
+    arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=2)
+    ctrl.reset(arm.state)
+    empty = HumanModel()
+    for _ in range(20):  # moving at speed
+        arm.step(ctrl.step(arm.state, empty, ref).q)
+    # from now on DAQP gets one active-set iteration: a real solver failure every step
+    failing = _controller(horizon=9, delay_steps=2, qp_max_iter=1)
+    ctrl.problem._qp = failing.problem._qp
+    lim, modes = ELFIN.limits, []
+    for k in range(30):
+        cmd = ctrl.step(arm.state, empty, ref)
+        assert not cmd.info["qp_success"] and cmd.info["qp_status"] == "iteration limit"
+        assert cmd.fallbacks == k + 1
+        modes.append(cmd.mode)
+        if k == 0:
+            assert cmd.info["fallback"].startswith("shifted plan")
+        x_1, x0 = cmd.info["fixed_states"]
+        assert np.all(np.abs(cmd.q - x0) <= lim.velocity * T_S + 1e-12)
+        assert np.all(np.abs(cmd.q - 2 * x0 + x_1) <= lim.acceleration * T_S**2 + 1e-12)
+        assert np.all(cmd.q >= lim.lower) and np.all(cmd.q <= lim.upper)
+        arm.step(cmd.q)
+    assert modes[0] is Mode.FULL_POSE  # first: the shifted previous plan
+    assert Mode.STOPPING in modes and modes[-1] is Mode.STOPPED  # then a controlled stop
+    assert np.allclose(arm.state.dq, 0.0, atol=1e-9)
+    assert arm.clamp_events == 0
+
+
+def test_over_budget_solves_are_discarded_and_counted() -> None:
+    q0, ref = _elfin_task()
+    ctrl = _controller(horizon=4, delay_steps=0, time_budget_s=1e-9)
+    arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=0)
+    ctrl.reset(arm.state)
+    for _ in range(5):
+        cmd = ctrl.step(arm.state, HumanModel(), ref)
+        assert cmd.info["over_budget"] and cmd.info["fallback"].startswith("brake")
+        np.testing.assert_allclose(cmd.q, q0)  # at rest: braking = stay
+        arm.step(cmd.q)
+    assert ctrl.fallbacks == 5
+
+
+def test_shifted_plan_is_not_followed_into_a_sphere_that_appeared() -> None:
+    q0, ref = _elfin_task()
+    ctrl = _controller(horizon=9, delay_steps=0)
+    arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=0)
+    ctrl.reset(arm.state)
+    for _ in range(15):
+        cmd = ctrl.step(arm.state, HumanModel(), ref)
+        arm.step(cmd.q)
+    plan = cmd.info["plan"]
+    seg = ELFIN.capsule_segments(plan[-1])
+    blocker = HumanModel(centers=[seg[2, 1]], radii=[0.05])  # on the tool at the plan's end
+    ctrl.force_failure = True
+    cmd = ctrl.step(arm.state, blocker, ref)
+    assert cmd.info["fallback"].startswith("brake") and cmd.mode is Mode.STOPPING
+
+
+def test_plane_rows_keep_every_capsule_on_the_robot_side() -> None:
+    q0, ref = _elfin_task()
+    y_plane = -0.35  # the goal (y = −0.5) lies behind a wall at y = −0.35
+    wall = Plane(normal=np.array([0.0, 1.0, 0.0]), offset=-y_plane)
+    ctrl = _controller(horizon=9, delay_steps=0)
+    arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=0)
+    ctrl.reset(arm.state)
+    d_min = np.inf
+    for _ in range(90):
+        cmd = ctrl.step(arm.state, HumanModel(planes=(wall,)), ref)
+        arm.step(cmd.q)
+        seg = ELFIN.capsule_segments(arm.state.q)
+        d_min = min(
+            d_min, capsule_plane(seg[:, 0], seg[:, 1], ELFIN.capsule_radii, wall).distance.min()
+        )
+    assert d_min >= ctrl.params.plane_margin_m - 2e-3
+    assert ELFIN.fk(arm.state.q)[1, 3] > y_plane  # it stopped short of the goal
+
+
+def test_codegen_path_compiles_once_caches_and_equals_the_vm(tmp_path: object) -> None:
+    planar = load_robot("planar3")
+    prm = dict(horizon=4, delay_steps=1, max_spheres=2, max_planes=1)
+    vm = NmpcController(planar, NmpcParams(codegen=False, **prm))
+    cg = NmpcController(planar, NmpcParams(codegen=True, cache_dir=str(tmp_path), **prm))
+    assert cg.problem.codegen_used and not vm.problem.codegen_used
+    libs = list(tmp_path.iterdir())  # type: ignore[attr-defined]
+    assert len(libs) == 1 and libs[0].suffix == ".so"
+    again = NmpcController(planar, NmpcParams(codegen=True, cache_dir=str(tmp_path), **prm))
+    assert again.problem.codegen_used and list(tmp_path.iterdir()) == libs  # type: ignore[attr-defined]
+    rng = np.random.default_rng(0)
+    w, p = rng.normal(size=vm.problem.nw), rng.normal(size=vm.problem._fn_sx.size1_in(1))
+    for a, b in zip(vm.problem.qp_data(w, p), cg.problem.qp_data(w, p), strict=True):
+        np.testing.assert_allclose(np.array(a), np.array(b), rtol=1e-12, atol=1e-12)
+
+
+def test_parameters_are_validated_with_typed_errors() -> None:
+    with pytest.raises(InvalidNmpcParameter, match="horizon"):
+        NmpcParams(horizon=0)
+    with pytest.raises(InvalidParameter, match="qp_solver"):
+        NmpcParams(qp_solver="osqp")
+    with pytest.raises(InvalidNmpcParameter, match="unknown"):
+        make_nmpc(ELFIN, {"horizn": 9}, T_S, 0)
+    with pytest.raises(InvalidNmpcParameter, match="pose_weights"):
+        NmpcController(ELFIN, NmpcParams(pose_weights=(1.0, 2.0), codegen=False))
+    ctrl = make_nmpc(ELFIN, {"codegen": False}, 0.05, 2)
+    assert (ctrl.params.horizon, ctrl.params.delay_steps, ctrl.period) == (9, 2, 0.05)
+    with pytest.raises(InvalidNmpcParameter, match="state"):
+        ctrl.step(ArmState(np.zeros(5), np.zeros(5), 0.0), HumanModel(), _elfin_task()[1])
