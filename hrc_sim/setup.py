@@ -21,6 +21,9 @@ setup(
     description="Simulated Elfin 5, scenarios, synthetic camera, bag replay.",
     license="BSD-3-Clause",
     entry_points={
-        "console_scripts": [],
+        "console_scripts": [
+            "bag_replay = hrc_sim.ros.bag_replay:main",
+            "bag_record = hrc_sim.ros.recorder:main",
+        ],
     },
 )

@@ -6,7 +6,7 @@ and hrc_sim subclass it), so a node catches one type around its conversions.
 
 from __future__ import annotations
 
-__all__ = ["HumanModelMessageError", "MessageError", "PointCloudMessageError"]
+__all__ = ["HumanModelMessageError", "MessageError", "ParameterError", "PointCloudMessageError"]
 
 
 class MessageError(ValueError):
@@ -34,3 +34,17 @@ class HumanModelMessageError(MessageError):
     """An hrc_interfaces/HumanModel with non-finite, negative or inconsistent fields."""
 
     msg_type = "hrc_interfaces/HumanModel"
+
+
+class ParameterError(ValueError):
+    """A node parameter (from a params file or the command line) is out of range.
+
+    Attributes:
+        node: the node's name.
+        problems: one ``"name: reason"`` entry per bad parameter.
+    """
+
+    def __init__(self, node: str, problems: list[str]) -> None:
+        self.node = node
+        self.problems = problems
+        super().__init__(f"node {node}: bad parameters: " + "; ".join(problems))

@@ -1,0 +1,130 @@
+"""bag_replay: publish the topics of a ROS 2 bag (MCAP or sqlite3) at the recorded rate.
+
+Messages are published as the recorded CDR bytes (no Python conversion); with ``restamp`` the
+header stamp of stamped messages is set to the publish time, so downstream age checks see a
+live camera. Loops if asked; otherwise exits when the bag is done.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Iterator
+from typing import Any
+
+import rclpy
+from hrc_perception.ros.errors import ParameterError
+from hrc_perception.ros.params import Param, declare_params, in_range, positive, string_list
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from hrc_sim.ros.bags import BagMessage, bag_topics, has_leading_header, read_bag, restamp_cdr
+from hrc_sim.ros.errors import BagError
+
+PARAMS = (
+    Param("bag", "", "Path of the bag directory (or its .mcap/.db3 file).", read_only=True,
+          check=lambda v: None if v else "must name a bag"),
+    Param("topics", [], "Topics to play (empty: all).", string_list, read_only=True),
+    Param("rate", 1.0, "Playback speed factor (1 = recorded rate).", positive),
+    Param("loop", False, "Start again at the end of the bag."),
+    Param("restamp", True, "Set header stamps to the publish time."),
+    Param("start_delay", 0.5, "Seconds to wait before the first message (discovery).",
+          in_range(0.0, 60.0)),
+)  # fmt: skip
+
+
+def message_class(msgtype: str) -> type:
+    """``pkg/msg/Name`` → the generated Python class."""
+    pkg, _, name = msgtype.split("/")
+    try:
+        return getattr(importlib.import_module(f"{pkg}.msg"), name)
+    except (ImportError, AttributeError):
+        raise BagError(f"message type {msgtype} is not installed") from None
+
+
+class BagReplay(Node):
+    """Publishes a bag's messages at their recorded spacing (scaled by ``rate``)."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("bag_replay", **node_kwargs)
+        self.p = declare_params(self, PARAMS)
+        topics = bag_topics(self.p["bag"])
+        wanted = self.p["topics"] or sorted(topics)
+        missing = sorted(set(wanted) - set(topics))
+        if missing:
+            raise BagError(f"{self.p['bag']}: topics {missing} not in bag (has {sorted(topics)})")
+        # Reliable, shallow: matches both sensor-data (best effort) and reliable subscribers.
+        qos = QoSProfile(depth=2, reliability=ReliabilityPolicy.RELIABLE)
+        self._pubs = {
+            t: self.create_publisher(message_class(topics[t][0]), t, qos) for t in wanted
+        }
+        self._stamped = {t: has_leading_header(topics[t][0]) for t in wanted}
+        self.topics = wanted
+        self.done = False
+        self.published = 0
+        self.passes = 0
+        self._it: Iterator[BagMessage] | None = None
+        self._next: BagMessage | None = None
+        self._t0_bag = 0
+        self._t0_wall = self.get_clock().now().nanoseconds + int(self.p["start_delay"] * 1e9)
+        self.create_timer(0.002, self._tick)
+        self.get_logger().info(f"replaying {self.p['bag']}: {', '.join(wanted)}")
+
+    def _start_pass(self, now_ns: int) -> None:
+        self._it = read_bag(self.p["bag"], self.topics)
+        self._next = next(self._it, None)
+        if self._next is None:
+            raise BagError(f"{self.p['bag']} has no messages on {self.topics}")
+        self._t0_bag, self._t0_wall = self._next.t_ns, now_ns
+        self.passes += 1
+
+    def _tick(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        if self.done or now < self._t0_wall:
+            return
+        if self._it is None:
+            self._start_pass(now)
+        rate = self.get_parameter("rate").value
+        while self._next is not None:
+            m = self._next
+            due = self._t0_wall + int((m.t_ns - self._t0_bag) / rate)
+            if due > now:
+                return
+            data = (
+                restamp_cdr(m.data, now)
+                if self.p["restamp"] and self._stamped[m.topic]
+                else m.data
+            )
+            self._pubs[m.topic].publish(data)
+            self.published += 1
+            self._next = next(self._it, None)
+        if self.get_parameter("loop").value:
+            self._start_pass(now)
+        else:
+            self.get_logger().info(f"bag done: {self.published} messages published")
+            self.done = True
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point (``ros2 run hrc_sim bag_replay --ros-args -p bag:=...``)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = BagReplay()
+        while rclpy.ok() and not node.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (BagError, ParameterError) as exc:
+        print(f"bag_replay: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,103 @@
+"""bag_replay publishes a real bag at its recorded rate (restamped), bag_record writes it back."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from hrc_perception.ros.conversions import (
+    arrays_to_pointcloud2,
+    pointcloud2_to_arrays,
+    sec_to_stamp,
+    stamp_to_sec,
+)
+from hrc_perception.ros.errors import ParameterError
+from hrc_sim.ros.bag_replay import BagReplay
+from hrc_sim.ros.bags import BagMessage, BagRecorder, read_bag, restamp_cdr
+from hrc_sim.ros.recorder import Recorder
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import String
+
+N, PERIOD_NS = 12, 33_333_333
+TOPIC = "/camera/camera/depth/color/points"
+
+
+def _cloud(i: int) -> PointCloud2:
+    xyz = np.full((48, 64, 3), float(i), np.float32)
+    return arrays_to_pointcloud2(xyz, frame_id="cam", stamp=sec_to_stamp(100.0 + i / 30))
+
+
+@pytest.fixture
+def bag(tmp_path):
+    with BagRecorder(tmp_path / "in") as rec:
+        rec.write_all(BagMessage(TOPIC, "sensor_msgs/msg/PointCloud2", 10**9 + i * PERIOD_NS,
+                                 serialize_message(_cloud(i))) for i in range(N))  # fmt: skip
+        rec.write_all(
+            [
+                BagMessage(
+                    "/note", "std_msgs/msg/String", 10**9, serialize_message(String(data="hi"))
+                )
+            ]
+        )
+    return tmp_path / "in"
+
+
+def test_restamp_rewrites_only_the_header_stamp():
+    raw = serialize_message(_cloud(3))
+    back = deserialize_message(restamp_cdr(raw, 1_700_000_000_123_456_789), PointCloud2)
+    assert (back.header.stamp.sec, back.header.stamp.nanosec) == (1_700_000_000, 123_456_789)
+    back.header.stamp = _cloud(3).header.stamp
+    assert back == _cloud(3)
+
+
+@pytest.mark.ros
+def test_replay_plays_every_topic_at_the_recorded_rate_restamped_and_is_recorded_again(
+    bag, tmp_path, ros_context
+):
+    replay = BagReplay(context=ros_context, parameter_overrides=[
+        Parameter("bag", value=str(bag)), Parameter("start_delay", value=0.3)])  # fmt: skip
+    rec = Recorder(context=ros_context, parameter_overrides=[
+        Parameter("output", value=str(tmp_path / "out")), Parameter("topics", value=[TOPIC])])  # fmt: skip
+    listener = Node("listener", context=ros_context)
+    got: list[tuple[float, PointCloud2]] = []
+    listener.create_subscription(
+        PointCloud2, TOPIC, lambda m: got.append((time.time(), m)), qos_profile_sensor_data
+    )
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (replay, rec, listener):
+        ex.add_node(n)
+    deadline = time.monotonic() + 10
+    while not replay.done and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.05)
+    for _ in range(10):
+        ex.spin_once(timeout_sec=0.02)
+    counts = rec.close()
+    ex.shutdown()
+    for n in (replay, rec, listener):
+        n.destroy_node()
+    assert replay.done and replay.published == N + 1
+    assert [pointcloud2_to_arrays(m)[0][0, 0, 0] for _, m in got] == list(range(N))  # fmt: skip
+    rx = np.array([t for t, _ in got])
+    assert np.median(np.diff(rx)) == pytest.approx(PERIOD_NS * 1e-9, abs=0.006)
+    stamps = np.array([stamp_to_sec(m.header.stamp) for _, m in got])
+    assert np.all(np.abs(stamps - rx) < 0.05)  # restamped to the publish time, not 100 s
+    assert counts[TOPIC] == N
+    assert len(list(read_bag(tmp_path / "out"))) == N
+
+
+@pytest.mark.ros
+def test_replay_refuses_a_bag_without_the_requested_topic_and_bad_rates(bag, ros_context):
+    from hrc_sim.ros.errors import BagError
+
+    with pytest.raises(BagError, match=r"topics \['/nope'\] not in bag"):
+        BagReplay(context=ros_context, parameter_overrides=[
+            Parameter("bag", value=str(bag)), Parameter("topics", value=["/nope"])])  # fmt: skip
+    with pytest.raises(ParameterError, match="rate: must be a finite number > 0"):
+        BagReplay(context=ros_context, parameter_overrides=[
+            Parameter("bag", value=str(bag)), Parameter("rate", value=-1.0)])  # fmt: skip
