@@ -91,9 +91,16 @@ class KinematicState:
         return point_jacobians_kernel(self.joint_axes, self.joint_origins, links, pts)[0]
 
     def point_jacobians(self, links: ArrayLike, points: ArrayLike) -> FloatArray:
-        """(k, 3, n) point Jacobians of k points, point j rigid on frame ``links[j]``."""
+        """(k, 3, n) point Jacobians of k points, point j rigid on frame ``links[j]``.
+
+        ``links`` may be one frame index for all points.
+        """
+        pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
         lk = np.ascontiguousarray(links, dtype=np.int64).reshape(-1)
-        pts = np.ascontiguousarray(points, dtype=np.float64).reshape(lk.shape[0], 3)
+        if lk.shape[0] == 1 and pts.shape[0] != 1:
+            lk = np.full(pts.shape[0], lk[0], dtype=np.int64)
+        if lk.shape[0] != pts.shape[0]:
+            raise KinematicsError(f"{lk.shape[0]} links for {pts.shape[0]} points")
         if lk.size and (lk.min() < 0 or lk.max() > self.robot.n + 1):
             raise KinematicsError(f"links {lk} must be frame indices in 0..{self.robot.n + 1}")
         return point_jacobians_kernel(self.joint_axes, self.joint_origins, lk, pts)

@@ -86,3 +86,11 @@ def test_batched_point_jacobians_equal_single_calls(robots, rng):
     batch = st.point_jacobians(links, pts)
     for k in range(3):
         np.testing.assert_array_equal(batch[k], st.point_jacobian(int(links[k]), pts[k]))
+
+
+def test_point_jacobians_accept_one_link_for_many_points(robots, rng):
+    st = robots["elfin5"].state(np.zeros(6))
+    pts = rng.normal(size=(4, 3))
+    batch = st.point_jacobians(3, pts)
+    assert batch.shape == (4, 3, 6)
+    np.testing.assert_array_equal(batch[2], st.point_jacobian(3, pts[2]))

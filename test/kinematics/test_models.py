@@ -140,7 +140,7 @@ def test_a_capsule_across_a_moving_joint_is_rejected(tmp_path):
 def test_broken_yaml_syntax_and_missing_files_are_model_errors(tmp_path):
     p = tmp_path / "broken.yaml"
     p.write_text("name: [unclosed\n")
-    with pytest.raises(InvalidRobotModel, match="broken.yaml.*not valid YAML"):
+    with pytest.raises(InvalidRobotModel, match=r"broken\.yaml.*not valid YAML"):
         load_robot(p)
     with pytest.raises(InvalidRobotModel, match="cannot read"):
         load_robot(tmp_path / "absent.yaml")

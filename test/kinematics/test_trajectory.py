@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 @given(st.floats(-3, 3), st.floats(-3, 3), st.floats(0.1, 10), st.floats(0.05, 0.5))
 def test_lspb_hits_the_endpoints_and_never_exceeds_its_peak_velocity(q0, q1, T, blend):
     t = np.linspace(-0.5, T + 0.5, 2001)
-    pos, vel, acc = lspb(q0, q1, T, t, blend_fraction=blend)
+    pos, vel, _ = lspb(q0, q1, T, t, blend_fraction=blend)
     np.testing.assert_allclose(lspb(q0, q1, T, 0.0, blend)[0], q0, atol=1e-12)
     np.testing.assert_allclose(lspb(q0, q1, T, T, blend)[0], q1, atol=1e-12)
     peak = abs(q1 - q0) / (T * (1 - blend))
@@ -31,6 +31,11 @@ def test_lspb_velocity_and_acceleration_are_derivatives_of_position():
         lspb([0.0, 1.0], [1.0, -2.0], 3.0, t + h)[0] - lspb([0.0, 1.0], [1.0, -2.0], 3.0, t - h)[0]
     ) / (2 * h)
     np.testing.assert_allclose(vel, fd, atol=1e-6)
+    fda = (
+        lspb([0.0, 1.0], [1.0, -2.0], 3.0, t + h)[1] - lspb([0.0, 1.0], [1.0, -2.0], 3.0, t - h)[1]
+    ) / (2 * h)
+    away = np.abs(t[:, None] - np.array([1.0, 2.0])).min(axis=1) > 1e-3  # blend switch points
+    np.testing.assert_allclose(acc[away], fda[away], atol=1e-5)
     assert pos.shape == (500, 2)
 
 
