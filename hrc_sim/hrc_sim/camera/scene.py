@@ -156,7 +156,7 @@ def default_objects(table_top_z_m: float = 0.0, *, distractor: bool = False) -> 
     ]
     if distractor:
         objs.append(
-            Box.from_bounds("cardboard", [-0.30, -0.65, z], [-0.12, -0.45, z + 0.15], CARDBOARD)
+            Box.from_bounds("cardboard", [0.18, 0.25, z], [0.32, 0.40, z + 0.12], CARDBOARD)
         )
     return tuple(objs)
 
