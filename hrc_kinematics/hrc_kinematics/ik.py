@@ -248,6 +248,28 @@ def _polish(robot: Robot, T: FloatArray, q: FloatArray, steps: int = 3) -> Float
     return q
 
 
+def _toward_seed(
+    robot: Robot, T: FloatArray, q: FloatArray, seed: FloatArray, tol: float
+) -> FloatArray:
+    """At a singular pose (infinitely many solutions) slide along the self-motion toward ``seed``.
+
+    Example: wrist singular (q5 = 0), where only q4 + q6 is fixed; the branch solver picks one
+    split, this moves to the split nearest the seed. Each move is polished and re-checked.
+    """
+    for _ in range(5):
+        _, sv, Vt = np.linalg.svd(robot.jacobian(q))
+        null = Vt[sv < 1e-6]  # (k, n) self-motion directions (linearized)
+        if null.shape[0] == 0:
+            return q
+        step = null.T @ (null @ (seed - q))
+        cand = _polish(robot, T, np.clip(q + step, robot.limits.lower, robot.limits.upper), 5)
+        ep, er = _errors(robot, T, cand, (0, 1, 2, 3, 4, 5))
+        if ep > tol or er > tol or np.linalg.norm(cand - seed) >= np.linalg.norm(q - seed) - 1e-12:
+            return q
+        q = cand
+    return q
+
+
 def solve_all(
     robot: Robot,
     T: ArrayLike,
@@ -365,5 +387,7 @@ def solve(
             "analytic",
         )
     q = min(sols, key=lambda s: float(np.linalg.norm(s - ref)))
+    if q_seed is not None:
+        q = _toward_seed(robot, _as_pose(T), q, ref, min(tol_pos, tol_rot))
     ep, er = _errors(robot, _as_pose(T), q, (0, 1, 2, 3, 4, 5))
     return IKResult(q, True, ep, er, f"{len(sols)} branch(es); nearest to seed", "analytic")

@@ -109,3 +109,19 @@ def test_ik_all_needs_a_spherical_wrist(robots):
 def test_ik_rejects_a_non_rigid_target(robots):
     with pytest.raises(KinematicsError, match="orthonormal"):
         robots["elfin5"].ik(np.diag([2.0, 1.0, 1.0, 1.0]))
+
+
+@pytest.mark.parametrize(
+    "q",
+    [
+        np.zeros(6),  # shoulder and wrist singular at once (arm straight up)
+        np.array([0.3, 0.4, 0.8, 0.2, 0.0, 0.1]),  # wrist singular: only q4 + q6 is fixed
+    ],
+)
+def test_ik_at_a_singular_pose_returns_the_solution_nearest_the_seed(robots, q):
+    robot = robots["elfin5"]
+    T = robot.fk(q)
+    res = robot.ik(T, q_seed=q)
+    assert res.success
+    np.testing.assert_allclose(res.q, q, atol=1e-8)
+    assert res.error_pos <= 1e-9 and res.error_rot <= 1e-9
