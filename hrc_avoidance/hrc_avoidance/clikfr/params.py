@@ -1,0 +1,162 @@
+"""CLIKFR parameters (thesis Table 5.4 meaning, SI units), validated once."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
+
+from hrc_avoidance.errors import InvalidParameter
+
+__all__ = ["THESIS_PRESET", "CLIKFRParams", "ObstacleVelocityTerm", "RowForm"]
+
+
+class ObstacleVelocityTerm(StrEnum):
+    """How the sphere row uses the obstacle velocity ċ (see :class:`SphereRows`)."""
+
+    CORRECT = "correct"  # n·(J q̇ − ċ) = ḋ_ref: the derived d/dt‖d‖ (our default)
+    THESIS = "thesis"  # b_f = −dᵀċ as printed under 4.23 (wrong sign: follows the obstacle)
+    IGNORE = "ignore"  # ċ = 0
+
+
+class RowForm(StrEnum):
+    """Whether safety rows are equalities (thesis 4.47) or one-sided (velocity damper)."""
+
+    EQUALITY = "equality"
+    INEQUALITY = "inequality"
+
+
+@dataclass(frozen=True)
+class CLIKFRParams:
+    """Parameters of :class:`~hrc_avoidance.clikfr.CLIKFR`.
+
+    Attributes:
+        damping: λ of the damped least squares (4.14, 4.42, 4.50), in the units of the
+            weighted normal matrix (m²/rad² for position rows). The thesis's λ = 100 was
+            used with millimetre Jacobians, i.e. λ ≈ 1e-4 here.
+        gain_position: K for the position error (1/s), 4.41. ``K·T`` must stay well below
+            1 for a discrete loop (the thesis's K = 10³ /s gives K·T = 33: unstable).
+        gain_orientation: K for the orientation error (1/s).
+        feedforward: add the reference twist ẋ_d (4.41).
+        sphere_center_distance_m: thesis d_s, the desired centre-line-to-centre distance.
+        sphere_clearance_m: desired surface gap; the row keeps
+            ``max(d_s, r_capsule + r_sphere + clearance)`` between centre line and centre.
+        sphere_gain: K_es (1/s), rate at which the row restores the distance.
+        sphere_alpha: α of the sigmoid weight 4.27 (dimensionless; thesis d_s/2.5 = 40).
+        activation_margin_m: the sigmoid is centred at ``d_s + margin + horizon·v_close``
+            instead of ``d_s`` (thesis: margin 0, horizon 0).
+        activation_horizon_s: widening of the activation distance per m/s of closing speed.
+        safety_weight: ρ, row weight = ρ·w (thesis: 1). ρ ≫ 1 makes safety rows dominate
+            the tracking rows when both are active.
+        obstacle_velocity: how ċ enters the sphere row.
+        row_form: safety rows as equalities (thesis) or one-sided inequalities.
+        plane_center_distance_m: thesis d_p (centre line to plane).
+        plane_clearance_m: desired surface gap to a plane.
+        plane_gain: rate (1/s) for the plane row; plane_alpha: α of 4.36.
+        joint_margin_rad: d_q of 4.30–4.32; joint_gain: rate (1/s) of the joint rows.
+        switch_threshold: w_t of Algorithm 4.1 step 5 (summed safety weight).
+        functional_redundancy: allow the switch to position-only (4.51–4.53).
+        delay_compensation: evaluate kinematics at the last command (where the arm will be
+            when the new command lands) and obstacles predicted τ_d periods ahead; off =
+            thesis: kinematics and integration from the measured, delayed joints.
+        limit_mode: "scale" keeps the direction of the velocity change when limiting
+            (then exact 4.57–4.59 clipping); "clip" is the thesis's per-joint clip only.
+    """
+
+    damping: float = 1e-4
+    gain_position: float = 8.0
+    gain_orientation: float = 8.0
+    feedforward: bool = True
+    sphere_center_distance_m: float = 0.0
+    sphere_clearance_m: float = 0.03
+    sphere_gain: float = 4.0
+    sphere_alpha: float = 40.0
+    activation_margin_m: float = 0.05
+    activation_horizon_s: float = 0.3
+    safety_weight: float = 100.0
+    obstacle_velocity: ObstacleVelocityTerm = ObstacleVelocityTerm.CORRECT
+    row_form: RowForm = RowForm.INEQUALITY
+    plane_center_distance_m: float = 0.0
+    plane_clearance_m: float = 0.02
+    plane_gain: float = 4.0
+    plane_alpha: float = 40.0
+    joint_margin_rad: float = 0.1
+    joint_gain: float = 4.0
+    switch_threshold: float = 0.1
+    functional_redundancy: bool = True
+    delay_compensation: bool = True
+    limit_mode: str = "scale"
+
+    def __post_init__(self) -> None:
+        nonneg = ("damping", "sphere_center_distance_m", "sphere_clearance_m",
+                  "activation_margin_m", "activation_horizon_s", "plane_center_distance_m",
+                  "plane_clearance_m", "joint_margin_rad", "switch_threshold")
+        positive = ("gain_position", "gain_orientation", "sphere_gain", "sphere_alpha",
+                    "safety_weight", "plane_gain", "plane_alpha", "joint_gain")
+        for name in nonneg + positive:
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise InvalidParameter(name, v, "must be a finite number")
+            if v < 0 or (name in positive and v == 0):
+                raise InvalidParameter(name, v, "must be > 0" if name in positive else "must be ≥ 0")
+            object.__setattr__(self, name, float(v))
+        try:
+            object.__setattr__(self, "obstacle_velocity", ObstacleVelocityTerm(self.obstacle_velocity))
+            object.__setattr__(self, "row_form", RowForm(self.row_form))
+        except ValueError as exc:
+            raise InvalidParameter("obstacle_velocity/row_form", str(exc), "unknown choice") from None
+        if self.limit_mode not in ("scale", "clip"):
+            raise InvalidParameter("limit_mode", self.limit_mode, "must be 'scale' or 'clip'")
+        for name in ("feedforward", "functional_redundancy", "delay_compensation"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidParameter(name, getattr(self, name), "must be true or false")
+
+    @classmethod
+    def from_mapping(cls, raw: Mapping[str, Any]) -> CLIKFRParams:
+        """Build from a scenario's ``controller.clikfr`` mapping (unknown keys are errors).
+
+        ``joint_limits`` (an object with lower/upper/velocity/acceleration) is passed
+        through by the runner and is not a parameter here.
+        """
+        known = {f.name for f in dataclasses.fields(cls)}
+        raw = {k: v for k, v in raw.items() if k != "joint_limits"}
+        unknown = set(raw) - known
+        if unknown:
+            name = sorted(unknown)[0]
+            raise InvalidParameter(name, raw[name], f"unknown CLIKFR parameter; known: {sorted(known)}")
+        return cls(**raw)
+
+
+#: CLIKFR as the thesis specifies it (Table 5.4, 4.22–4.27, 4.47–4.53), translated to SI:
+#: d_s = 100 mm centre-to-centre, d_p = 60 mm, α = 40 with the sigmoid centred at d_s,
+#: equality rows, the printed sign of b_f, kinematics and Euler integration from the
+#: measured (delayed) joints, per-joint clipping (4.57–4.59). The thesis's rows are
+#: ``dᵀJ q̇ = K_es·e_s + b_f`` in millimetres next to millimetre position rows: against those
+#: they weigh ‖d‖² ≈ (100 mm)² = 10⁴, and ``K_es·e_s/‖d‖`` is a rate gain of about
+#: 1/100 per second; hence safety_weight 1e4 and sphere_gain 0.01 (plane: 1/60). The pose
+#: gains are ours: the thesis's K = 10³/10⁴ is unstable at T = 33 ms.
+THESIS_PRESET: dict[str, Any] = {
+    "damping": 1e-4,
+    "sphere_center_distance_m": 0.10,
+    "sphere_clearance_m": 0.0,
+    "sphere_gain": 0.01,
+    "sphere_alpha": 40.0,
+    "activation_margin_m": 0.0,
+    "activation_horizon_s": 0.0,
+    "safety_weight": 1e4,
+    "obstacle_velocity": "thesis",
+    "row_form": "equality",
+    "plane_center_distance_m": 0.06,
+    "plane_clearance_m": 0.0,
+    "plane_gain": 0.017,
+    "plane_alpha": 40.0,
+    "joint_margin_rad": 0.1,
+    "joint_gain": 1.0,
+    "switch_threshold": 0.1,
+    "functional_redundancy": True,
+    "delay_compensation": False,
+    "limit_mode": "clip",
+}

@@ -1,0 +1,44 @@
+"""Tool pose tracking rows (thesis 4.41–4.42, 4.47 first block, 4.51–4.53)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hrc_kinematics.trajectory import pose_error
+
+from hrc_avoidance.clikfr.rows.base import FloatArray, Rows, StepContext
+
+__all__ = ["PoseTaskRows"]
+
+
+class PoseTaskRows(Rows):
+    r"""Closed-loop pose tracking: ``J q̇ = K e + ẋ_d`` (6 rows, equality).
+
+    .. math:: \begin{bmatrix} J_v \\ J_\omega \end{bmatrix} \dot q
+              = \begin{bmatrix} K_p e_p + v_d \\ K_o e_o + \omega_d \end{bmatrix}
+
+    ``e = [p_d − p; log(R_d Rᵀ)]`` (m, rad). With ``ctx.drop_orientation`` the three
+    orientation rows get weight 0 (position-only control law 4.51–4.53).
+
+    Attributes:
+        gain_position, gain_orientation: K (1/s); ``K·T < 1`` keeps the discrete loop stable.
+        feedforward: include ẋ_d.
+    """
+
+    size = 6
+    one_sided = False
+    names = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+    def __init__(self, gain_position: float, gain_orientation: float, feedforward: bool = True) -> None:
+        self.gain = np.array([gain_position] * 3 + [gain_orientation] * 3)
+        self.feedforward = feedforward
+
+    def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray) -> None:
+        """Rows from the tool Jacobian and the pose error at ``ctx.q``."""
+        A[:] = ctx.kin.jacobian
+        e = pose_error(ctx.pose_des, ctx.kin.tool)
+        b[:] = self.gain * e
+        if self.feedforward:
+            b += ctx.twist_des
+        w[:3] = 1.0
+        w[3:] = 0.0 if ctx.drop_orientation else 1.0
+        act[:] = 0.0

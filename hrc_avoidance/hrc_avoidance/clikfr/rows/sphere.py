@@ -1,0 +1,120 @@
+"""Sphere avoidance rows, one per obstacle sphere (thesis 4.16–4.28, 4.43–4.44)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hrc_kinematics.geometry import capsule_sphere
+
+from hrc_avoidance.clikfr.params import ObstacleVelocityTerm
+from hrc_avoidance.clikfr.rows.base import FloatArray, Rows, StepContext, sigmoid_weight
+from hrc_avoidance.errors import InvalidParameter
+
+__all__ = ["SphereRows"]
+
+
+class SphereRows(Rows):
+    r"""Keep every capsule centre line at least ``d_s`` from each sphere centre.
+
+    One row per (sphere, capsule) pair. For sphere ``i`` and capsule ``j`` the critical point
+    ``p`` is the closest point on the capsule axis (4.16–4.18); ``J_p`` is the linear
+    Jacobian of that point taken as rigid
+    on the capsule's link (exact for the distance rate: at the minimizing segment parameter
+    ``∂δ/∂t = 0``, or ``t`` is clamped at an end). With ``d = p − c``, ``δ = ‖d‖``, ``n = d/δ``:
+
+    .. math:: \frac{d}{dt}\tfrac12\|d\|^2 = d^T(J_p\dot q - \dot c)
+              \;\Rightarrow\; \dot\delta = n^T(J_p\dot q - \dot c)
+
+    The row is ``nᵀJ_p q̇ ≥ K_es(d_s − δ) + nᵀċ`` (one-sided; equality with
+    ``row_form=equality``), i.e. the distance rate is held at ``δ̇ ≥ K_es(d_s − δ)``: far
+    away it allows approach at ``K_es(δ − d_s)``, at ``δ = d_s`` no approach, closer it
+    pushes out. Deviations from the thesis, on purpose:
+
+    * The thesis writes ``ḟ = dᵀċ + J_f q̇`` (4.22) and ``b_f = −dᵀċ`` (4.23): the sign
+      of ċ is wrong for ``d = p − c`` (the row then *follows* an approaching obstacle),
+      and mixing ``K_es·e_s`` (m) with ``dᵀJ q̇`` (m²/s) has no consistent unit. We use
+      the unit normal (rows in m/s, like the position rows) and the derived sign
+      (``obstacle_velocity="thesis"`` reproduces the printed one).
+    * The thesis keeps one row per sphere, for the nearest capsule only (4.19–4.20). When
+      two links are close to one sphere the critical point then jumps between them every
+      period and the link that is not in the row is pushed into the sphere (seen on the
+      planar static-sphere run: −36 mm). A row per pair, with fixed row count, removes that.
+    * The weight 4.27 is centred at ``δ_act = d_s + margin + horizon·v_close`` instead of
+      ``d_s``, where ``v_close = max(0, −nᵀ(J_p q̇_prev − ċ))`` is the current closing
+      speed: with α = 40 the thesis's weight rises from 0.02 to 0.98 between 1.1·d_s and
+      0.9·d_s, a 20 mm band that a 60 mm/s obstacle plus the arm's own speed crosses in one
+      or two periods, so the row switches on too late to brake within the limits.
+
+    Attributes:
+        k: spheres handled (rows = k·m, sphere-major); rows of missing spheres are inactive.
+        m: capsules.
+        center_distance_m, clearance_m: ``d_s = max(center_distance, r_cap + r_sph + clearance)``.
+        gain: K_es (1/s).
+        alpha: α of 4.27.
+        margin_m, horizon_s: activation widening.
+        weight: ρ, the row weight at full activation.
+        velocity_term: how ċ enters ``b``.
+    """
+
+    one_sided = True
+
+    def __init__(self, k: int, n_capsules: int, *, center_distance_m: float, clearance_m: float,
+                 gain: float, alpha: float, margin_m: float, horizon_s: float, weight: float,
+                 velocity_term: ObstacleVelocityTerm, one_sided: bool = True) -> None:
+        if k < 0 or n_capsules < 1:
+            raise InvalidParameter("k", k, "needs k ≥ 0 spheres and at least one capsule")
+        self.k = int(k)
+        self.m = int(n_capsules)
+        self.size = self.k * self.m
+        self.names = tuple(f"sphere{i}.capsule{j}" for i in range(k) for j in range(n_capsules))
+        self.center_distance_m = center_distance_m
+        self.clearance_m = clearance_m
+        self.gain = gain
+        self.alpha = alpha
+        self.margin_m = margin_m
+        self.horizon_s = horizon_s
+        self.weight = weight
+        self.velocity_term = ObstacleVelocityTerm(velocity_term)
+        self.one_sided = one_sided
+        # Diagnostics of the last fill (for logs/tests): surface distance per row.
+        self.surface_distance = np.full(self.size, np.inf)
+        self._links = np.zeros(self.size, dtype=np.int64)
+
+    def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray) -> None:
+        """Rows for the first ``k`` spheres of ``ctx`` × every capsule (the rest inactive)."""
+        A[:] = 0.0
+        b[:] = 0.0
+        w[:] = 0.0
+        act[:] = 0.0
+        self.surface_distance[:] = np.inf
+        k = min(self.k, ctx.centers.shape[0])
+        if k == 0:
+            return
+        m = self.m
+        rs = ctx.sphere_radii[:k]
+        cs = capsule_sphere(ctx.seg_a, ctx.seg_b, ctx.cap_radii, ctx.centers[:k], rs)
+        # Row order sphere-major: row i·m + j is sphere i, capsule j.
+        n = cs.normal.transpose(1, 0, 2).reshape(k * m, 3)  # from the sphere toward the axis
+        pts = cs.point_on_axis.transpose(1, 0, 2).reshape(k * m, 3)
+        dist = cs.distance.T.reshape(k * m)
+        r_cap = np.tile(ctx.cap_radii, k)
+        r_sph = np.repeat(rs, m)
+        links = np.tile(ctx.cap_links, k)
+        delta = dist + r_cap + r_sph  # centre line to centre
+        Jp = ctx.kin.point_jacobians(links, pts)  # (k·m, 3, n)
+        R = k * m
+        A[:R] = np.einsum("ri,rin->rn", n, Jp)
+        vel = np.repeat(ctx.sphere_vel[:k], m, axis=0)
+        n_cdot = np.einsum("ri,ri->r", n, vel)
+        d_s = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
+        rate = self.gain * (d_s - delta)
+        if self.velocity_term is ObstacleVelocityTerm.CORRECT:
+            rate = rate + n_cdot
+        elif self.velocity_term is ObstacleVelocityTerm.THESIS:
+            rate = rate - n_cdot
+        b[:R] = rate
+        closing = np.maximum(0.0, -(A[:R] @ ctx.dq_prev - n_cdot))
+        activation = d_s + self.margin_m + self.horizon_s * closing
+        sig = sigmoid_weight(delta, activation, self.alpha)
+        act[:R] = sig
+        w[:R] = self.weight * sig
+        self.surface_distance[:R] = dist

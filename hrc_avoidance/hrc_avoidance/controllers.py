@@ -1,0 +1,88 @@
+"""Controller registry: ``make_controller(name, robot, params)`` for the runner, CLI and nodes.
+
+Add a controller with :func:`register_controller` (NMPC registers ``"nmpc"`` here). A
+factory takes ``(robot, params, period, delay_samples)`` and returns a
+:class:`~hrc_avoidance.interface.Controller`; ``params`` is the scenario's mapping for that
+controller and the factory validates it. The runner adds ``params["joint_limits"]`` (an
+object with ``lower``, ``upper``, ``velocity``, ``acceleration`` arrays: the arm's limits),
+which a factory should use instead of ``robot.limits`` when present.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from hrc_avoidance.errors import UnknownController
+from hrc_avoidance.interface import Controller
+
+__all__ = ["Factory", "available_controllers", "make_controller", "register_controller"]
+
+Factory = Callable[[Any, Mapping[str, Any], float, int], Controller]
+_FACTORIES: dict[str, Factory] = {}
+
+
+def register_controller(name: str, factory: Factory) -> None:
+    """Register ``factory`` under ``name`` (replacing an earlier one)."""
+    _FACTORIES[name] = factory
+
+
+def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
+    from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams
+
+    return CLIKFR(robot, CLIKFRParams.from_mapping(params), period=period, delay_samples=delay,
+                  joint_limits=params.get("joint_limits"))
+
+
+def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
+    from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams
+    from hrc_avoidance.clikfr.params import THESIS_PRESET
+
+    merged = {**THESIS_PRESET, **params}
+    ctrl = CLIKFR(robot, CLIKFRParams.from_mapping(merged), period=period, delay_samples=delay,
+                  joint_limits=params.get("joint_limits"))
+    ctrl.name = "clikfr_thesis"
+    return ctrl
+
+
+def _none(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
+    from hrc_avoidance.tracking import TrackingController, TrackingParams
+
+    return TrackingController(robot, TrackingParams.from_mapping(params), period=period,
+                              delay_samples=delay, joint_limits=params.get("joint_limits"))
+
+
+def _nmpc(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
+    from hrc_avoidance.nmpc import make_nmpc  # type: ignore[import-not-found]
+
+    return make_nmpc(robot, params, period, delay)  # type: ignore[no-any-return]
+
+
+register_controller("clikfr", _clikfr)
+register_controller("clikfr_thesis", _clikfr_thesis)
+register_controller("none", _none)
+
+
+def available_controllers() -> list[str]:
+    """Names :func:`make_controller` accepts (``nmpc`` once hrc_avoidance.nmpc exists)."""
+    names = set(_FACTORIES)
+    try:
+        import importlib.util
+
+        if importlib.util.find_spec("hrc_avoidance.nmpc") is not None:
+            names.add("nmpc")
+    except (ImportError, ValueError):
+        pass
+    return sorted(names)
+
+
+def make_controller(
+    name: str, robot: Any, params: Mapping[str, Any] | None = None, *, period: float = 1.0 / 30.0,
+    delay_samples: int = 0,
+) -> Controller:
+    """Build the controller registered as ``name`` for ``robot``."""
+    if name == "nmpc" and name not in _FACTORIES and "nmpc" in available_controllers():
+        register_controller("nmpc", _nmpc)
+    if name not in _FACTORIES:
+        raise UnknownController(name, available_controllers())
+    return _FACTORIES[name](robot, dict(params or {}), period, delay_samples)

@@ -1,0 +1,177 @@
+"""Simulated arm with command delay and command limits (thesis 3.20–3.23, 4.57–4.59).
+
+The arm takes one joint-position command per period. Before a command is applied it is
+limited (4.57–4.59), in this order:
+
+1. position: ``q_c ← clip(q_c, lower, upper)`` (4.57);
+2. velocity: ``v = (q_c − q_prev)/T`` clipped to ``±v_max`` and to the *braking bound*, the
+   largest speed toward a position limit from which the joint can still stop at ``a_max``
+   before reaching it (4.58; without it an acceleration-limited joint overshoots 4.57);
+3. acceleration: ``a = (v − v_prev)/T`` clipped to ``±a_max`` (4.59); the applied command is
+   ``q_prev + T·(v_prev + T·a)``.
+
+``q_prev`` and ``v_prev`` are those of the previously *applied* command. The actual joints
+follow the applied commands with a delay of ``τ_d`` periods (3.20):
+``θ_a(t+1) = θ_c(t+1−τ_d)``, where ``θ_c(t+1)`` is the command issued at step ``t``. The
+reported joint velocity and acceleration are backward differences of the actual positions,
+which is what a position-controlled robot's encoders give.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from hrc_avoidance.interface import ArmState
+from numpy.typing import NDArray
+
+from hrc_sim.errors import InvalidArmParameters
+
+__all__ = ["ArmLimits", "DelayedArm"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _ro(a: FloatArray) -> FloatArray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class ArmLimits:
+    """Joint limits of the simulated arm (rad, rad/s, rad/s², each (n,)), thesis 3.21–3.23."""
+
+    lower: FloatArray
+    upper: FloatArray
+    velocity: FloatArray
+    acceleration: FloatArray
+
+    def __post_init__(self) -> None:
+        arrs = [np.asarray(getattr(self, k), dtype=float).reshape(-1) for k in self._keys()]
+        n = arrs[0].size
+        if any(a.size != n for a in arrs) or n == 0:
+            raise InvalidArmParameters(f"limits must be four equal-length vectors, got {[a.size for a in arrs]}")
+        if not all(np.all(np.isfinite(a)) for a in arrs):
+            raise InvalidArmParameters("limits must be finite")
+        if np.any(arrs[0] >= arrs[1]):
+            raise InvalidArmParameters(f"lower limits must be below upper: {arrs[0]} vs {arrs[1]}")
+        if np.any(arrs[2] <= 0) or np.any(arrs[3] <= 0):
+            raise InvalidArmParameters("velocity and acceleration limits must be positive")
+        for k, a in zip(self._keys(), arrs, strict=True):
+            object.__setattr__(self, k, _ro(a))
+
+    @staticmethod
+    def _keys() -> tuple[str, ...]:
+        return ("lower", "upper", "velocity", "acceleration")
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.lower.size)
+
+    @classmethod
+    def from_robot(cls, robot: object) -> ArmLimits:
+        """Take the limits of an ``hrc_kinematics`` robot (``robot.limits``)."""
+        lim = robot.limits  # type: ignore[attr-defined]
+        return cls(lim.lower, lim.upper, lim.velocity, lim.acceleration)
+
+
+def braking_speed(distance: FloatArray, a_max: FloatArray, period: float) -> FloatArray:
+    """Largest speed (≥ 0) toward a limit ``distance`` away that still stops before it (rad/s).
+
+    After moving ``v·T`` this period the joint stops within ``Σ_k (v − k·a·T)·T ≤ v²/(2a)``
+    (speed falling by ``a·T`` per period), so ``v·T + v²/(2a) ≤ distance`` is enough:
+    ``v = a·(−T + √(T² + 2·distance/a))``. The bound is invariant: if ``v`` meets it now,
+    ``v − a·T`` meets it next period, so 4.59 never has to break 4.57.
+    """
+    x = np.maximum(distance, 0.0)
+    T = period
+    return a_max * (-T + np.sqrt(T * T + 2.0 * x / a_max))
+
+
+class DelayedArm:
+    """A position-controlled arm: limited commands, ``τ_d``-period delay (thesis 3.20–3.23).
+
+    Attributes:
+        limits: joint limits applied to every command.
+        period: control period T (s).
+        delay: τ_d, number of whole periods between a command and its execution.
+        clamp_events: number of commands changed by the limits so far.
+    """
+
+    def __init__(
+        self, q0: FloatArray, limits: ArmLimits, *, period: float = 1.0 / 30.0, delay: int = 0
+    ) -> None:
+        if not (np.isfinite(period) and period > 0):
+            raise InvalidArmParameters(f"period must be a positive number of seconds, got {period}")
+        if int(delay) != delay or delay < 0:
+            raise InvalidArmParameters(f"delay must be a whole number of periods ≥ 0, got {delay}")
+        self.limits = limits
+        self.period = float(period)
+        self.delay = int(delay)
+        self.reset(q0)
+
+    def reset(self, q0: FloatArray) -> None:
+        """Put the arm at rest at ``q0`` (clipped into the position limits)."""
+        q0 = np.asarray(q0, dtype=float).reshape(-1)
+        if q0.size != self.limits.n or not np.all(np.isfinite(q0)):
+            raise InvalidArmParameters(f"q0 must be {self.limits.n} finite angles, got {q0}")
+        if np.any(q0 < self.limits.lower) or np.any(q0 > self.limits.upper):
+            raise InvalidArmParameters(f"q0 {q0} is outside the position limits")
+        self.k = 0
+        self.clamp_events = 0
+        self._cmd_q = q0.copy()  # last applied command
+        self._cmd_v = np.zeros_like(q0)
+        # Commands waiting to be executed: θ_a(t+1) = θ_c(t+1−τ_d).
+        self._queue: deque[FloatArray] = deque(q0.copy() for _ in range(self.delay))
+        self._q = q0.copy()
+        self._dq = np.zeros_like(q0)
+        self._ddq = np.zeros_like(q0)
+
+    # Public API.
+
+    @property
+    def state(self) -> ArmState:
+        """Measured joint state now (positions, backward-difference velocities, time)."""
+        return ArmState(q=self._q.copy(), dq=self._dq.copy(), t=self.k * self.period)
+
+    @property
+    def ddq(self) -> FloatArray:
+        """Backward-difference joint acceleration of the actual joints (rad/s²)."""
+        return self._ddq.copy()
+
+    @property
+    def last_command(self) -> FloatArray:
+        """The last applied (limited) position command (rad)."""
+        return self._cmd_q.copy()
+
+    def limit_command(self, q_cmd: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Apply 4.57–4.59 to ``q_cmd`` against the last applied command; returns (q, v)."""
+        lim, T = self.limits, self.period
+        q_c = np.clip(np.asarray(q_cmd, dtype=float), lim.lower, lim.upper)  # 4.57
+        v = (q_c - self._cmd_q) / T
+        v_up = np.minimum(lim.velocity, braking_speed(lim.upper - self._cmd_q, lim.acceleration, T))
+        v_lo = -np.minimum(lim.velocity, braking_speed(self._cmd_q - lim.lower, lim.acceleration, T))
+        v = np.clip(v, v_lo, v_up)  # 4.58 (+ braking bound so 4.57 holds under 4.59)
+        a = np.clip((v - self._cmd_v) / T, -lim.acceleration, lim.acceleration)  # 4.59
+        v = self._cmd_v + a * T
+        return self._cmd_q + v * T, v
+
+    def step(self, q_cmd: FloatArray) -> ArmState:
+        """Apply one position command and advance one period; returns the new measured state."""
+        q_cmd = np.asarray(q_cmd, dtype=float).reshape(-1)
+        if q_cmd.size != self.limits.n or not np.all(np.isfinite(q_cmd)):
+            raise InvalidArmParameters(f"command must be {self.limits.n} finite angles, got {q_cmd}")
+        q_new, v_new = self.limit_command(q_cmd)
+        if np.max(np.abs(q_new - q_cmd)) > 1e-12:
+            self.clamp_events += 1
+        self._cmd_q, self._cmd_v = q_new, v_new
+        self._queue.append(q_new)
+        q_next = self._queue.popleft()
+        dq_next = (q_next - self._q) / self.period
+        self._ddq = (dq_next - self._dq) / self.period
+        self._q, self._dq = q_next, dq_next
+        self.k += 1
+        return self.state

@@ -1,0 +1,175 @@
+"""Closed-loop offline run: controller + delayed arm + scripted obstacles (thesis 5.2).
+
+``run_scenario`` builds the robot, the start configuration, the LSPB reference, the arm and
+the controller from a :class:`~hrc_sim.scenarios.Scenario` and steps them at the scenario
+period until the goal is reached or ``max_time_s`` runs out. The controller is any
+:class:`~hrc_avoidance.interface.Controller` from :func:`hrc_avoidance.controllers.make_controller`
+(or passed in), called only through ``reset`` and ``step``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.interface import Controller, Mode
+from hrc_kinematics import load_robot
+from hrc_kinematics.trajectory import LinePoseReference, pose_error
+from numpy.typing import NDArray
+
+from hrc_sim.arm import ArmLimits, DelayedArm
+from hrc_sim.errors import InvalidScenario
+from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached, surface_distance
+from hrc_sim.scenarios import Scenario
+
+__all__ = ["RunResult", "arm_limits", "run_scenario", "start_configuration"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Metrics plus the recorded traces of one run (for plots).
+
+    Attributes:
+        metrics: the run's numbers.
+        t: (N,) sample times (s); q, dq, ddq: (N, n) actual joint traces.
+        distance: (N,) closest surface distance (m) at each sample.
+        mode: (N,) controller mode per step (``Mode`` values; first sample "start").
+        step_time_s: (N−1,) controller compute time per step.
+        limits: the arm's limits; centers: (N, k, 3) sphere centres per sample.
+    """
+
+    metrics: RunMetrics
+    t: FloatArray
+    q: FloatArray
+    dq: FloatArray
+    ddq: FloatArray
+    distance: FloatArray
+    mode: tuple[str, ...]
+    step_time_s: FloatArray
+    limits: ArmLimits
+    centers: FloatArray
+    scenario: Scenario
+    robot: Any
+
+
+def arm_limits(robot: Any, scenario: Scenario) -> ArmLimits:
+    """The robot's limits with the scenario's overrides (scalars broadcast to every joint)."""
+    n = robot.n
+    base = {k: np.array(getattr(robot.limits, k), dtype=float) for k in ("lower", "upper", "velocity", "acceleration")}
+    for k, v in scenario.limits.items():
+        base[k] = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+    return ArmLimits(**base)
+
+
+def start_configuration(robot: Any, scenario: Scenario, limits: ArmLimits) -> FloatArray:
+    """``task.start.q`` or the IK solution of the start pose nearest the seed."""
+    if scenario.start_q is not None:
+        q0 = np.asarray(scenario.start_q, dtype=float)
+        if q0.size != robot.n:
+            raise InvalidScenario(scenario.source, "task.start.q", f"needs {robot.n} angles")
+    else:
+        res = robot.ik(scenario.start_pose, q_seed=scenario.ik_seed)
+        if not res.success or res.q is None:
+            raise InvalidScenario(scenario.source, "task.start", f"start pose has no IK solution: {res.message}")
+        q0 = np.asarray(res.q, dtype=float)
+    if np.any(q0 < limits.lower) or np.any(q0 > limits.upper):
+        raise InvalidScenario(scenario.source, "task.start", f"start configuration {q0} is outside the joint limits")
+    return q0
+
+
+def run_scenario(
+    scenario: Scenario,
+    controller: str | Controller = "clikfr",
+    *,
+    max_time_s: float | None = None,
+    robot: Any = None,
+) -> RunResult:
+    """Run one scenario closed-loop and measure it (thesis 5.2)."""
+    robot = robot if robot is not None else load_robot(scenario.robot)
+    limits = arm_limits(robot, scenario)
+    q0 = start_configuration(robot, scenario, limits)
+    T, delay = scenario.period_s, scenario.delay_samples
+    reference = LinePoseReference(robot.fk(q0), scenario.goal_pose, scenario.duration_s)
+    if isinstance(controller, str):
+        name = controller
+        params = dict(scenario.controllers.get(name, {}))
+        params["joint_limits"] = limits
+        ctrl = make_controller(name, robot, params, period=T, delay_samples=delay)
+    else:
+        ctrl, name = controller, getattr(controller, "name", type(controller).__name__)
+    arm = DelayedArm(q0, limits, period=T, delay=delay)
+    state = arm.state
+    ctrl.reset(state)
+
+    t_max = scenario.max_time_s if max_time_s is None else max_time_s
+    n_steps = int(np.ceil(t_max / T - 1e-9))
+    goal = scenario.goal_pose
+    ts, qs, dqs, ddqs, dist, modes, centers = [], [], [], [], [], [], []
+    step_times = np.empty(n_steps)
+
+    def record(mode: str) -> None:
+        st = robot.state(state.q)
+        obs = scenario.obstacles_at(state.t)
+        ts.append(state.t)
+        qs.append(state.q)
+        dqs.append(state.dq)
+        ddqs.append(arm.ddq)
+        dist.append(surface_distance(st.capsule_segments, st.capsule_radii, obs))
+        modes.append(mode)
+        centers.append(obs.centers.copy())
+
+    record("start")
+    reached_at: float | None = None
+    clock = time.perf_counter
+    k = 0
+    for k in range(n_steps):
+        obs = scenario.obstacles_at(state.t)
+        t0 = clock()
+        cmd = ctrl.step(state, obs, reference)
+        step_times[k] = clock() - t0
+        state = arm.step(cmd.q)
+        record(str(cmd.mode.value if isinstance(cmd.mode, Mode) else cmd.mode))
+        e = pose_error(goal, robot.fk(state.q))
+        if goal_reached(float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:])),
+                        scenario.tolerance_position_m, scenario.tolerance_orientation_rad):
+            reached_at = state.t
+            break
+    step_times = step_times[: k + 1]
+    q_arr, dq_arr, ddq_arr = np.array(qs), np.array(dqs), np.array(ddqs)
+    d_arr = np.array(dist)
+    e = pose_error(goal, robot.fk(state.q))
+    i_min = int(np.argmin(d_arr)) if d_arr.size else 0
+    mode_arr = modes[1:]
+    metrics = RunMetrics(
+        scenario=scenario.name,
+        robot=scenario.robot,
+        controller=name,
+        speed_mm_s=scenario.speed_mm_s,
+        delay_samples=delay,
+        reached=reached_at is not None,
+        normalized_time=None if reached_at is None else reached_at / scenario.duration_s,
+        min_distance_m=float(d_arr[i_min]),
+        compute_time_s=float(step_times.sum()),
+        step_time_p50_s=float(np.median(step_times)),
+        step_time_p99_s=float(np.percentile(step_times, 99)),
+        position_error_m=float(np.linalg.norm(e[:3])),
+        orientation_error_rad=float(np.linalg.norm(e[3:])),
+        limit_violations=count_limit_violations(q_arr, dq_arr, ddq_arr, limits),
+        reference=scenario.reference_for(scenario.speed_mm_s, delay),
+        duration_s=scenario.duration_s,
+        simulated_time_s=float(state.t),
+        steps=len(step_times),
+        clamp_events=arm.clamp_events,
+        position_only_fraction=float(np.mean([m == Mode.POSITION_ONLY.value for m in mode_arr])) if mode_arr else 0.0,
+        min_distance_time_s=float(ts[i_min]),
+    )
+    return RunResult(
+        metrics=metrics, t=np.array(ts), q=q_arr, dq=dq_arr, ddq=ddq_arr, distance=d_arr,
+        mode=tuple(modes), step_time_s=step_times, limits=limits,
+        centers=np.array(centers), scenario=scenario, robot=robot,
+    )
