@@ -159,8 +159,7 @@ class SyntheticD415:
         """Render the scene at time ``t`` (s) into an organized RGB-D frame with ground truth."""
         K = self.intrinsics
         H, W = K.shape
-        T_cb = np.linalg.inv(self.T_base_camera)
-        shapes = [transform_shape(s, T_cb[:3, :3], T_cb[:3, 3]) for s in scene.shapes(t)]
+        shapes = self._optical_shapes(scene, t)
         tbuf, labels, cos_inc = self._cast(shapes)
 
         rng = np.random.default_rng([int(self.seed) % 2**63, round(t * 1e6) % 2**63])
@@ -227,7 +226,38 @@ class SyntheticD415:
             table_plane=scene.table_plane,
         )
 
+    def ray_parameters(
+        self, scene: Scene, t: float = 0.0, *, reference: bool = False
+    ) -> tuple[FloatArray, NDArray[np.int16]]:
+        """Noise-free ray parameters (H, W) (m along unit rays, inf: no hit) and shape indices.
+
+        ``reference=True`` uses the numpy closed forms of :mod:`shapes` instead of the
+        compiled kernel (same result; kept to check and benchmark the kernel).
+        """
+        shapes = self._optical_shapes(scene, t)
+        if not reference:
+            tbuf, labels, _ = self._cast(shapes)
+            return tbuf, labels
+        H, W = self.intrinsics.shape
+        tbuf = np.full((H, W), np.inf)
+        labels = np.full((H, W), -1, dtype=np.int16)
+        for i, s in enumerate(shapes):
+            rect = self._rect(s)
+            if rect is None:
+                continue
+            v0, v1, u0, u1 = rect
+            tt = s.intersect(self._rd[v0:v1, u0:u1])
+            sub = tbuf[v0:v1, u0:u1]
+            closer = tt < sub
+            sub[closer] = tt[closer]
+            labels[v0:v1, u0:u1][closer] = i
+        return tbuf, labels
+
     # Private methods.
+
+    def _optical_shapes(self, scene: Scene, t: float) -> list[Shape]:
+        T_cb = np.linalg.inv(self.T_base_camera)
+        return [transform_shape(s, T_cb[:3, :3], T_cb[:3, 3]) for s in scene.shapes(t)]
 
     def _rect(self, shape: Shape) -> tuple[int, int, int, int] | None:
         """Pixel rectangle (v0, v1, u0, u1) covering the shape's bounding box, or None."""
