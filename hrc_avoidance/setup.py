@@ -21,6 +21,8 @@ setup(
     description="CLIKFR and NMPC collision avoidance.",
     license="BSD-3-Clause",
     entry_points={
-        "console_scripts": [],
+        "console_scripts": [
+            "avoidance_node = hrc_avoidance.ros.avoidance_node:main",
+        ],
     },
 )

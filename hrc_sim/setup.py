@@ -22,6 +22,7 @@ setup(
     license="BSD-3-Clause",
     entry_points={
         "console_scripts": [
+            "sim_node = hrc_sim.ros.sim_node:main",
             "bag_replay = hrc_sim.ros.bag_replay:main",
             "bag_record = hrc_sim.ros.recorder:main",
         ],

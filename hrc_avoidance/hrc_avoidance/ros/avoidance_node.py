@@ -1,0 +1,210 @@
+"""avoidance_node: a 30 Hz loop — joint states + human model + task → guarded joint commands.
+
+Safety at the ROS boundary: a human model older than ``max_model_age`` (or none yet), or
+joint states older than ``joint_state_timeout``, makes the node brake at the acceleration
+limits to a stop (mode ``stopping`` then ``stopped``); it resumes when both are fresh again,
+with the reference clock paused while stopped. Every command is clamped to the limits.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import numpy as np
+import rclpy
+import yaml
+from geometry_msgs.msg import PoseStamped
+from hrc_kinematics.trajectory import LinePoseReference, pose_error
+from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
+from hrc_perception.ros.conversions import human_model_from_msg, sec_to_stamp
+from hrc_perception.ros.errors import MessageError, ParameterError
+from hrc_perception.ros.params import Param, declare_params, in_range, one_of, positive
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
+
+from hrc_avoidance.controllers import available_controllers, make_controller
+from hrc_avoidance.interface import ArmState, Command, Mode
+from hrc_avoidance.ros.conversions import (
+    capsule_markers,
+    joint_command_to_msg,
+    joint_state_to_arrays,
+    pose_from_msg,
+    status_to_msg,
+)  # fmt: skip
+from hrc_avoidance.ros.safety import brake_step, clamp_command
+from hrc_interfaces.msg import AvoidanceStatus
+from hrc_interfaces.msg import HumanModel as HumanModelMsg
+from hrc_kinematics import load_robot
+
+
+def _poses(v: Any) -> str | None:
+    ok = isinstance(v, list) and len(v) >= 6 and len(v) % 6 == 0 and np.isfinite(v).all()
+    return None if ok else f"must be 6k finite numbers [x, y, z, roll, pitch, yaw]..., got {v!r}"
+
+
+PARAMS = (
+    Param("robot", "elfin5", "Robot model name or file.", read_only=True),
+    Param("controller", "clikfr", "Controller: " + ", ".join(available_controllers()),
+          one_of(*available_controllers()), read_only=True),
+    Param("controller_config", "", "Optional YAML mapping of controller parameters.", read_only=True),
+    Param("rate_hz", 30.0, "Control rate (Hz).", in_range(1.0, 500.0), read_only=True),
+    Param("delay_samples", 0, "Command delay of the arm in periods (τ_d).", read_only=True),
+    Param("poses", [0.4, 0.1, 0.3, np.pi, 0.0, np.pi / 2], "Task poses, 6 per pose "
+          "[x, y, z (m), roll, pitch, yaw (rad)] in the base frame, visited in turn.", _poses),
+    Param("cycle", False, "Start again at the first pose after the last one."),
+    Param("duration", 4.0, "Reference duration (s) of each move.", positive),
+    Param("tolerance_position", 0.005, "Goal reached below this tool position error (m).", positive),
+    Param("tolerance_orientation", 0.05, "… and this orientation error (rad).", positive),
+    Param("max_model_age", 0.1, "Brake when the human model is older than this (s).", positive),
+    Param("joint_state_timeout", 0.1, "Brake when joint states are older than this (s).", positive),
+)  # fmt: skip
+
+
+class AvoidanceNode(Node):
+    """CLIKFR/NMPC avoidance behind the ROS topics of the hrc graph."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("avoidance_node", **node_kwargs)
+        self.p = declare_params(self, PARAMS)
+        self.robot = load_robot(self.p["robot"])
+        self.T = 1.0 / self.p["rate_hz"]
+        cfg = (
+            yaml.safe_load(open(self.p["controller_config"]))
+            if self.p["controller_config"]
+            else {}
+        )
+        self.ctrl = make_controller(self.p["controller"], self.robot, cfg or {}, period=self.T,
+                                    delay_samples=int(self.p["delay_samples"]))  # fmt: skip
+        self.names = list(self.robot.joint_names)
+        self.model, self.js, self.js_rx = None, None, -np.inf
+        self.q_cmd = self.v_cmd = None
+        self.reference, self.t_ref, self.goal_index, self.goal_reached = None, 0.0, 0, False
+        self.running = False
+        cmd_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+        self.pub_cmd = self.create_publisher(JointState, "/hrc/joint_command", cmd_qos)
+        self.pub_status = self.create_publisher(AvoidanceStatus, "/hrc/status", 10)
+        self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/arm", 1)
+        self.create_subscription(JointState, "/joint_states", self._on_js, cmd_qos)
+        self.create_subscription(HumanModelMsg, "/hrc/human_model", self._on_model, 2)
+        self.create_subscription(PoseStamped, "/hrc/goal", self._on_goal, 2)
+        self.create_timer(self.T, self._tick)
+        self.get_logger().info(f"{self.ctrl.name} at {self.p['rate_hz']} Hz on {self.robot.name}")
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _pose(self, i: int) -> np.ndarray:
+        v = np.asarray(self.get_parameter("poses").value, float)[6 * i : 6 * i + 6]
+        return homogeneous(rpy_to_matrix(v[3:]), v[:3])
+
+    def _start_move(self, T_goal: np.ndarray) -> None:
+        self.reference = LinePoseReference(self.robot.fk(self.q_cmd), T_goal, self.p["duration"])
+        self.t_ref, self.goal_reached = 0.0, False
+
+    def _on_js(self, msg: JointState) -> None:
+        try:
+            self.js = joint_state_to_arrays(msg, self.names)
+        except MessageError as exc:
+            self.get_logger().warning(f"dropped: {exc}", throttle_duration_sec=1.0)
+            return
+        self.js_rx = self._now()
+        if self.q_cmd is None:  # first state: commands start from where the arm is
+            self.q_cmd, self.v_cmd = self.js[0].copy(), np.zeros(len(self.names))
+            self._start_move(self._pose(0))
+
+    def _on_model(self, msg: HumanModelMsg) -> None:
+        try:
+            model = human_model_from_msg(msg)
+            if model.frame != self.robot.base_frame:
+                raise MessageError(
+                    f"frame {model.frame!r} is not the base {self.robot.base_frame!r}"
+                )
+        except MessageError as exc:
+            self.get_logger().warning(f"dropped: {exc}", throttle_duration_sec=1.0)
+            return
+        self.model = model
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        try:
+            T_goal = pose_from_msg(msg, self.robot.base_frame)
+        except MessageError as exc:
+            self.get_logger().warning(f"dropped goal: {exc}")
+            return
+        if self.q_cmd is not None:
+            self._start_move(T_goal)
+
+    def _tick(self) -> None:
+        if self.q_cmd is None:
+            return  # no joint state yet: nothing to hold
+        now = self._now()
+        age = now - self.model.stamp if self.model is not None else np.inf
+        fresh = (
+            age <= self.p["max_model_age"] and now - self.js_rx <= self.p["joint_state_timeout"]
+        )
+        if fresh:
+            state = ArmState(q=self.js[0], dq=self.js[1], t=self.t_ref)
+            if not self.running:
+                self.ctrl.reset(state)
+                self.running = True
+            cmd = self.ctrl.step(state, self.model, self.reference)
+            q, v = clamp_command(cmd.q, self.q_cmd, self.v_cmd, self.robot.limits, self.T)
+            self.t_ref += self.T
+        else:
+            self.running = False
+            q, v = brake_step(self.q_cmd, self.v_cmd, self.robot.limits, self.T)
+            mode = Mode.STOPPING if np.any(v != 0) else Mode.STOPPED
+            cmd = Command(q=q, dq=v, mode=mode, min_distance=float("nan"))
+        self.q_cmd, self.v_cmd = q, v
+        stamp = sec_to_stamp(now)
+        self.pub_cmd.publish(joint_command_to_msg(self.names, q, v, stamp))
+        e = pose_error(self.reference.goal, self.robot.fk(self.js[0]))
+        ep, er = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+        if (
+            not self.goal_reached
+            and ep < self.p["tolerance_position"]
+            and er < self.p["tolerance_orientation"]
+        ):
+            self._next_goal()
+        self.pub_status.publish(status_to_msg(
+            cmd, controller=self.ctrl.name, frame=self.robot.base_frame, stamp=stamp,
+            position_error=ep, orientation_error=er, model_age=age, goal_reached=self.goal_reached,
+        ))  # fmt: skip
+        st = self.robot.state(self.js[0])
+        self.pub_markers.publish(capsule_markers(st.capsule_segments, st.capsule_radii,
+                                                 self.robot.base_frame, stamp))  # fmt: skip
+
+    def _next_goal(self) -> None:
+        n = len(self.get_parameter("poses").value) // 6
+        if self.goal_index + 1 < n or self.get_parameter("cycle").value:
+            self.goal_index = (self.goal_index + 1) % n
+            self._start_move(self._pose(self.goal_index))
+        else:
+            self.goal_reached = True
+            self.get_logger().info("goal reached")
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point (``ros2 run hrc_avoidance avoidance_node``)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = AvoidanceNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as exc:
+        print(f"avoidance_node: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

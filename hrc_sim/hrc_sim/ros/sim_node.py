@@ -1,0 +1,124 @@
+"""sim_node: the simulated Elfin 5 — joint commands in, delayed and limited motion, joint states out.
+
+Each period the newest ``/hrc/joint_command`` (or the last one, if none arrived) goes through
+the :class:`hrc_sim.arm.DelayedArm` core (limits 4.57–4.59, τ_d delay) and the measured state
+is published on ``/joint_states``. Optionally a synthetic D415 renders the scripted person and
+publishes organized PointCloud2 frames (decimated like the RealSense decimation filter).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from typing import Any
+
+import numpy as np
+import rclpy
+from hrc_avoidance.ros.conversions import joint_command_to_msg, joint_state_to_arrays
+from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
+from hrc_perception.ros.errors import MessageError, ParameterError
+from hrc_perception.ros.params import Param, declare_params, in_range
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState, PointCloud2
+
+from hrc_kinematics import load_robot
+from hrc_sim.arm import ArmLimits, DelayedArm
+
+PARAMS = (
+    Param("robot", "elfin5", "Robot model name or file.", read_only=True),
+    Param("rate_hz", 30.0, "Control rate (Hz) of the arm.", in_range(1.0, 1000.0), read_only=True),
+    Param("delay_samples", 0, "Command delay τ_d in periods.", read_only=True,
+          check=lambda v: None if isinstance(v, int) and v >= 0 else f"must be an int >= 0, got {v!r}"),
+    Param("q0", [0.0, -0.6, 1.2, 0.0, 1.0, 0.0], "Start joint positions (rad).", read_only=True),
+    Param("camera", False, "Also publish synthetic D415 clouds of the scripted person.", read_only=True),
+    Param("camera_rate_hz", 30.0, "Synthetic camera frame rate (Hz).", in_range(1.0, 90.0), read_only=True),
+    Param("camera_decimation", 4, "Pixel decimation of the 640x480 camera (1, 2, 4).", read_only=True,
+          check=lambda v: None if v in (1, 2, 4) else f"must be 1, 2 or 4, got {v!r}"),
+    Param("camera_frame", "camera_color_optical_frame", "frame_id of the clouds.", read_only=True),
+)  # fmt: skip
+
+
+class SimNode(Node):
+    """Simulated arm (and optional camera) on the hrc topics."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("sim_node", **node_kwargs)
+        self.p = declare_params(self, PARAMS)
+        self.robot = load_robot(self.p["robot"])
+        self.names = list(self.robot.joint_names)
+        self.T = 1.0 / self.p["rate_hz"]
+        q0 = np.asarray(self.p["q0"], dtype=float)
+        if q0.shape != (self.robot.n,):
+            raise ParameterError(
+                self.get_name(), [f"q0: needs {self.robot.n} angles, got {q0.size}"]
+            )
+        self.arm = DelayedArm(q0, ArmLimits.from_robot(self.robot), period=self.T,
+                              delay=self.p["delay_samples"])  # fmt: skip
+        self.q_target = q0.copy()
+        self.commands = 0
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+        self.pub_js = self.create_publisher(JointState, "/joint_states", qos)
+        self.create_subscription(JointState, "/hrc/joint_command", self._on_command, qos)
+        self.create_timer(self.T, self._tick)
+        if self.p["camera"]:
+            self._setup_camera()
+        self.t0 = self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            self.q_target, _ = joint_state_to_arrays(msg, self.names, need_velocity=True)
+        except MessageError as exc:
+            self.get_logger().warning(f"dropped: {exc}", throttle_duration_sec=1.0)
+            return
+        self.commands += 1
+
+    def _tick(self) -> None:
+        state = self.arm.step(self.q_target)
+        stamp = sec_to_stamp(self.get_clock().now().nanoseconds * 1e-9)
+        self.pub_js.publish(joint_command_to_msg(self.names, state.q, state.dq, stamp))
+
+    def _setup_camera(self) -> None:
+        from hrc_sim.camera import SyntheticD415, default_scene
+
+        k = self.p["camera_decimation"]
+        cam = SyntheticD415(seed=0)
+        i = cam.intrinsics
+        small = dataclasses.replace(i, width=i.width // k, height=i.height // k, fx=i.fx / k,
+                                    fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
+        self.camera = SyntheticD415(intrinsics=small, seed=0)
+        self.scene = default_scene()
+        self.pub_cloud = self.create_publisher(
+            PointCloud2, "/camera/camera/depth/color/points", QoSProfile(depth=2)
+        )
+        self.create_timer(1.0 / self.p["camera_rate_hz"], self._camera_tick)
+
+    def _camera_tick(self) -> None:
+        now = self.get_clock().now().nanoseconds * 1e-9
+        frame = self.camera.render(self.scene, t=now - self.t0)
+        self.pub_cloud.publish(arrays_to_pointcloud2(
+            frame.xyz, frame.rgb, frame_id=self.p["camera_frame"], stamp=sec_to_stamp(now)))  # fmt: skip
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point (``ros2 run hrc_sim sim_node``)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as exc:
+        print(f"sim_node: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
