@@ -25,8 +25,12 @@ def _mat4(A, B, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def state_kernel(q, pre, axes, post, tool, cap_frames, cap_offsets):  # pragma: no cover - compiled
-    """All frames, joint axes/origins (world), tool Jacobian (thesis 4.8) and capsule segments."""
+def state_kernel(q, mats, axes, cap_frames, cap_offsets):  # pragma: no cover - compiled
+    """All frames, joint axes/origins (world), tool Jacobian (thesis 4.8) and capsule segments.
+
+    ``mats`` (2n+1, 4, 4) packs pre_1..pre_n, post_1..post_n and the tool (one argument
+    instead of three keeps the call overhead down).
+    """
     n = q.shape[0]
     frames = np.zeros((n + 2, 4, 4))
     axes_w = np.empty((n, 3))
@@ -38,7 +42,7 @@ def state_kernel(q, pre, axes, post, tool, cap_frames, cap_offsets):  # pragma: 
     tmp = np.empty((4, 4))
     Rj[3, 3] = 1.0
     for i in range(n):
-        _mat4(frames[i], pre[i], Tj)
+        _mat4(frames[i], mats[i], Tj)
         kx, ky, kz = axes[i, 0], axes[i, 1], axes[i, 2]
         for r in range(3):
             axes_w[i, r] = Tj[r, 0] * kx + Tj[r, 1] * ky + Tj[r, 2] * kz
@@ -56,8 +60,8 @@ def state_kernel(q, pre, axes, post, tool, cap_frames, cap_offsets):  # pragma: 
         Rj[2, 1] = kz * ky * v + kx * s
         Rj[2, 2] = c + kz * kz * v
         _mat4(Tj, Rj, tmp)
-        _mat4(tmp, post[i], frames[i + 1])
-    _mat4(frames[n], tool, frames[n + 1])
+        _mat4(tmp, mats[n + i], frames[i + 1])
+    _mat4(frames[n], mats[2 * n], frames[n + 1])
     jac = np.empty((6, n))
     pe = frames[n + 1, :3, 3]
     for i in range(n):

@@ -61,13 +61,7 @@ class KinematicState:
 
     def __init__(self, robot: Robot, q: FloatArray) -> None:
         frames, jac, axes_w, origins_w, segs = state_kernel(
-            q,
-            robot._pre,
-            robot._axes,
-            robot._post,
-            robot._tool,
-            robot._cap_frames,
-            robot._cap_offsets,
+            q, robot._mats, robot._axes, robot._cap_frames, robot._cap_offsets
         )
         self.robot = robot
         self.q = _ro(q)
@@ -134,6 +128,9 @@ class Robot:
         self._axes = np.ascontiguousarray(model.axes, dtype=np.float64)
         self._post = np.ascontiguousarray(model.post, dtype=np.float64)
         self._tool = np.ascontiguousarray(model.tool, dtype=np.float64)
+        self._mats = np.ascontiguousarray(
+            np.concatenate([self._pre, self._post, self._tool[None]])
+        )
         self._cap_frames = np.array(
             [[c.frame_a, c.frame_b] for c in model.capsules], dtype=np.int64
         ).reshape(-1, 2)
@@ -220,82 +217,47 @@ class Robot:
         shape = (self.n,) if size is None else (size, self.n)
         return rng.uniform(lo, hi, size=shape)
 
+    def _segments(self, q: FloatArray) -> FloatArray:
+        return state_kernel(q, self._mats, self._axes, self._cap_frames, self._cap_offsets)[4]
+
     def _resolve_capsule_links(self, model: RobotModel) -> tuple[CapsuleSpec, ...]:
-        """Find (and check) the frame each capsule segment is rigid on, numerically."""
+        """Find (and check) the frame each capsule segment is rigid on, numerically.
+
+        ``moved`` = the last joint that moves an endpoint; the segment is rigid on frame
+        ``moved`` iff that frame's point Jacobian predicts both endpoints' motion (central
+        differences). A capsule across a moving joint fails that check.
+        """
         if not model.capsules:
             return ()
         rng = np.random.default_rng(0)
+        h = 1e-6
         out = []
         for i, c in enumerate(model.capsules):
             q0 = self.random_q(rng)
-            seg0 = state_kernel(
-                q0,
-                self._pre,
-                self._axes,
-                self._post,
-                self._tool,
-                self._cap_frames,
-                self._cap_offsets,
-            )[4][i]
+            seg0 = self._segments(q0)[i]
             moved = 0
             for j in range(self.n):
                 q1 = q0.copy()
                 q1[j] += 0.3
-                seg1 = state_kernel(
-                    q1,
-                    self._pre,
-                    self._axes,
-                    self._post,
-                    self._tool,
-                    self._cap_frames,
-                    self._cap_offsets,
-                )[4][i]
-                if np.abs(seg1 - seg0).max() > 1e-12:
+                if np.abs(self._segments(q1)[i] - seg0).max() > 1e-12:
                     moved = j + 1
-            # rigid on frame `moved` iff the point Jacobian of that frame predicts both endpoints
-            _frames, _jac, axes_w, origins_w, segs = state_kernel(
-                q0,
-                self._pre,
-                self._axes,
-                self._post,
-                self._tool,
-                self._cap_frames,
-                self._cap_offsets,
+            _, _, axes_w, origins_w, _ = state_kernel(
+                q0, self._mats, self._axes, self._cap_frames, self._cap_offsets
             )
-            h = 1e-6
-            for e in range(2):
-                Jp = point_jacobians_kernel(
-                    axes_w, origins_w, np.array([moved], dtype=np.int64), segs[i, e : e + 1].copy()
-                )[0]
-                for j in range(self.n):
-                    qp, qm = q0.copy(), q0.copy()
-                    qp[j] += h
-                    qm[j] -= h
-                    sp = state_kernel(
-                        qp,
-                        self._pre,
-                        self._axes,
-                        self._post,
-                        self._tool,
-                        self._cap_frames,
-                        self._cap_offsets,
-                    )[4][i, e]
-                    sm = state_kernel(
-                        qm,
-                        self._pre,
-                        self._axes,
-                        self._post,
-                        self._tool,
-                        self._cap_frames,
-                        self._cap_offsets,
-                    )[4][i, e]
-                    if np.abs((sp - sm) / (2 * h) - Jp[:, j]).max() > 1e-6:
-                        raise InvalidRobotModel(
-                            model.source,
-                            f"capsules[{i}].frames",
-                            f"capsule {c.name!r} between frames {c.frame_a} and {c.frame_b} spans a moving "
-                            f"joint: it is not rigid on any single link",
-                        )
+            Jp = point_jacobians_kernel(
+                axes_w, origins_w, np.full(2, moved, dtype=np.int64), seg0.copy()
+            )
+            for j in range(self.n):
+                dq = np.zeros(self.n)
+                dq[j] = h
+                fd = (self._segments(q0 + dq)[i] - self._segments(q0 - dq)[i]) / (2 * h)  # (2, 3)
+                if np.abs(fd - Jp[:, :, j]).max() > 1e-6:
+                    raise InvalidRobotModel(
+                        model.source,
+                        f"capsules[{i}].frames",
+                        f"capsule {c.name!r} between frames {c.frame_a} and {c.frame_b} spans a "
+                        "moving joint: it is not rigid on any single link",
+                    )
             if c.link not in (-1, moved) and not (c.link == self.n + 1 and moved == self.n):
                 raise InvalidRobotModel(
                     model.source,

@@ -153,3 +153,12 @@ def test_capsule_behind_a_plane_is_negative():
 def test_shape_mismatch_is_rejected():
     with pytest.raises(ValueError, match="expected"):
         capsule_sphere(np.zeros((2, 3)), np.zeros((3, 3)), [0.1, 0.1], np.zeros((1, 3)), [0.1])
+
+
+def test_empty_inputs_give_empty_results():
+    assert capsule_sphere(
+        np.zeros((3, 3)), np.ones((3, 3)), 0.05, np.zeros((0, 3)), np.zeros(0)
+    ).distance.shape == (3, 0)
+    assert capsule_sphere(
+        np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros((2, 3)), 0.1
+    ).distance.shape == (0, 2)
