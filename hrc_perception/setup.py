@@ -21,6 +21,8 @@ setup(
     description="Point cloud to human model.",
     license="BSD-3-Clause",
     entry_points={
-        "console_scripts": [],
+        "console_scripts": [
+            "perception_node = hrc_perception.ros.perception_node:main",
+        ],
     },
 )

@@ -1,0 +1,94 @@
+"""perception_node: newest PointCloud2 → human model (planes + spheres) and its markers.
+
+Sensor-data QoS with depth 1 keeps only the newest camera frame: while one frame is being
+processed, older ones are overwritten rather than queued, so the model is never behind.
+The robot's own points are not removed here (the synthetic camera does not render the arm).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import PointCloud2
+from visualization_msgs.msg import MarkerArray
+
+from hrc_interfaces.msg import HumanModel as HumanModelMsg
+from hrc_perception.config import PerceptionConfig, load_config
+from hrc_perception.errors import PerceptionError
+from hrc_perception.pipeline import Perception
+from hrc_perception.ros.conversions import cloud_from_msg, human_markers, human_model_to_msg
+from hrc_perception.ros.errors import MessageError, ParameterError
+from hrc_perception.ros.params import Param, declare_params
+
+PARAMS = (
+    Param("config", "", "Perception preset name or YAML path (empty: built-in defaults).",
+          read_only=True),
+    Param("markers", True, "Publish MarkerArray /hrc/markers/human."),
+)  # fmt: skip
+
+
+class PerceptionNode(Node):
+    """Wraps :class:`hrc_perception.pipeline.Perception` on the camera topic."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("perception_node", **node_kwargs)
+        self.p = declare_params(self, PARAMS)
+        try:
+            cfg = load_config(self.p["config"]) if self.p["config"] else PerceptionConfig()
+        except PerceptionError as exc:
+            raise ParameterError(self.get_name(), [f"config: {exc}"]) from None
+        self.perception = Perception(cfg)
+        self.frames = 0
+        qos = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
+                         durability=qos_profile_sensor_data.durability)  # fmt: skip
+        self.create_subscription(
+            PointCloud2, "/camera/camera/depth/color/points", self._on_cloud, qos
+        )
+        self.pub_model = self.create_publisher(HumanModelMsg, "/hrc/human_model", 2)
+        self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/human", 1)
+        self.get_logger().info(f"perception with config {cfg.source!r}, base {cfg.base_frame}")
+
+    def _on_cloud(self, msg: PointCloud2) -> None:
+        t0 = time.perf_counter()
+        try:
+            cloud = cloud_from_msg(msg)
+            model = self.perception.process(cloud)
+        except (MessageError, PerceptionError) as exc:
+            self.get_logger().warning(f"dropped frame: {exc}", throttle_duration_sec=1.0)
+            return
+        out = human_model_to_msg(model)
+        out.timing_names.append("node_total")
+        out.timing_values.append(time.perf_counter() - t0)
+        self.pub_model.publish(out)
+        self.frames += 1
+        if self.get_parameter("markers").value:
+            self.pub_markers.publish(human_markers(model, msg.header.stamp))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console entry point (``ros2 run hrc_perception perception_node``)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PerceptionNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as exc:
+        print(f"perception_node: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
