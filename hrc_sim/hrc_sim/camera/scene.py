@@ -83,6 +83,12 @@ class Scene:
                 "table",
                 f"table_bounds_xy must be (x_min, x_max, y_min, y_max), got {self.table_bounds_xy}",
             )
+        if self.person is not None and abs(self.person.floor_z_m - self.floor_z_m) > 1e-9:
+            raise InvalidScene(
+                "person",
+                f"stands on z = {self.person.floor_z_m} m but the floor is at "
+                f"{self.floor_z_m} m (table_top_z_m − table_height_m)",
+            )
         object.__setattr__(self, "objects", tuple(self.objects))
         for obj in self.objects:
             if not isinstance(obj, Box | Cylinder | Capsule):
