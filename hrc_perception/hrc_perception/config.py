@@ -62,7 +62,14 @@ class PerceptionConfig:
         min_skin_thickness_m: a skin blob whose RMS distance to its own best plane is below this
             is a flat surface (poster, desk), not a limb.
         min_person_voxels: a person cluster has at least this many voxels.
+        max_person_voxels: a bigger cluster is a wall or a cluttered desk: voxels count surface
+            area (at 20 mm, 2500 voxels = 1 m², a whole body seen from the front), independent of
+            the distance to the camera.
         max_people: keep at most this many person clusters (largest first).
+        require_torso: a person cluster must hold a torso plane (near-vertical, at least
+            ``min_plane_inliers`` voxels spanning ``min_plane_extent_m`` both ways); rejects
+            skin-coloured objects (globes, bottles, boxes). Turn off when only an arm can enter
+            the workspace.
         segmentation: ``"euclidean"`` (voxel connectivity) or ``"region_growing"``
             (thesis Algorithm 3.1 on voxels, k-NN PCA normals).
         rg_k / rg_angle_deg / rg_curvature: Algorithm 3.1 parameters (thesis: 10, 10°, 0.05).
@@ -102,15 +109,17 @@ class PerceptionConfig:
     max_skin_extent_m: float = 0.8
     min_skin_thickness_m: float = 0.004
     min_person_voxels: int = 40
+    max_person_voxels: int = 4000
     max_people: int = 1
+    require_torso: bool = True
     segmentation: str = "euclidean"
     rg_k: int = 10
     rg_angle_deg: float = 10.0
     rg_curvature: float = 0.05
-    plane_threshold_m: float = 0.03
-    plane_iterations: int = 128
-    min_plane_inliers: int = 60
-    min_plane_extent_m: float = 0.2
+    plane_threshold_m: float = 0.015
+    plane_iterations: int = 200
+    min_plane_inliers: int = 120
+    min_plane_extent_m: float = 0.25
     max_plane_tilt_deg: float = 45.0
     plane_tolerance_m: float = 0.03
     sphere_radius_m: float = 0.06
@@ -118,10 +127,10 @@ class PerceptionConfig:
     limb_radius_m: float = 0.045
     sphere_margin_m: float = 0.01
     max_spheres: int = 40
-    track_gate_m: float = 0.15
+    track_gate_m: float = 0.08
     track_max_missed: int = 3
-    track_meas_noise_m: float = 0.01
-    track_accel_noise: float = 4.0
+    track_meas_noise_m: float = 0.02
+    track_accel_noise: float = 2.0
     background_dilate_voxels: int = 1
     source: str = "<defaults>"
 
@@ -176,7 +185,8 @@ class PerceptionConfig:
                 raise InvalidConfig(src, name, f"must be >= 0, got {v}")
         counts = {
             "pixel_stride": 1, "min_cluster_voxels": 1,
-            "min_skin_voxels": 1, "min_person_voxels": 1, "max_people": 1, "rg_k": 3,
+            "min_skin_voxels": 1, "min_person_voxels": 1, "max_person_voxels": 1, "max_people": 1,
+            "rg_k": 3,
             "plane_iterations": 1, "min_plane_inliers": 3, "sphere_min_voxels": 1,
             "max_spheres": 1, "track_max_missed": 0, "background_dilate_voxels": 0,
         }  # fmt: skip
@@ -184,6 +194,12 @@ class PerceptionConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo_:
                 raise InvalidConfig(src, name, f"must be an integer >= {lo_}, got {v!r}")
+        if not isinstance(self.require_torso, bool):
+            raise InvalidConfig(
+                src, "require_torso", f"must be true or false, got {self.require_torso!r}"
+            )
+        if self.max_person_voxels < self.min_person_voxels:
+            raise InvalidConfig(src, "max_person_voxels", "must be >= min_person_voxels")
         if self.cluster_gap_voxels not in (1, 2):
             raise InvalidConfig(
                 src, "cluster_gap_voxels", f"must be 1 or 2, got {self.cluster_gap_voxels!r}"

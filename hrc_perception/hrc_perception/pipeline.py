@@ -84,6 +84,8 @@ class FrameDebug:
         visible_centers: (k, 3) sphere centres before the conservative push-back.
         n_valid: valid points in the (strided) input.
         dropped_voxels: voxels dropped by Algorithm 3.2 as small groups.
+        pixel: (N,) flat index of each point in the strided grid (organized input), else -1.
+        stride: the pixel stride used.
     """
 
     points: FloatArray
@@ -97,6 +99,8 @@ class FrameDebug:
     visible_centers: FloatArray
     n_valid: int
     dropped_voxels: int
+    pixel: NDArray[np.int64]
+    stride: int
 
 
 @dataclass(frozen=True)
@@ -110,8 +114,10 @@ class FrameResult:
 
 def crop_to_workspace(
     cloud: Cloud, cfg: PerceptionConfig
-) -> tuple[FloatArray, NDArray[np.uint8] | None, int]:
-    """Valid points inside the workspace box, in the base frame; (points, rgb, n_valid).
+) -> tuple[FloatArray, NDArray[np.uint8] | None, int, NDArray[np.int64]]:
+    """Valid points inside the workspace box, in the base frame; (points, rgb, n_valid, index).
+
+    ``index`` is each point's flat index in the (strided) input.
 
     Organized clouds are strided by ``cfg.pixel_stride`` first (cheap index arithmetic).
     Invalid (NaN) points fail the box test by themselves.
@@ -137,7 +143,7 @@ def crop_to_workspace(
     p = np.stack([cols[1], cols[2], cols[0]], axis=1)
     n_valid = int(np.count_nonzero(np.isfinite(xyz[:, 2]))) if cloud.organized else xyz.shape[0]
     idx = np.nonzero(m)[0]
-    return p[idx].astype(np.float64), (None if rgb is None else rgb[idx]), n_valid
+    return p[idx].astype(np.float64), (None if rgb is None else rgb[idx]), n_valid, idx
 
 
 def _segment_distance(points: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
@@ -153,7 +159,7 @@ def learn_background(clouds: Sequence[Cloud], cfg: PerceptionConfig) -> Backgrou
     dims = grid_dims(cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
     ids = [np.zeros(0, dtype=np.int64)]
     for c in clouds:
-        p, _, _ = crop_to_workspace(c, cfg)
+        p, _, _, _ = crop_to_workspace(c, cfg)
         ids.append(voxel_ids(p, cfg.workspace_min, cfg.voxel_size_m, dims))
     all_ids = dilate_ids(np.unique(np.concatenate(ids)), dims, cfg.background_dilate_voxels)
     return Background(
@@ -200,14 +206,14 @@ def perceive_frame(
     tm: dict[str, float] = {}
     t0 = clock()
     mode = _resolve_seeding(cloud, cfg)
-    pts, rgb, n_valid = crop_to_workspace(cloud, cfg)
+    pts, rgb, n_valid, pix = crop_to_workspace(cloud, cfg)
     if robot_segments is not None and pts.shape[0]:
         seg = np.asarray(robot_segments, dtype=float).reshape(-1, 2, 3)
         rad = np.asarray(robot_radii, dtype=float).reshape(-1)
         if rad.shape[0] != seg.shape[0]:
             raise InvalidCloud(f"robot_radii {rad.shape} does not match segments {seg.shape}")
         far = np.all(_segment_distance(pts, seg[:, 0], seg[:, 1]) > rad + robot_margin_m, axis=1)
-        pts = pts[far]
+        pts, pix = pts[far], pix[far]
         rgb = None if rgb is None else rgb[far]
     t1 = clock()
     tm["crop"] = t1 - t0
@@ -224,7 +230,7 @@ def perceive_frame(
         )
         if is_bg.any():
             keep_pts = ~is_bg[grid.point_voxel]
-            pts = pts[keep_pts]
+            pts, pix = pts[keep_pts], pix[keep_pts]
             rgb = None if rgb is None else rgb[keep_pts]
             grid = voxelize(pts, cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
     t2 = clock()
@@ -271,11 +277,8 @@ def perceive_frame(
         else:
             cand = np.nonzero(big)[0]
             groups = [np.nonzero(labels == c)[0] for c in cand]
-        groups = [g for g in groups if g.size >= cfg.min_person_voxels]
+        groups = [g for g in groups if cfg.min_person_voxels <= g.size <= cfg.max_person_voxels]
         groups.sort(key=lambda g: -g.size)
-        people = groups[: cfg.max_people]
-        for i, g in enumerate(people):
-            person[g] = i
     t5 = clock()
     tm["seed"] = t5 - t4
     rng = np.random.default_rng(seed)
@@ -284,18 +287,27 @@ def perceive_frame(
     planes: list[Plane] = []
     sphere_sets: list[tuple[FloatArray, FloatArray, FloatArray, int]] = []
     t_plane = 0.0
-    for i, g in enumerate(people):
+    for g in groups:
+        if len(people) >= cfg.max_people:
+            break
         ta = clock()
         P = grid.centroids[g]
         fit = fit_plane_mlesac(
             P, cfg.plane_threshold_m, cfg.plane_iterations, rng, up=_UP,
             max_tilt_deg=cfg.max_plane_tilt_deg,
         )  # fmt: skip
-        if (
+        torso = (
             fit is not None
             and int(fit.inliers.sum()) >= cfg.min_plane_inliers
             and float(fit.extent.min()) >= cfg.min_plane_extent_m
-        ):
+        )
+        if not torso and cfg.require_torso:
+            t_plane += clock() - ta
+            continue  # a skin-coloured object on the table, not a person
+        person[g] = len(people)
+        people.append(g)
+        if torso:
+            assert fit is not None
             n, d = orient_toward(fit.normal, fit.offset, robot)
             planes.append(Plane(n, d - cfg.plane_tolerance_m, int(fit.inliers.sum())))
             plane_inl[g[fit.inliers]] = True
@@ -313,7 +325,6 @@ def perceive_frame(
         )  # fmt: skip
         sphere_sets.append((sf.centers, sf.radii, sf.visible_centers, sf.dropped))
         tm["spheres"] = tm.get("spheres", 0.0) + clock() - tb
-        _ = i
     tm["plane"] = t_plane
     tm.setdefault("spheres", 0.0)
     if sphere_sets:
@@ -333,7 +344,7 @@ def perceive_frame(
     )  # fmt: skip
     debug = FrameDebug(
         pts, skin_pts, grid, labels, person, plane_inl, seed_vox, tuple(blobs), vis, n_valid,
-        dropped,
+        dropped, pix if cloud.organized else np.full(pts.shape[0], -1), cfg.pixel_stride,
     )  # fmt: skip
     return FrameResult(model, debug, owner.astype(np.int64))
 

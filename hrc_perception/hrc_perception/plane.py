@@ -45,7 +45,7 @@ def fit_plane_mlesac(
     up: FloatArray | None = None,
     max_tilt_deg: float = 90.0,
     em_steps: int = 3,
-    max_score_points: int = 256,
+    max_score_points: int = 512,
 ) -> PlaneFit | None:
     """Fit one plane to (N, 3) points; None when fewer than 3 points or no valid hypothesis.
 

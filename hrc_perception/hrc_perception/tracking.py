@@ -48,7 +48,11 @@ class SphereTracker:
     """
 
     def __init__(
-        self, gate_m: float, max_missed: int, meas_noise_m: float, accel_noise: float
+        self,
+        gate_m: float,
+        max_missed: int,
+        meas_noise_m: float,
+        accel_noise: float,
     ) -> None:
         if gate_m <= 0 or max_missed < 0 or meas_noise_m <= 0 or accel_noise <= 0:
             raise ValueError(

@@ -15,3 +15,5 @@ workspace_min: [1.2, -1.45, 0.15]
 workspace_max: [3.6, 1.45, 2.1]
 base_frame: corridor_floor
 max_people: 5
+# Kinect v1 depth noise at 2–3 m is 1–2 cm (not the D415's 2–5 mm): a wider plane inlier band.
+plane_threshold_m: 0.03
