@@ -1,0 +1,26 @@
+"""``hrc launch CONFIG``: start a node graph from YAML (one process per node, SHM Fast DDS)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _run(args: argparse.Namespace) -> int:
+    from hrc_bringup.launcher import GraphConfigError, load_graph, run_graph
+
+    try:
+        specs, dom = load_graph(args.config)
+    except GraphConfigError as exc:
+        print(f"error: {exc}")
+        return 2
+    return run_graph(specs, domain_id=args.domain_id if args.domain_id is not None else dom,
+                     timeout_s=args.timeout)  # fmt: skip
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``hrc launch``."""
+    p = sub.add_parser("launch", help="start a node graph from a YAML config")
+    p.add_argument("config", help="graph YAML (nodes: module, params, remap, on_exit)")
+    p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
+    p.add_argument("--timeout", type=float, default=None, help="stop after this many seconds")
+    p.set_defaults(func=_run)

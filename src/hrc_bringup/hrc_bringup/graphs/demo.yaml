@@ -1,0 +1,20 @@
+# make demo: bag replay -> perception -> avoidance (CLIKFR) -> simulated Elfin 5, one process each.
+# The tool moves across the table (y from -0.4 to +0.4 m at x = 0.35 m, z = 0.3 m, pointing down)
+# while the person in the bag reaches to (0.40, 0, 0.22) m: into the path.
+nodes:
+  - name: bag_replay
+    module: hrc_sim.ros.bag_replay
+    params: {bag: BAG, loop: true, restamp: true, start_delay: 1.5}
+    on_exit: shutdown
+  - name: perception_node
+    module: hrc_perception.ros.perception_node
+    params: {config: CONFIG_DIR/perception_synthetic.yaml}
+  - name: avoidance_node
+    module: hrc_avoidance.ros.avoidance_node
+    params:
+      controller: clikfr
+      poses: [0.35, 0.4, 0.3, 3.141592653589793, 0.0, 1.5707963267948966]
+      duration: 4.0
+  - name: sim_node
+    module: hrc_sim.ros.sim_node
+    params: {q0: [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]}

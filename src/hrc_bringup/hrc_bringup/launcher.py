@@ -1,0 +1,162 @@
+"""Start an hrc node graph from a YAML file without ros2cli/launch: one process per node.
+
+Config::
+
+    domain_id: 42            # optional; default: ROS_DOMAIN_ID of the environment
+    nodes:
+      - name: sim_node                        # label for logs
+        module: hrc_sim.ros.sim_node          # run as ``python -m MODULE --ros-args ...``
+        params: {rate_hz: 30.0}               # written to a params file under ``/**``
+        remap: {/joint_states: /sim/joint_states}
+        on_exit: shutdown                     # shutdown (default): a clean exit ends the graph;
+                                              # ignore: a clean exit is fine, the rest go on
+
+Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
+localhost discovery). Ctrl-C is forwarded to every node (SIGINT), then SIGTERM/SIGKILL after
+a grace period. A node that exits non-zero ends the graph with exit code 1.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from hrc_bringup.ros_env import clean_stale_shm, ros_env
+
+__all__ = ["GraphConfigError", "NodeSpec", "load_graph", "run_graph"]
+
+
+class GraphConfigError(ValueError):
+    """A launch config that is unreadable or has a bad field (names file and field)."""
+
+    def __init__(self, source: str, field: str, reason: str) -> None:
+        self.source, self.field = source, field
+        super().__init__(f"{source}: {field}: {reason}")
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph."""
+
+    name: str
+    module: str
+    params: dict[str, Any] = field(default_factory=dict)
+    remap: dict[str, str] = field(default_factory=dict)
+    on_exit: str = "shutdown"
+
+
+def load_graph(
+    data: dict[str, Any] | str | Path, source: str = "<dict>"
+) -> tuple[list[NodeSpec], int | None]:
+    """Parse a graph config (mapping or YAML path) into node specs and the domain id."""
+    if not isinstance(data, dict):
+        source = str(data)
+        try:
+            data = yaml.safe_load(Path(data).read_text())
+        except (OSError, yaml.YAMLError) as exc:
+            raise GraphConfigError(source, "<file>", str(exc)) from None
+    if not isinstance(data, dict) or not isinstance(data.get("nodes"), list) or not data["nodes"]:
+        raise GraphConfigError(source, "nodes", "must be a non-empty list")
+    specs = []
+    for i, n in enumerate(data["nodes"]):
+        where = f"nodes[{i}]"
+        if not isinstance(n, dict) or not isinstance(n.get("module"), str):
+            raise GraphConfigError(source, where, "needs a 'module' string")
+        unknown = set(n) - {"name", "module", "params", "remap", "on_exit"}
+        if unknown:
+            raise GraphConfigError(source, f"{where}.{sorted(unknown)[0]}", "unknown key")
+        if n.get("on_exit", "shutdown") not in ("shutdown", "ignore"):
+            raise GraphConfigError(source, f"{where}.on_exit", "must be shutdown or ignore")
+        for key in ("params", "remap"):
+            if not isinstance(n.get(key, {}), dict):
+                raise GraphConfigError(source, f"{where}.{key}", "must be a mapping")
+        specs.append(NodeSpec(str(n.get("name", n["module"].rsplit(".", 1)[-1])), n["module"],
+                              dict(n.get("params", {})), dict(n.get("remap", {})),
+                              n.get("on_exit", "shutdown")))  # fmt: skip
+    dom = data.get("domain_id")
+    if dom is not None and not isinstance(dom, int):
+        raise GraphConfigError(source, "domain_id", f"must be an integer, got {dom!r}")
+    return specs, dom
+
+
+def node_command(spec: NodeSpec, params_dir: Path) -> list[str]:
+    """The command line of one node process."""
+    cmd = [sys.executable, "-m", spec.module, "--ros-args"]
+    if spec.params:
+        f = params_dir / f"{spec.name}.yaml"
+        f.write_text(yaml.safe_dump({"/**": {"ros__parameters": spec.params}}))
+        cmd += ["--params-file", str(f)]
+    for a, b in spec.remap.items():
+        cmd += ["-r", f"{a}:={b}"]
+    return cmd
+
+
+def run_graph(
+    specs: list[NodeSpec], *, domain_id: int | None = None, timeout_s: float | None = None,
+    grace_s: float = 5.0, log=print,
+) -> int:  # fmt: skip
+    """Run the graph until a node ends it, Ctrl-C, or ``timeout_s``; returns the exit code."""
+    env = ros_env(domain_id)
+    clean_stale_shm()
+    procs: dict[str, subprocess.Popen[bytes]] = {}
+    code, stop = 0, False
+    old = signal.getsignal(signal.SIGINT)
+
+    def on_sigint(signum: int, frame: object) -> None:
+        nonlocal stop
+        stop = True
+
+    signal.signal(signal.SIGINT, on_sigint)
+    try:
+        with tempfile.TemporaryDirectory(prefix="hrc-launch-") as tmp:
+            for s in specs:
+                # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
+                # hrc_kinematics would shadow the installed package as a namespace package.
+                procs[s.name] = subprocess.Popen(node_command(s, Path(tmp)), env=env, cwd=tmp)
+                log(f"[launch] started {s.name} (pid {procs[s.name].pid})")
+            t_end = None if timeout_s is None else time.monotonic() + timeout_s
+            while not stop:
+                for s in specs:
+                    rc = procs[s.name].poll()
+                    if rc is None:
+                        continue
+                    if rc != 0:
+                        log(f"[launch] {s.name} died with exit code {rc}: stopping the graph")
+                        code, stop = 1, True
+                    elif s.on_exit == "shutdown":
+                        log(f"[launch] {s.name} finished: stopping the graph")
+                        stop = True
+                if t_end is not None and time.monotonic() > t_end:
+                    stop = True
+                time.sleep(0.05)
+            _stop_all(procs, grace_s, log)
+    finally:
+        signal.signal(signal.SIGINT, old)
+        clean_stale_shm()
+    return code
+
+
+def _stop_all(procs: dict[str, subprocess.Popen[bytes]], grace_s: float, log) -> None:
+    for p in procs.values():
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + grace_s
+    for name, p in procs.items():
+        try:
+            p.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            log(f"[launch] {name} ignored Ctrl-C: terminating")
+            p.terminate()
+            try:
+                p.wait(timeout=2.0)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
