@@ -110,3 +110,12 @@ def test_the_1280x720_variant_renders_the_same_scene_at_higher_resolution():
     assert f.label_mask("person/right_forearm").sum() > 2000
     # σ_Z scales with 1/f: finer noise than at 640×480.
     assert K.depth_rms_m(1.0) < CameraIntrinsics.d415_640x480().depth_rms_m(1.0)
+
+
+def test_a_static_arm_person_holds_the_wrist_at_the_target_with_zero_velocity():
+    from hrc_sim.camera import static_arm_person
+
+    p = static_arm_person((0.45, 0.1, 0.25))
+    for t in (0.0, 1.0, 3.3):
+        np.testing.assert_allclose(p.wrist(t), [0.45, 0.1, 0.25], atol=1e-12)
+        assert all(np.all(c.velocity_a == 0) and np.all(c.velocity_b == 0) for c in p.truth(t))

@@ -14,7 +14,14 @@ Example:
 from hrc_sim.camera.colours import Material, is_skin_ycbcr, rgb_to_ycbcr
 from hrc_sim.camera.errors import CameraError, InvalidCameraConfig, InvalidScene, UnreachableTarget
 from hrc_sim.camera.intrinsics import CameraIntrinsics, look_at
-from hrc_sim.camera.person import BodyDims, Person, Reach, TruthCapsule, reaching_person
+from hrc_sim.camera.person import (
+    BodyDims,
+    Person,
+    Reach,
+    TruthCapsule,
+    reaching_person,
+    static_arm_person,
+)
 from hrc_sim.camera.pointcloud import (
     POINT_DTYPE,
     POINTCLOUD2_FIELDS,
@@ -63,6 +70,7 @@ __all__ = [
     "pack_rgb",
     "reaching_person",
     "rgb_to_ycbcr",
+    "static_arm_person",
     "to_pointcloud_fields",
     "unpack_rgb",
 ]

@@ -54,6 +54,13 @@ class UnreachableTarget(InvalidScene):
         self.reach_m = reach_m
         super().__init__(
             "person",
-            f"reach target {target} is {distance_m:.3f} m from the shoulder, "
+            f"reach target {_fmt(target)} is {distance_m:.3f} m from the shoulder, "
             f"beyond the arm's reach {reach_m:.3f} m even at full lean",
         )
+
+
+def _fmt(v: object) -> str:
+    try:
+        return "(" + ", ".join(f"{float(x):.3f}" for x in v) + ")"  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        return repr(v)

@@ -13,7 +13,7 @@ central differences of this (smooth) script.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from hrc_kinematics.obstacles import Plane
@@ -25,7 +25,7 @@ from hrc_sim.camera.shapes import Box, Capsule
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["BodyDims", "Person", "Reach", "TruthCapsule", "reaching_person"]
+__all__ = ["BodyDims", "Person", "Reach", "TruthCapsule", "reaching_person", "static_arm_person"]
 
 _FD_STEP_S = 1e-4  # central-difference step for ground-truth velocities
 
@@ -307,7 +307,7 @@ class Person:
             if dist.max() <= reach_ok and dist.min() >= near_ok:
                 return float(lean)
             worst = min(worst, float(dist.max()))
-        raise UnreachableTarget(tuple(self.reach.target), worst, d.arm_reach_m)
+        raise UnreachableTarget(tuple(float(v) for v in self.reach.target), worst, d.arm_reach_m)
 
     def _pose(self, t: float) -> dict[str, FloatArray]:
         d = self.dims
@@ -410,3 +410,14 @@ def reaching_person(
         dims=dims if dims is not None else BodyDims(),
         reach=Reach(arm, start_s, speed_m_s, np.asarray(target, dtype=float), max_lean_rad),
     )
+
+
+def static_arm_person(
+    target: ArrayLike, *, arm: Literal["left", "right"] = "right", **kwargs: Any
+) -> Person:
+    """A person holding one wrist still at ``target`` (the thesis' static human arm, 5.5.2).
+
+    The reach is scripted as finished long before t = 0, so every velocity is zero.
+    Keyword arguments are those of :func:`reaching_person`.
+    """
+    return reaching_person(start_s=-1000.0, speed_m_s=1.0, target=target, arm=arm, **kwargs)

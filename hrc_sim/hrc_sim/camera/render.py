@@ -157,6 +157,10 @@ class SyntheticD415:
 
     def render(self, scene: Scene, t: float = 0.0) -> Frame:
         """Render the scene at time ``t`` (s) into an organized RGB-D frame with ground truth."""
+        if not isinstance(scene, Scene):
+            raise InvalidCameraConfig("scene", type(scene).__name__, "must be a Scene")
+        if not np.isfinite(t):
+            raise InvalidCameraConfig("t", t, "render time must be finite")
         K = self.intrinsics
         H, W = K.shape
         shapes = self._optical_shapes(scene, t)
@@ -210,6 +214,8 @@ class SyntheticD415:
             depth,
             rgb,
         )
+        for a in (xyz, depth, rgb, labels):
+            a.setflags(write=False)  # a frame is a record; copy to modify
         names = tuple(s.name for s in shapes)
         return Frame(
             xyz=xyz,
