@@ -37,7 +37,7 @@ class TrackingParams:
     gain_orientation: float = CLIKFRParams.gain_orientation
     feedforward: bool = True
     delay_compensation: bool = True
-    limit_mode: str = "scale"
+    limit_mode: str = "box"
 
     def __post_init__(self) -> None:
         # Same ranges as CLIKFR: reuse its validation.
@@ -99,7 +99,11 @@ class TrackingController:
             sphere_vel=_EMPTY, planes=(), dq_prev=dq_prev, lower=lower, upper=upper,
             pose_des=ref.pose, twist_des=ref.twist)
         self._rows.fill(ctx, self._A, self._b, self._w, self._act)
-        dq = solve_weighted_dls(self._A, self._b, self._w, self._eq, p.damping).dq
+        lo = hi = None
+        if p.limit_mode == "box":
+            lo = np.maximum(dq_prev - amax * T, -vmax)
+            hi = np.minimum(dq_prev + amax * T, vmax)
+        dq = solve_weighted_dls(self._A, self._b, self._w, self._eq, p.damping, lo=lo, hi=hi).dq
         if p.limit_mode == "scale":
             dq = scale_velocity_change(dq, dq_prev, vmax, amax, T)
         q_cmd, dq_cmd = limit_command(q_e, dq, dq_prev, lower, upper, vmax, amax, T)

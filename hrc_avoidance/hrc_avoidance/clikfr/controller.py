@@ -34,11 +34,14 @@ class CLIKFR:
        follows commands exactly ``τ_d`` periods late (3.20), so the last command *is* where
        the arm will be when this one lands. Without it (thesis) ``q_e`` is the measured,
        delayed ``q`` and ``t_e = t``.
-    2. Fill the safety rows (spheres, planes, joint limits); if their summed activation
-       exceeds ``w_t`` drop the orientation rows (4.51–4.53), else keep the full pose (4.50).
+    2. Fill the safety rows (spheres, planes, joint limits); if the summed sphere and plane
+       activation exceeds ``w_t`` drop the orientation rows (4.51–4.53), else keep the full
+       pose (4.50).
     3. Solve the weighted damped least squares with one-sided safety rows.
-    4. Limit the velocity change (direction kept), integrate ``q = q_e + q̇·T`` (Euler) and
-       clip per joint (4.57–4.59).
+       With ``limit_mode="box"`` the solve itself keeps q̇ inside this period's velocity and
+       acceleration box (4.58–4.59).
+    4. Integrate ``q = q_e + q̇·T`` (Euler) and clip per joint (4.57–4.59, with a braking
+       bound at the position limits).
 
     Attributes:
         name: "clikfr".
@@ -71,7 +74,8 @@ class CLIKFR:
         self._cap_links = np.array([c.link for c in caps], dtype=np.int64)
         self._cap_names = tuple(c.name for c in caps)
         one_sided = p.row_form is RowForm.INEQUALITY
-        self.pose_rows = PoseTaskRows(p.gain_position, p.gain_orientation, p.feedforward)
+        self.pose_rows = PoseTaskRows(p.gain_position, p.gain_orientation, p.feedforward,
+                                      p.dropped_orientation_weight)
         self.sphere_rows = SphereRows(
             max_spheres, len(caps), center_distance_m=p.sphere_center_distance_m,
             clearance_m=p.sphere_clearance_m, gain=p.sphere_gain, alpha=p.sphere_alpha,
@@ -100,6 +104,7 @@ class CLIKFR:
             i += blk.size
         self._blocks = blocks
         self._n_task = self.pose_rows.size
+        self._n_obstacle_end = self._slices[2].stop  # spheres and planes count for the switch
         self.row_names = tuple(nm for blk in blocks for nm in blk.names)
         self._q_cmd = np.zeros(n)
         self._dq_cmd = np.zeros(n)
@@ -141,12 +146,19 @@ class CLIKFR:
         A, b, w, act = self.A, self.b, self.w, self.act
         for blk, sl in zip(self._blocks[1:], self._slices[1:], strict=True):
             blk.fill(ctx, A[sl], b[sl], w[sl], act[sl])
-        weight_sum = float(act[self._n_task:].sum())
+        weight_sum = float(act[self._n_task: self._n_obstacle_end].sum())
         drop = p.functional_redundancy and weight_sum > p.switch_threshold
         ctx.drop_orientation = drop
         sl0 = self._slices[0]
         self.pose_rows.fill(ctx, A[sl0], b[sl0], w[sl0], act[sl0])
-        sol = solve_weighted_dls(A, b, w, self.one_sided, p.damping)
+        if p.limit_mode == "box":
+            step = self._amax * T
+            lo = np.maximum(dq_prev - step, -self._vmax)
+            hi = np.minimum(dq_prev + step, self._vmax)
+            sol = solve_weighted_dls(A, b, w, self.one_sided, p.damping, lo=lo, hi=hi,
+                                     max_passes=p.max_passes)
+        else:
+            sol = solve_weighted_dls(A, b, w, self.one_sided, p.damping, max_passes=p.max_passes)
         dq = sol.dq
         if p.limit_mode == "scale":
             dq = scale_velocity_change(dq, dq_prev, self._vmax, self._amax, T)

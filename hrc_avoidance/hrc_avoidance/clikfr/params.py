@@ -57,13 +57,21 @@ class CLIKFRParams:
         plane_clearance_m: desired surface gap to a plane.
         plane_gain: rate (1/s) for the plane row; plane_alpha: α of 4.36.
         joint_margin_rad: d_q of 4.30–4.32; joint_gain: rate (1/s) of the joint rows.
-        switch_threshold: w_t of Algorithm 4.1 step 5 (summed safety weight).
+        switch_threshold: w_t of Algorithm 4.1 step 5: orientation is dropped when the summed
+            sphere and plane activations exceed it. Joint-limit rows do not count (thesis: they
+            do); counting them locks the arm in position-only mode whenever a wrist joint ends
+            near a limit, and then orientation can never be restored.
+        dropped_orientation_weight: weight of the orientation rows in position-only mode
+            (thesis: 0). A small weight keeps the wrist from drifting in the freed null space.
+        max_passes: active-set passes of the solver (each adds the violated one-sided rows).
         functional_redundancy: allow the switch to position-only (4.51–4.53).
         delay_compensation: evaluate kinematics at the last command (where the arm will be
             when the new command lands) and obstacles predicted τ_d periods ahead; off =
             thesis: kinematics and integration from the measured, delayed joints.
-        limit_mode: "scale" keeps the direction of the velocity change when limiting
-            (then exact 4.57–4.59 clipping); "clip" is the thesis's per-joint clip only.
+        limit_mode: "box" solves inside this period's velocity/acceleration box (4.58–4.59)
+            so unsaturated joints compensate; "scale" shrinks the velocity change as a whole
+            (direction kept); "clip" is the thesis's per-joint clip only. All three end with
+            the exact per-joint clip.
     """
 
     damping: float = 1e-4
@@ -72,10 +80,10 @@ class CLIKFRParams:
     feedforward: bool = True
     sphere_center_distance_m: float = 0.0
     sphere_clearance_m: float = 0.03
-    sphere_gain: float = 4.0
+    sphere_gain: float = 2.5
     sphere_alpha: float = 40.0
     activation_margin_m: float = 0.05
-    activation_horizon_s: float = 0.3
+    activation_horizon_s: float = 0.5
     safety_weight: float = 100.0
     obstacle_velocity: ObstacleVelocityTerm = ObstacleVelocityTerm.CORRECT
     row_form: RowForm = RowForm.INEQUALITY
@@ -86,14 +94,17 @@ class CLIKFRParams:
     joint_margin_rad: float = 0.1
     joint_gain: float = 4.0
     switch_threshold: float = 0.1
+    dropped_orientation_weight: float = 0.01
+    max_passes: int = 8
     functional_redundancy: bool = True
     delay_compensation: bool = True
-    limit_mode: str = "scale"
+    limit_mode: str = "box"
 
     def __post_init__(self) -> None:
         nonneg = ("damping", "sphere_center_distance_m", "sphere_clearance_m",
                   "activation_margin_m", "activation_horizon_s", "plane_center_distance_m",
-                  "plane_clearance_m", "joint_margin_rad", "switch_threshold")
+                  "plane_clearance_m", "joint_margin_rad", "switch_threshold",
+                  "dropped_orientation_weight")
         positive = ("gain_position", "gain_orientation", "sphere_gain", "sphere_alpha",
                     "safety_weight", "plane_gain", "plane_alpha", "joint_gain")
         for name in nonneg + positive:
@@ -108,8 +119,10 @@ class CLIKFRParams:
             object.__setattr__(self, "row_form", RowForm(self.row_form))
         except ValueError as exc:
             raise InvalidParameter("obstacle_velocity/row_form", str(exc), "unknown choice") from None
-        if self.limit_mode not in ("scale", "clip"):
-            raise InvalidParameter("limit_mode", self.limit_mode, "must be 'scale' or 'clip'")
+        if isinstance(self.max_passes, bool) or not isinstance(self.max_passes, int) or self.max_passes < 1:
+            raise InvalidParameter("max_passes", self.max_passes, "must be a whole number ≥ 1")
+        if self.limit_mode not in ("box", "scale", "clip"):
+            raise InvalidParameter("limit_mode", self.limit_mode, "must be 'box', 'scale' or 'clip'")
         for name in ("feedforward", "functional_redundancy", "delay_compensation"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidParameter(name, getattr(self, name), "must be true or false")
@@ -156,6 +169,7 @@ THESIS_PRESET: dict[str, Any] = {
     "joint_margin_rad": 0.1,
     "joint_gain": 1.0,
     "switch_threshold": 0.1,
+    "dropped_orientation_weight": 0.0,
     "functional_redundancy": True,
     "delay_compensation": False,
     "limit_mode": "clip",

@@ -1,4 +1,4 @@
-"""Weighted damped least squares with one-sided rows (thesis 4.50 / 4.51 + active set)."""
+"""Weighted damped least squares with one-sided rows and a joint-velocity box (thesis 4.50/4.51)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SolveResult", "solve_weighted_dls"]
+__all__ = ["SolveResult", "solve_box_dls", "solve_weighted_dls"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -15,11 +15,12 @@ BoolArray = NDArray[np.bool_]
 
 @dataclass(frozen=True)
 class SolveResult:
-    """q̇ (rad/s), which one-sided rows ended up active, and the number of passes."""
+    """q̇ (rad/s), which one-sided rows ended up active, the passes, joints at a bound."""
 
     dq: FloatArray
     active: BoolArray
     passes: int
+    at_bound: BoolArray
 
 
 def _solve(H: FloatArray, g: FloatArray) -> FloatArray:
@@ -29,23 +30,52 @@ def _solve(H: FloatArray, g: FloatArray) -> FloatArray:
         return np.linalg.lstsq(H, g, rcond=None)[0]
 
 
+def solve_box_dls(H: FloatArray, g: FloatArray, lo: FloatArray | None,
+                  hi: FloatArray | None) -> tuple[FloatArray, BoolArray]:
+    """Minimize ``½xᵀHx − gᵀx`` with ``lo ≤ x ≤ hi`` by fixing violated variables at bounds.
+
+    Each pass clamps the variables outside the box and re-solves for the free ones
+    (``H_ff x_f = g_f − H_fb x_b``); at most n passes. Variables are never released, so
+    the result is feasible and usually, not always, the exact box optimum.
+    """
+    x = _solve(H, g)
+    fixed = np.zeros(x.size, dtype=bool)
+    if lo is None or hi is None:
+        return x, fixed
+    for _ in range(x.size):
+        out = ~fixed & ((x < lo) | (x > hi))
+        if not out.any():
+            break
+        x = np.where(out, np.clip(x, lo, hi), x)
+        fixed |= out
+        free = ~fixed
+        if not free.any():
+            break
+        rhs = g[free] - H[np.ix_(free, fixed)] @ x[fixed]
+        x[free] = _solve(H[np.ix_(free, free)], rhs)
+    return x, fixed
+
+
 def solve_weighted_dls(
     A: FloatArray, b: FloatArray, w: FloatArray, one_sided: BoolArray, damping: float,
-    *, max_passes: int = 4, tol: float = 1e-9,
+    *, lo: FloatArray | None = None, hi: FloatArray | None = None, max_passes: int = 8,
+    tol: float = 1e-9,
 ) -> SolveResult:
-    r"""Minimize ``Σ_{i∈E∪S} w_i (A_i q̇ − b_i)² + λ‖q̇‖²``.
+    r"""Minimize ``Σ_{i∈E∪S} w_i (A_i q̇ − b_i)² + λ‖q̇‖²`` subject to ``lo ≤ q̇ ≤ hi``.
 
     ``E`` are the equality rows (``one_sided`` false); ``S`` starts empty and collects the
     one-sided rows ``A_i q̇ ≥ b_i`` (w > 0) that the current solution violates, until none
     is violated or ``max_passes`` is used (rows never leave ``S``, so this terminates).
-    Each pass is thesis 4.50: ``q̇ = (AᵀWA + λI)⁻¹ AᵀW b`` over the chosen rows.
+    Each pass is thesis 4.50, ``q̇ = (AᵀWA + λI)⁻¹ AᵀW b`` over the chosen rows, solved
+    inside the box (the velocity and acceleration limits of this period, 4.58–4.59) so that
+    the other joints make up for a saturated one instead of the whole motion being scaled.
     """
     n = A.shape[1]
     eq = (~one_sided) & (w > 0)
     We = w * eq
     H = (A.T * We) @ A + damping * np.eye(n)
     g = A.T @ (We * b)
-    dq = _solve(H, g)
+    dq, fixed = solve_box_dls(H, g, lo, hi)
     active = np.zeros(A.shape[0], dtype=bool)
     cand = one_sided & (w > 0)
     passes = 1
@@ -57,6 +87,6 @@ def solve_weighted_dls(
         Wa = w * viol
         H = H + (A.T * Wa) @ A
         g = g + A.T @ (Wa * b)
-        dq = _solve(H, g)
+        dq, fixed = solve_box_dls(H, g, lo, hi)
         passes += 1
-    return SolveResult(dq=dq, active=active, passes=passes)
+    return SolveResult(dq=dq, active=active, passes=passes, at_bound=fixed)

@@ -17,7 +17,7 @@ class PoseTaskRows(Rows):
               = \begin{bmatrix} K_p e_p + v_d \\ K_o e_o + \omega_d \end{bmatrix}
 
     ``e = [p_d − p; log(R_d Rᵀ)]`` (m, rad). With ``ctx.drop_orientation`` the three
-    orientation rows get weight 0 (position-only control law 4.51–4.53).
+    orientation rows get ``dropped_orientation_weight`` (thesis: 0; position-only law 4.51–4.53).
 
     Attributes:
         gain_position, gain_orientation: K (1/s); ``K·T < 1`` keeps the discrete loop stable.
@@ -28,9 +28,11 @@ class PoseTaskRows(Rows):
     one_sided = False
     names = ("vx", "vy", "vz", "wx", "wy", "wz")
 
-    def __init__(self, gain_position: float, gain_orientation: float, feedforward: bool = True) -> None:
+    def __init__(self, gain_position: float, gain_orientation: float, feedforward: bool = True,
+                 dropped_orientation_weight: float = 0.0) -> None:
         self.gain = np.array([gain_position] * 3 + [gain_orientation] * 3)
         self.feedforward = feedforward
+        self.dropped_orientation_weight = dropped_orientation_weight
 
     def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray) -> None:
         """Rows from the tool Jacobian and the pose error at ``ctx.q``."""
@@ -40,5 +42,5 @@ class PoseTaskRows(Rows):
         if self.feedforward:
             b += ctx.twist_des
         w[:3] = 1.0
-        w[3:] = 0.0 if ctx.drop_orientation else 1.0
+        w[3:] = self.dropped_orientation_weight if ctx.drop_orientation else 1.0
         act[:] = 0.0
