@@ -33,10 +33,22 @@ def clamp_command(
     lo, hi = np.asarray(limits.lower), np.asarray(limits.upper)  # type: ignore[attr-defined]
     vmax = np.asarray(limits.velocity)  # type: ignore[attr-defined]
     dv = np.asarray(limits.acceleration) * period  # type: ignore[attr-defined]
+    amax = np.asarray(limits.acceleration)  # type: ignore[attr-defined]
     v = (np.clip(q_cmd, lo, hi) - q_last) / period
-    v = np.clip(v, np.maximum(-vmax, v_last - dv), np.minimum(vmax, v_last + dv))
+    # Braking bound: at v a joint can still stop before its position limit (v·T + v²/2a ≤ d),
+    # so the position clamp below never has to cut the velocity harder than a_max allows.
+    v_up = _braking_speed(hi - q_last, amax, period)
+    v_lo = -_braking_speed(q_last - lo, amax, period)
+    v = np.clip(v, np.maximum(np.maximum(-vmax, v_lo), v_last - dv),
+                np.minimum(np.minimum(vmax, v_up), v_last + dv))  # fmt: skip
     q = np.clip(q_last + v * period, lo, hi)
     return q, (q - q_last) / period
+
+
+def _braking_speed(d: FloatArray, a: FloatArray, T: float) -> FloatArray:
+    """Largest v ≥ 0 with v·T + v²/(2a) ≤ d (stop before a limit ``d`` away)."""
+    d = np.maximum(d, 0.0)
+    return a * (np.sqrt(T * T + 2.0 * d / a) - T)
 
 
 def brake_step(
