@@ -61,6 +61,7 @@ def _nmpc(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> C
 register_controller("clikfr", _clikfr)
 register_controller("clikfr_thesis", _clikfr_thesis)
 register_controller("none", _none)
+register_controller("nmpc", _nmpc)
 
 
 def available_controllers() -> list[str]:
