@@ -238,3 +238,31 @@ def test_parameters_are_validated_with_typed_errors() -> None:
     assert (ctrl.params.horizon, ctrl.params.delay_steps, ctrl.period) == (9, 2, 0.05)
     with pytest.raises(InvalidNmpcParameter, match="state"):
         ctrl.step(ArmState(np.zeros(5), np.zeros(5), 0.0), HumanModel(), _elfin_task()[1])
+
+
+@pytest.mark.parametrize(
+    ("scenario", "speed_mm_s"),
+    [
+        ("planar3_dynamic_sphere_nmpc", None),
+        ("elfin5_dynamic_sphere_nmpc", None),
+        ("elfin5_dynamic_headon", 1000.0),
+    ],
+)
+def test_closed_loop_runs_keep_separation_and_reference_time(
+    scenario: str, speed_mm_s: float | None
+) -> None:
+    from hrc_sim.runner import arm_limits, run_scenario
+    from hrc_sim.scenarios import load_scenario
+
+    sc = load_scenario(scenario)
+    if speed_mm_s is not None:
+        sc = sc.with_overrides(speed_mm_s=speed_mm_s, delay_samples=2)
+    robot = load_robot(sc.robot)
+    params = dict(
+        sc.controllers.get("nmpc", {}), codegen=False, joint_limits=arm_limits(robot, sc)
+    )
+    ctrl = make_nmpc(robot, params, sc.period_s, sc.delay_samples)
+    m = run_scenario(sc, ctrl, robot=robot).metrics
+    assert m.reached and m.normalized_time is not None and m.normalized_time <= 1.3
+    assert m.min_distance_m >= 0.0
+    assert m.limit_violations == 0 and m.clamp_events == 0

@@ -22,7 +22,7 @@ from hrc_bringup.bench import print_table, stats, write_report
 
 GROUP = "bench"
 
-DEFAULT_SPEEDS_MM_S = (200, 400, 600, 800, 1000, 1200, 1500, 2000, 2500, 3000)
+DEFAULT_SPEEDS_MM_S = (200, 400, 600, 800, 1000, 1200, 1500, 2000, 2500, 3000, 4000)
 SUBSTEPS = 10  # interpolation points per sample for the between-sample minimum
 THESIS_ROWS = ("planar3_dynamic_sphere_nmpc", "elfin5_dynamic_sphere_nmpc")
 
@@ -57,13 +57,16 @@ def _timing_world(seed: int) -> tuple[Any, Any, np.ndarray, Any]:
     return robot, ref, q0, obstacles
 
 
-def _time_horizon(horizon: int, steps: int, codegen: bool, delay: int) -> dict[str, Any]:
+def _time_horizon(
+    horizon: int, steps: int, codegen: bool, delay: int, qp_solver: str = "daqp"
+) -> dict[str, Any]:
     from hrc_avoidance.nmpc import NmpcController, NmpcParams
     from hrc_sim.arm import ArmLimits, DelayedArm
 
     t_build = time.perf_counter()
     robot, ref, q0, obstacles = _timing_world(0)
-    ctrl = NmpcController(robot, NmpcParams(horizon=horizon, delay_steps=delay, codegen=codegen))
+    prm = NmpcParams(horizon=horizon, delay_steps=delay, codegen=codegen, qp_solver=qp_solver)
+    ctrl = NmpcController(robot, prm)
     build_s = time.perf_counter() - t_build
     solve, step_s, d_min, fallbacks, episodes = [], [], np.inf, 0, 0
     while len(solve) < steps:
@@ -83,7 +86,7 @@ def _time_horizon(horizon: int, steps: int, codegen: bool, delay: int) -> dict[s
     solve, step_s = solve[:steps], step_s[:steps]
     row = stats(
         solve,
-        f"elfin5.nmpc_solve.N{horizon}",
+        f"elfin5.nmpc_solve.N{horizon}" + ("" if qp_solver == "daqp" else f".{qp_solver}"),
         horizon=horizon,
         delay_steps=delay,
         spheres=8,
@@ -231,7 +234,10 @@ def _thesis_rows(names: list[str]) -> list[dict[str, Any]]:
 
 def run(args: argparse.Namespace) -> int:
     """Time the NMPC per horizon, then run the sweep and the thesis rows; write JSON."""
-    rows = [_time_horizon(N, args.steps, not args.no_codegen, args.delay) for N in args.horizons]
+    rows = [
+        _time_horizon(N, args.steps, not args.no_codegen, args.delay, args.qp_solver)
+        for N in args.horizons
+    ]
     print_table(rows)
     for r in rows:
         print(
@@ -259,6 +265,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=int, default=300, help="timed control steps per horizon")
     p.add_argument("--horizons", type=int, nargs="+", default=[4, 9, 15])
     p.add_argument("--delay", type=int, default=2, help="τ_d in samples (default 2)")
+    p.add_argument("--qp-solver", default="daqp", choices=["daqp", "qpoases"])
     p.add_argument("--no-codegen", action="store_true", help="CasADi VM instead of compiled C")
     p.add_argument("--timing-only", action="store_true", help="skip the sweep and thesis rows")
     p.add_argument("--scenario", default="elfin5_dynamic_headon", help="sweep scenario")
