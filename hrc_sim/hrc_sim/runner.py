@@ -25,7 +25,7 @@ from hrc_sim.errors import InvalidScenario
 from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached, surface_distance
 from hrc_sim.scenarios import Scenario
 
-__all__ = ["RunResult", "arm_limits", "run_scenario", "start_configuration"]
+__all__ = ["RunResult", "arm_limits", "bench_plan", "run_scenario", "start_configuration", "sweep_points"]
 
 FloatArray = NDArray[np.float64]
 
@@ -173,3 +173,31 @@ def run_scenario(
         mode=tuple(modes), step_time_s=step_times, limits=limits,
         centers=np.array(centers), scenario=scenario, robot=robot,
     )
+
+
+def sweep_points(scenario: Scenario) -> list[tuple[float | None, int]]:
+    """(speed_mm_s, delay_samples) rows of a scenario: its ``sweep`` or its own values."""
+    speeds = scenario.sweep.get("speed_mm_s") or (scenario.speed_mm_s,)
+    delays = scenario.sweep.get("delay_samples") or (scenario.delay_samples,)
+    return [(v, d) for d in delays for v in speeds]
+
+
+def bench_plan(
+    names: list[str], controllers: dict[str, tuple[str, ...]] | None = None
+) -> list[tuple[Scenario, str]]:
+    """Every (scenario at one sweep point, controller) run of ``hrc bench thesis``.
+
+    ``controllers`` maps a scenario name to its controllers; by default the thesis-faithful
+    ``clikfr_thesis`` and our ``clikfr`` everywhere, plus ``none`` on the head-on scenario.
+    """
+    from hrc_sim.scenarios import load_scenario
+
+    plan = []
+    for name in names:
+        scn = load_scenario(name)
+        ctrls = (controllers or {}).get(name) or (
+            ("none", "clikfr_thesis", "clikfr") if "headon" in name else ("clikfr_thesis", "clikfr"))
+        for speed, delay in sweep_points(scn):
+            variant = scn.with_overrides(speed_mm_s=speed, delay_samples=delay)
+            plan.extend((variant, c) for c in ctrls)
+    return plan

@@ -7,8 +7,10 @@ notes: >
   we use Rx(pi) (rpy [180, 0, 0] deg).
   The thesis's human model came from a point cloud that is not published; this is the
   nearest consistent stand-in: six 50 mm spheres along a forearm from a shoulder 0.6 m
-  beyond the path down to a hand 50 mm inside the path at 220 mm height (blocking the tool
-  and wrist), one head sphere, and a torso plane parallel to the path 0.6 m away.
+  beyond the path down to a hand right above the middle of the path at 300 mm height (the
+  tool passes 166 mm below its centre; the wrist capsule and forearm are blocked, so the
+  wrist has to tilt away: orientation is given up), one head sphere, and a torso plane
+  parallel to the path 0.6 m away.
   Table 5.4: T_s = 33.3 ms, 100 reference steps (3.33 s), lambda = 100, d_s = 100 mm, d_p =
   60 mm, K_es = 1, e_t = 0.1 (0.1 mm / 0.1 rad, see hrc_sim.metrics.goal_reached), r1 = 40 /
   50 / 50 mm, r2 = 50 mm. The SI reading of K and lambda is explained in CLIKFRParams.
@@ -24,12 +26,12 @@ max_time_s: 30.0
 smoke_time_s: 3.0
 obstacles:
   spheres:
-    - {name: arm0, center_mm: [-560.0, -660.0, 450.0], radius_mm: 50}
-    - {name: arm1, center_mm: [-500.0, -580.0, 404.0], radius_mm: 50}
-    - {name: arm2, center_mm: [-440.0, -500.0, 358.0], radius_mm: 50}
-    - {name: arm3, center_mm: [-380.0, -420.0, 312.0], radius_mm: 50}
-    - {name: arm4, center_mm: [-320.0, -340.0, 266.0], radius_mm: 50}
-    - {name: arm5, center_mm: [-260.0, -260.0, 220.0], radius_mm: 50}
+    - {name: arm0, center_mm: [-560.0, -660.0, 500.0], radius_mm: 50}
+    - {name: arm1, center_mm: [-506.0, -588.0, 460.0], radius_mm: 50}
+    - {name: arm2, center_mm: [-452.0, -516.0, 420.0], radius_mm: 50}
+    - {name: arm3, center_mm: [-398.0, -444.0, 380.0], radius_mm: 50}
+    - {name: arm4, center_mm: [-344.0, -372.0, 340.0], radius_mm: 50}
+    - {name: arm5, center_mm: [-290.0, -300.0, 300.0], radius_mm: 50}
     - {name: head, center_mm: [-640, -760, 760], radius_mm: 50}
   planes:
     - {name: torso, normal: [0.605, 0.796, 0], point_mm: [-653, -778, 0]}

@@ -1,0 +1,67 @@
+"""``hrc scenario list`` and ``hrc scenario run NAME``: one offline closed-loop run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+GROUP = "scenario"
+
+
+def _list(args: argparse.Namespace) -> int:
+    from hrc_sim.scenarios import list_scenarios, load_scenario
+
+    for name in list_scenarios():
+        print(f"{name:34s} {load_scenario(name).description}")
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    from hrc_avoidance.errors import AvoidanceError
+    from hrc_sim.errors import SimError
+    from hrc_sim.runner import run_scenario
+    from hrc_sim.scenarios import load_scenario
+
+    try:
+        scn = load_scenario(args.file or args.name)
+        scn = scn.with_overrides(speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time)
+        run = run_scenario(scn, args.controller)
+    except (SimError, AvoidanceError) as exc:
+        print(f"hrc scenario run: {exc}", file=sys.stderr)
+        return 2
+    m = run.metrics.to_dict()
+    for k, v in m.items():
+        print(f"{k:24s} {v}")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(m, indent=2) + "\n")
+    if args.plot:
+        from hrc_sim.plots import plot_run
+
+        for p in plot_run(run, args.plot):
+            print(f"wrote {p}")
+    return 0 if m["limit_violations"] == 0 else 1
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``scenario list`` and ``scenario run``."""
+    p = sub.add_parser("list", help="shipped scenario files")
+    p.set_defaults(func=_list)
+    p = sub.add_parser("run", help="run one scenario closed-loop (controller + delayed arm + obstacles)")
+    p.add_argument("name", nargs="?", default=None, help="shipped scenario name (see `hrc scenario list`)")
+    p.add_argument("--file", help="a scenario YAML file anywhere")
+    p.add_argument("--controller", default="clikfr", help="clikfr | clikfr_thesis | none (| nmpc)")
+    p.add_argument("--speed", type=float, default=None, help="obstacle speed (mm/s)")
+    p.add_argument("--delay", type=int, default=None, help="arm delay τd (periods)")
+    p.add_argument("--max-time", type=float, default=None, help="time-out (s)")
+    p.add_argument("--json", help="write the metrics here")
+    p.add_argument("--plot", help="write distance/joint/snapshot PNGs into this directory")
+
+    def run(args: argparse.Namespace) -> int:
+        if not (args.name or args.file):
+            p.error("give a scenario NAME or --file PATH")
+        return _run(args)
+
+    p.set_defaults(func=run)
