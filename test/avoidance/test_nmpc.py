@@ -266,3 +266,21 @@ def test_closed_loop_runs_keep_separation_and_reference_time(
     assert m.reached and m.normalized_time is not None and m.normalized_time <= 1.3
     assert m.min_distance_m >= 0.0
     assert m.limit_violations == 0 and m.clamp_events == 0
+
+
+def test_only_the_closest_spheres_and_planes_fill_the_fixed_slots() -> None:
+    q0, ref = _elfin_task()
+    ctrl = _controller(max_spheres=2, max_planes=1)
+    st = ArmState(q0, np.zeros(ELFIN.n), 0.0)
+    ctrl.reset(st)
+    tool = ELFIN.fk(q0)[:3, 3]
+    far = [tool + np.array([0.0, 0.0, 2.0]), tool + np.array([0.0, 2.0, 0.0])]
+    near = [tool + np.array([0.2, 0.0, 0.0]), tool + np.array([0.0, 0.0, 0.25])]
+    walls = (Plane(np.array([0.0, 0.0, 1.0]), 5.0), Plane(np.array([0.0, 0.0, 1.0]), 0.1))
+    hm = HumanModel(
+        centers=[far[0], near[0], far[1], near[1]], radii=np.full(4, 0.05), planes=walls
+    )
+    data = ctrl._data(st, ctrl._fixed_states(st, q0), hm, ref)
+    np.testing.assert_allclose(data.centers[0], np.array(near))
+    assert data.sphere_active.all() and data.plane_active.all()
+    assert data.plane_offsets[0] == pytest.approx(0.1)

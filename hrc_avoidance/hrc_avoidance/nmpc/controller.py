@@ -16,7 +16,7 @@ from collections import deque
 
 import numpy as np
 from hrc_kinematics.geometry import capsule_plane, capsule_sphere
-from hrc_kinematics.obstacles import HumanModel
+from hrc_kinematics.obstacles import HumanModel, Plane
 from numpy.typing import NDArray
 
 from hrc_avoidance.interface import ArmState, Command, Mode, Reference
@@ -199,7 +199,7 @@ class NmpcController:
         normals = np.tile([0.0, 0.0, 1.0], (P, 1))
         offsets = np.full(P, DUMMY_DISTANCE_M)
         pl_active = np.zeros(P, dtype=bool)
-        for i, plane in enumerate(obstacles.planes[:P]):
+        for i, plane in enumerate(self._closest_planes(x_prev[1], obstacles, P)):
             normals[i], offsets[i], pl_active[i] = plane.normal, plane.offset, True
         return ProblemData(
             x_prev=x_prev,
@@ -220,6 +220,18 @@ class NmpcController:
             return np.arange(k)
         d = self._surface_distances(q, obstacles.centers, obstacles.radii).min(axis=0)
         return np.sort(np.argsort(d)[:K])
+
+    def _closest_planes(self, q: FloatArray, obstacles: HumanModel, P: int) -> tuple[Plane, ...]:
+        """The (at most P) planes nearest to the arm's capsules at ``q``."""
+        planes = obstacles.planes
+        if len(planes) <= P:
+            return planes
+        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        d = [
+            capsule_plane(seg[:, 0], seg[:, 1], self.chain.capsule_radii, pl).distance.min()
+            for pl in planes
+        ]
+        return tuple(planes[i] for i in sorted(np.argsort(d)[:P]))
 
     def _warm_start(self, x_prev: FloatArray) -> FloatArray:
         """Shifted previous plan, extended at constant velocity (clipped), or hold position."""

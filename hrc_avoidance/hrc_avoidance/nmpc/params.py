@@ -32,7 +32,7 @@ class NmpcParams:
         sphere_margin_m: d_s, required surface distance capsule–sphere (m).
         plane_margin_m: d_p, required surface distance capsule–plane (m).
         max_spheres: fixed number of sphere slots (closest spheres kept, rest padded).
-        max_planes: fixed number of plane slots.
+        max_planes: fixed number of plane slots (closest planes kept, rest padded).
         slack_l1: exact L1 penalty per metre of violation of the soft distance rows.
         slack_l2: quadratic penalty on the same slack (keeps the QP strictly convex).
         cost_scale: factor on the tracking cost so that 1 cm error ≈ 1 cost unit.

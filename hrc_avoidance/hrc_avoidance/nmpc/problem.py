@@ -40,6 +40,20 @@ Each control step solves one Gauss-Newton QP around the shifted previous plan (r
 iteration): ``H = J_rᵀJ_r + diag(μ I, ρ₂ I)``, ``g = J_rᵀ r + [0; ρ₁ + ρ₂ s]``, rows
 linearized at the same point. The QP data are one CasADi function (C code compiled once
 and cached, or the CasADi VM); the QP goes to DAQP.
+
+Deviations from the thesis (each for a reason, measured in ``hrc bench nmpc``):
+
+* 4.54 uses the un-squared norm ``‖Q e‖`` (not differentiable at e = 0); we square it.
+* Orientation: ``vec((R_dᵀR − I) D)`` (see ``symbolic.orientation_residual``), equal to
+  ``Σ w θ²`` to second order, instead of an RPY/angle difference (RPY wraps at ±π).
+* Q units are not stated in the thesis; we apply Q to the error in m and rad.
+* C4/C5 are soft (exact L1 penalty) and we add no terminal braking constraint: with
+  a hard zero-velocity terminal row the horizon (0.3 s) limits the tracking speed to
+  ``a_max·N·T``, and with moving obstacles it guarantees nothing anyway. The
+  fallback (shifted plan, then braking) and the final clamp keep commands bounded.
+* The surface margin ``d_s`` defaults to 20 mm (thesis: centre-line distance r1 + r2,
+  zero surface margin) because the rows hold only at the samples.
+* One SQP iteration per step instead of a full NLP solve (thesis: 1.9 s per step).
 """
 
 from __future__ import annotations
@@ -52,6 +66,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hrc_avoidance.nmpc.codegen import compiled_function
+from hrc_avoidance.nmpc.errors import InvalidNmpcParameter
 from hrc_avoidance.nmpc.params import NmpcParams
 from hrc_avoidance.nmpc.symbolic import (
     Chain,
@@ -346,8 +361,6 @@ def _pose_weights(
     if len(weights) == 6 and len(rows) != 6:
         rows = (0, 1, 2, 3, 4, 5)
     if len(weights) != len(rows):
-        from hrc_avoidance.nmpc.errors import InvalidNmpcParameter
-
         raise InvalidNmpcParameter(
             "pose_weights", weights, f"need {len(rows)} weights (task-space rows {rows}) or 6"
         )
