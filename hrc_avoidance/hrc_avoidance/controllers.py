@@ -30,8 +30,13 @@ def register_controller(name: str, factory: Factory) -> None:
 def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
     from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams
 
-    return CLIKFR(robot, CLIKFRParams.from_mapping(params), period=period, delay_samples=delay,
-                  joint_limits=params.get("joint_limits"))
+    return CLIKFR(
+        robot,
+        CLIKFRParams.from_mapping(params),
+        period=period,
+        delay_samples=delay,
+        joint_limits=params.get("joint_limits"),
+    )
 
 
 def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
@@ -39,8 +44,13 @@ def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: 
     from hrc_avoidance.clikfr.params import THESIS_PRESET
 
     merged = {**THESIS_PRESET, **params}
-    ctrl = CLIKFR(robot, CLIKFRParams.from_mapping(merged), period=period, delay_samples=delay,
-                  joint_limits=params.get("joint_limits"))
+    ctrl = CLIKFR(
+        robot,
+        CLIKFRParams.from_mapping(merged),
+        period=period,
+        delay_samples=delay,
+        joint_limits=params.get("joint_limits"),
+    )
     ctrl.name = "clikfr_thesis"
     return ctrl
 
@@ -48,8 +58,13 @@ def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: 
 def _none(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
     from hrc_avoidance.tracking import TrackingController, TrackingParams
 
-    return TrackingController(robot, TrackingParams.from_mapping(params), period=period,
-                              delay_samples=delay, joint_limits=params.get("joint_limits"))
+    return TrackingController(
+        robot,
+        TrackingParams.from_mapping(params),
+        period=period,
+        delay_samples=delay,
+        joint_limits=params.get("joint_limits"),
+    )
 
 
 def _nmpc(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
@@ -78,7 +93,11 @@ def available_controllers() -> list[str]:
 
 
 def make_controller(
-    name: str, robot: Any, params: Mapping[str, Any] | None = None, *, period: float = 1.0 / 30.0,
+    name: str,
+    robot: Any,
+    params: Mapping[str, Any] | None = None,
+    *,
+    period: float = 1.0 / 30.0,
     delay_samples: int = 0,
 ) -> Controller:
     """Build the controller registered as ``name`` for ``robot``."""

@@ -41,9 +41,14 @@ class TrackingParams:
 
     def __post_init__(self) -> None:
         # Same ranges as CLIKFR: reuse its validation.
-        CLIKFRParams(damping=self.damping, gain_position=self.gain_position,
-                     gain_orientation=self.gain_orientation, feedforward=self.feedforward,
-                     delay_compensation=self.delay_compensation, limit_mode=self.limit_mode)
+        CLIKFRParams(
+            damping=self.damping,
+            gain_position=self.gain_position,
+            gain_orientation=self.gain_orientation,
+            feedforward=self.feedforward,
+            delay_compensation=self.delay_compensation,
+            limit_mode=self.limit_mode,
+        )
 
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any]) -> TrackingParams:
@@ -53,7 +58,9 @@ class TrackingParams:
         unknown = set(raw) - known
         if unknown:
             name = sorted(unknown)[0]
-            raise InvalidParameter(name, raw[name], f"unknown tracking parameter; known: {sorted(known)}")
+            raise InvalidParameter(
+                name, raw[name], f"unknown tracking parameter; known: {sorted(known)}"
+            )
         return cls(**raw)
 
 
@@ -62,15 +69,27 @@ class TrackingController:
 
     name = "none"
 
-    def __init__(self, robot: Any, params: TrackingParams | None = None, *,
-                 period: float = 1.0 / 30.0, delay_samples: int = 0, joint_limits: Any = None) -> None:
+    def __init__(
+        self,
+        robot: Any,
+        params: TrackingParams | None = None,
+        *,
+        period: float = 1.0 / 30.0,
+        delay_samples: int = 0,
+        joint_limits: Any = None,
+    ) -> None:
         self.params = params or TrackingParams()
         self.robot = robot
         self.period = float(period)
         self.delay_samples = int(delay_samples)
         lim = joint_limits if joint_limits is not None else robot.limits
-        self._lim = tuple(np.array(getattr(lim, k), dtype=float) for k in ("lower", "upper", "velocity", "acceleration"))
-        self._rows = PoseTaskRows(self.params.gain_position, self.params.gain_orientation, self.params.feedforward)
+        self._lim = tuple(
+            np.array(getattr(lim, k), dtype=float)
+            for k in ("lower", "upper", "velocity", "acceleration")
+        )
+        self._rows = PoseTaskRows(
+            self.params.gain_position, self.params.gain_orientation, self.params.feedforward
+        )
         self._A = np.zeros((6, robot.n))
         self._b = np.zeros(6)
         self._w = np.zeros(6)
@@ -94,10 +113,22 @@ class TrackingController:
         ref = reference.sample(t_e)
         lower, upper, vmax, amax = self._lim
         ctx = StepContext(
-            q=q_e, kin=self.robot.state(q_e), seg_a=_EMPTY, seg_b=_EMPTY, cap_radii=np.zeros(0),
-            cap_links=np.zeros(0, dtype=np.int64), centers=_EMPTY, sphere_radii=np.zeros(0),
-            sphere_vel=_EMPTY, planes=(), dq_prev=dq_prev, lower=lower, upper=upper,
-            pose_des=ref.pose, twist_des=ref.twist)
+            q=q_e,
+            kin=self.robot.state(q_e),
+            seg_a=_EMPTY,
+            seg_b=_EMPTY,
+            cap_radii=np.zeros(0),
+            cap_links=np.zeros(0, dtype=np.int64),
+            centers=_EMPTY,
+            sphere_radii=np.zeros(0),
+            sphere_vel=_EMPTY,
+            planes=(),
+            dq_prev=dq_prev,
+            lower=lower,
+            upper=upper,
+            pose_des=ref.pose,
+            twist_des=ref.twist,
+        )
         self._rows.fill(ctx, self._A, self._b, self._w, self._act)
         lo = hi = None
         if p.limit_mode == "box":

@@ -52,7 +52,9 @@ class ArmLimits:
         arrs = [np.asarray(getattr(self, k), dtype=float).reshape(-1) for k in self._keys()]
         n = arrs[0].size
         if any(a.size != n for a in arrs) or n == 0:
-            raise InvalidArmParameters(f"limits must be four equal-length vectors, got {[a.size for a in arrs]}")
+            raise InvalidArmParameters(
+                f"limits must be four equal-length vectors, got {[a.size for a in arrs]}"
+            )
         if not all(np.all(np.isfinite(a)) for a in arrs):
             raise InvalidArmParameters("limits must be finite")
         if np.any(arrs[0] >= arrs[1]):
@@ -105,7 +107,9 @@ class DelayedArm:
         self, q0: FloatArray, limits: ArmLimits, *, period: float = 1.0 / 30.0, delay: int = 0
     ) -> None:
         if not (np.isfinite(period) and period > 0):
-            raise InvalidArmParameters(f"period must be a positive number of seconds, got {period}")
+            raise InvalidArmParameters(
+                f"period must be a positive number of seconds, got {period}"
+            )
         if int(delay) != delay or delay < 0:
             raise InvalidArmParameters(f"delay must be a whole number of periods ≥ 0, got {delay}")
         self.limits = limits
@@ -152,8 +156,12 @@ class DelayedArm:
         lim, T = self.limits, self.period
         q_c = np.clip(np.asarray(q_cmd, dtype=float), lim.lower, lim.upper)  # 4.57
         v = (q_c - self._cmd_q) / T
-        v_up = np.minimum(lim.velocity, braking_speed(lim.upper - self._cmd_q, lim.acceleration, T))
-        v_lo = -np.minimum(lim.velocity, braking_speed(self._cmd_q - lim.lower, lim.acceleration, T))
+        v_up = np.minimum(
+            lim.velocity, braking_speed(lim.upper - self._cmd_q, lim.acceleration, T)
+        )
+        v_lo = -np.minimum(
+            lim.velocity, braking_speed(self._cmd_q - lim.lower, lim.acceleration, T)
+        )
         v = np.clip(v, v_lo, v_up)  # 4.58 (+ braking bound so 4.57 holds under 4.59)
         a = np.clip((v - self._cmd_v) / T, -lim.acceleration, lim.acceleration)  # 4.59
         v = self._cmd_v + a * T
@@ -163,7 +171,9 @@ class DelayedArm:
         """Apply one position command and advance one period; returns the new measured state."""
         q_cmd = np.asarray(q_cmd, dtype=float).reshape(-1)
         if q_cmd.size != self.limits.n or not np.all(np.isfinite(q_cmd)):
-            raise InvalidArmParameters(f"command must be {self.limits.n} finite angles, got {q_cmd}")
+            raise InvalidArmParameters(
+                f"command must be {self.limits.n} finite angles, got {q_cmd}"
+            )
         q_new, v_new = self.limit_command(q_cmd)
         if np.max(np.abs(q_new - q_cmd)) > 1e-12:
             self.clamp_events += 1

@@ -23,7 +23,12 @@ def surface_distance(segments: FloatArray, radii: FloatArray, obstacles: HumanMo
     best = np.inf
     a, b = segments[:, 0], segments[:, 1]
     if obstacles.n_spheres:
-        best = min(best, float(np.min(capsule_sphere(a, b, radii, obstacles.centers, obstacles.radii).distance)))
+        best = min(
+            best,
+            float(
+                np.min(capsule_sphere(a, b, radii, obstacles.centers, obstacles.radii).distance)
+            ),
+        )
     for plane in obstacles.planes:
         best = min(best, float(np.min(capsule_plane(a, b, radii, plane).distance)))
     return best

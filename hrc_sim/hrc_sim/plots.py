@@ -1,5 +1,6 @@
 """Plots of one run (matplotlib Agg): distance vs time (thesis Fig. 5.7/5.30), joint q/q̇/q̈ with
-limits (Fig. 5.8), and a strip of snapshots of arm capsules and obstacles (Fig. 5.6)."""
+limits (Fig. 5.8), and a strip of snapshots of arm capsules and obstacles (Fig. 5.6).
+"""
 
 from __future__ import annotations
 
@@ -8,10 +9,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from hrc_sim.runner import RunResult  # noqa: E402
+from hrc_sim.runner import RunResult
 
 __all__ = ["plot_distance", "plot_joints", "plot_run", "plot_snapshots"]
 
@@ -24,7 +25,9 @@ def plot_distance(run: RunResult, path: Path) -> Path:
     ax.set_xlabel("time (s)")
     ax.set_ylabel("closest surface distance (mm)")
     m = run.metrics
-    ax.set_title(f"{m.scenario} · {m.controller} · min {m.min_distance_m * 1e3:.1f} mm", fontsize=9)
+    ax.set_title(
+        f"{m.scenario} · {m.controller} · min {m.min_distance_m * 1e3:.1f} mm", fontsize=9
+    )
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -36,9 +39,11 @@ def plot_joints(run: RunResult, path: Path) -> Path:
     """Joint angles, velocities and accelerations vs time with their limits (dashed)."""
     fig, axes = plt.subplots(3, 1, figsize=(6, 7), sharex=True)
     lim = run.limits
-    data = ((run.q, lim.lower, lim.upper, "angle (rad)"),
-            (run.dq, -lim.velocity, lim.velocity, "velocity (rad/s)"),
-            (run.ddq, -lim.acceleration, lim.acceleration, "acceleration (rad/s²)"))
+    data = (
+        (run.q, lim.lower, lim.upper, "angle (rad)"),
+        (run.dq, -lim.velocity, lim.velocity, "velocity (rad/s)"),
+        (run.ddq, -lim.acceleration, lim.acceleration, "acceleration (rad/s²)"),
+    )
     for ax, (y, lo, hi, label) in zip(axes, data, strict=True):
         for j in range(y.shape[1]):
             (line,) = ax.plot(run.t, y[:, j], lw=1.0, label=f"q{j + 1}")
@@ -71,8 +76,15 @@ def plot_snapshots(run: RunResult, path: Path, n: int = 5) -> Path:
         for row, (u, v) in enumerate(((0, 1), (0, 2))):
             ax = axes[row, col]
             for s, r in zip(segs, rc, strict=True):
-                ax.plot(s[:, u], s[:, v], "-", color="tab:blue", lw=max(1.0, r * 150), alpha=0.35,
-                        solid_capstyle="round")
+                ax.plot(
+                    s[:, u],
+                    s[:, v],
+                    "-",
+                    color="tab:blue",
+                    lw=max(1.0, r * 150),
+                    alpha=0.35,
+                    solid_capstyle="round",
+                )
                 ax.plot(s[:, u], s[:, v], "o-", color="tab:blue", lw=1, ms=2)
             tool = st.tool[:3, 3]
             ax.plot(tool[u], tool[v], "k^", ms=4)
@@ -93,7 +105,9 @@ def plot_snapshots(run: RunResult, path: Path, n: int = 5) -> Path:
             ax.tick_params(labelsize=6)
             ax.set_xlabel("x (m)", fontsize=7)
             ax.set_ylabel("y (m)" if row == 0 else "z (m)", fontsize=7)
-    fig.suptitle(f"{run.metrics.scenario} · {run.metrics.controller} (top: x–y, bottom: x–z)", fontsize=10)
+    fig.suptitle(
+        f"{run.metrics.scenario} · {run.metrics.controller} (top: x–y, bottom: x–z)", fontsize=10
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -106,5 +120,8 @@ def plot_run(run: RunResult, directory: str | Path, stem: str | None = None) -> 
     d.mkdir(parents=True, exist_ok=True)
     m = run.metrics
     stem = stem or f"{m.scenario}_{m.controller}_v{m.speed_mm_s or 0:g}_d{m.delay_samples}"
-    return [plot_distance(run, d / f"{stem}_distance.png"), plot_joints(run, d / f"{stem}_joints.png"),
-            plot_snapshots(run, d / f"{stem}_snapshots.png")]
+    return [
+        plot_distance(run, d / f"{stem}_distance.png"),
+        plot_joints(run, d / f"{stem}_joints.png"),
+        plot_snapshots(run, d / f"{stem}_snapshots.png"),
+    ]

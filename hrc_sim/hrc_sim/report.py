@@ -18,7 +18,11 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("position error (mm)", "position_error_m", "position_error_mm"),
     ("orientation error (deg)", "orientation_error_rad", "orientation_error_deg"),
 )
-_SCALE = {"min_distance_m": 1e3, "position_error_m": 1e3, "orientation_error_rad": 57.29577951308232}
+_SCALE = {
+    "min_distance_m": 1e3,
+    "position_error_m": 1e3,
+    "orientation_error_rad": 57.29577951308232,
+}
 
 
 def _fmt(v: Any, digits: int = 2) -> str:
@@ -47,32 +51,67 @@ def format_row(m: dict[str, Any]) -> dict[str, str]:
     return out
 
 
-def write_html(rows: Sequence[dict[str, Any]], path: str | Path, *, title: str = "hrc bench thesis",
-               plots: dict[int, list[Path]] | None = None, meta: dict[str, Any] | None = None) -> Path:
+def write_html(
+    rows: Sequence[dict[str, Any]],
+    path: str | Path,
+    *,
+    title: str = "hrc bench thesis",
+    plots: dict[int, list[Path]] | None = None,
+    meta: dict[str, Any] | None = None,
+) -> Path:
     """Write the table (one line per run: ours / thesis) and the plots of selected rows."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    head = ["scenario", "robot", "controller", "speed (mm/s)", "τd", "violations"] + [c[0] for c in COLUMNS]
-    lines = [f"<html><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
-             "<style>body{font-family:sans-serif;font-size:13px} table{border-collapse:collapse}"
-             " td,th{border:1px solid #ccc;padding:2px 6px} tr.bad td{background:#fdd}"
-             " img{max-width:48%;margin:2px}</style></head><body>",
-             f"<h1>{html.escape(title)}</h1><p>Each cell: <b>ours / thesis</b> (thesis Table 5.5 and "
-             "the speed table; — = not reported). Red rows: min distance &lt; 0.</p>"]
+    head = [
+        "scenario",
+        "robot",
+        "controller",
+        "speed (mm/s)",
+        "τd",
+        "violations",
+        *(c[0] for c in COLUMNS),
+    ]
+    lines = [
+        f"<html><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
+        "<style>body{font-family:sans-serif;font-size:13px} table{border-collapse:collapse}"
+        " td,th{border:1px solid #ccc;padding:2px 6px} tr.bad td{background:#fdd}"
+        " img{max-width:48%;margin:2px}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1><p>Each cell: <b>ours / thesis</b> (thesis Table 5.5 and "
+        "the speed table; — = not reported). Red rows: min distance &lt; 0.</p>",
+    ]
     if meta:
-        lines.append("<pre>" + html.escape("\n".join(f"{k}: {v}" for k, v in meta.items())) + "</pre>")
+        lines.append(
+            "<pre>" + html.escape("\n".join(f"{k}: {v}" for k, v in meta.items())) + "</pre>"
+        )
     lines.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>")
     for i, m in enumerate(rows):
-        cells = [m["scenario"], m["robot"], m["controller"], _fmt(m.get("speed_mm_s"), 0),
-                 str(m["delay_samples"]), str(m["limit_violations"])] + list(format_row(m).values())
+        cells = [
+            m["scenario"],
+            m["robot"],
+            m["controller"],
+            _fmt(m.get("speed_mm_s"), 0),
+            str(m["delay_samples"]),
+            str(m["limit_violations"]),
+            *format_row(m).values(),
+        ]
         cls = " class='bad'" if (m.get("min_distance_m") or 0) < 0 else ""
-        anchor = f"<a href='#run{i}'>{html.escape(cells[0])}</a>" if plots and i in plots else html.escape(cells[0])
-        lines.append(f"<tr{cls}><td>{anchor}</td>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells[1:]) + "</tr>")
+        anchor = (
+            f"<a href='#run{i}'>{html.escape(cells[0])}</a>"
+            if plots and i in plots
+            else html.escape(cells[0])
+        )
+        lines.append(
+            f"<tr{cls}><td>{anchor}</td>"
+            + "".join(f"<td>{html.escape(c)}</td>" for c in cells[1:])
+            + "</tr>"
+        )
     lines.append("</table>")
     for i, pngs in (plots or {}).items():
         m = rows[i]
-        lines.append(f"<h3 id='run{i}'>{html.escape(m['scenario'])} · {html.escape(m['controller'])} · "
-                     f"{_fmt(m.get('speed_mm_s'), 0)} mm/s · τd = {m['delay_samples']}</h3>")
+        lines.append(
+            f"<h3 id='run{i}'>{html.escape(m['scenario'])} · {html.escape(m['controller'])} · "
+            f"{_fmt(m.get('speed_mm_s'), 0)} mm/s · τd = {m['delay_samples']}</h3>"
+        )
         for p in pngs:
             rel = os.path.relpath(p, path.parent)
             lines.append(f"<img src='{html.escape(rel)}'>")

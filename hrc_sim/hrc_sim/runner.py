@@ -16,16 +16,23 @@ from typing import Any
 import numpy as np
 from hrc_avoidance.controllers import make_controller
 from hrc_avoidance.interface import Controller, Mode
-from hrc_kinematics import load_robot
 from hrc_kinematics.trajectory import LinePoseReference, pose_error
 from numpy.typing import NDArray
 
+from hrc_kinematics import load_robot
 from hrc_sim.arm import ArmLimits, DelayedArm
 from hrc_sim.errors import InvalidScenario
 from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached, surface_distance
 from hrc_sim.scenarios import Scenario
 
-__all__ = ["RunResult", "arm_limits", "bench_plan", "run_scenario", "start_configuration", "sweep_points"]
+__all__ = [
+    "RunResult",
+    "arm_limits",
+    "bench_plan",
+    "run_scenario",
+    "start_configuration",
+    "sweep_points",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -60,7 +67,10 @@ class RunResult:
 def arm_limits(robot: Any, scenario: Scenario) -> ArmLimits:
     """The robot's limits with the scenario's overrides (scalars broadcast to every joint)."""
     n = robot.n
-    base = {k: np.array(getattr(robot.limits, k), dtype=float) for k in ("lower", "upper", "velocity", "acceleration")}
+    base = {
+        k: np.array(getattr(robot.limits, k), dtype=float)
+        for k in ("lower", "upper", "velocity", "acceleration")
+    }
     for k, v in scenario.limits.items():
         base[k] = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
     return ArmLimits(**base)
@@ -75,10 +85,14 @@ def start_configuration(robot: Any, scenario: Scenario, limits: ArmLimits) -> Fl
     else:
         res = robot.ik(scenario.start_pose, q_seed=scenario.ik_seed)
         if not res.success or res.q is None:
-            raise InvalidScenario(scenario.source, "task.start", f"start pose has no IK solution: {res.message}")
+            raise InvalidScenario(
+                scenario.source, "task.start", f"start pose has no IK solution: {res.message}"
+            )
         q0 = np.asarray(res.q, dtype=float)
     if np.any(q0 < limits.lower) or np.any(q0 > limits.upper):
-        raise InvalidScenario(scenario.source, "task.start", f"start configuration {q0} is outside the joint limits")
+        raise InvalidScenario(
+            scenario.source, "task.start", f"start configuration {q0} is outside the joint limits"
+        )
     return q0
 
 
@@ -135,8 +149,12 @@ def run_scenario(
         state = arm.step(cmd.q)
         record(str(cmd.mode.value if isinstance(cmd.mode, Mode) else cmd.mode))
         e = pose_error(goal, robot.fk(state.q))
-        if goal_reached(float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:])),
-                        scenario.tolerance_position_m, scenario.tolerance_orientation_rad):
+        if goal_reached(
+            float(np.linalg.norm(e[:3])),
+            float(np.linalg.norm(e[3:])),
+            scenario.tolerance_position_m,
+            scenario.tolerance_orientation_rad,
+        ):
             reached_at = state.t
             break
     step_times = step_times[: k + 1]
@@ -165,13 +183,24 @@ def run_scenario(
         simulated_time_s=float(state.t),
         steps=len(step_times),
         clamp_events=arm.clamp_events,
-        position_only_fraction=float(np.mean([m == Mode.POSITION_ONLY.value for m in mode_arr])) if mode_arr else 0.0,
+        position_only_fraction=float(np.mean([m == Mode.POSITION_ONLY.value for m in mode_arr]))
+        if mode_arr
+        else 0.0,
         min_distance_time_s=float(ts[i_min]),
     )
     return RunResult(
-        metrics=metrics, t=np.array(ts), q=q_arr, dq=dq_arr, ddq=ddq_arr, distance=d_arr,
-        mode=tuple(modes), step_time_s=step_times, limits=limits,
-        centers=np.array(centers), scenario=scenario, robot=robot,
+        metrics=metrics,
+        t=np.array(ts),
+        q=q_arr,
+        dq=dq_arr,
+        ddq=ddq_arr,
+        distance=d_arr,
+        mode=tuple(modes),
+        step_time_s=step_times,
+        limits=limits,
+        centers=np.array(centers),
+        scenario=scenario,
+        robot=robot,
     )
 
 
@@ -196,7 +225,10 @@ def bench_plan(
     for name in names:
         scn = load_scenario(name)
         ctrls = (controllers or {}).get(name) or (
-            ("none", "clikfr_thesis", "clikfr") if "headon" in name else ("clikfr_thesis", "clikfr"))
+            ("none", "clikfr_thesis", "clikfr")
+            if "headon" in name
+            else ("clikfr_thesis", "clikfr")
+        )
         for speed, delay in sweep_points(scn):
             variant = scn.with_overrides(speed_mm_s=speed, delay_samples=delay)
             plan.extend((variant, c) for c in ctrls)

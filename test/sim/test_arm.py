@@ -10,7 +10,9 @@ T = 1.0 / 30.0
 
 def wide_limits(n=2):
     return ArmLimits(
-        lower=-10 * np.ones(n), upper=10 * np.ones(n), velocity=1e3 * np.ones(n),
+        lower=-10 * np.ones(n),
+        upper=10 * np.ones(n),
+        velocity=1e3 * np.ones(n),
         acceleration=1e6 * np.ones(n),
     )
 
@@ -64,7 +66,9 @@ def test_acceleration_is_clipped_against_the_previous_command_velocity_4_59():
 
 
 def test_full_speed_push_into_a_limit_never_violates_any_limit():
-    lim = ArmLimits(lower=[-1.0, -1.0], upper=[1.0, 1.0], velocity=[1.5, 1.5], acceleration=[4.0, 4.0])
+    lim = ArmLimits(
+        lower=[-1.0, -1.0], upper=[1.0, 1.0], velocity=[1.5, 1.5], acceleration=[4.0, 4.0]
+    )
     arm = DelayedArm(np.array([0.0, 0.9]), lim, period=T, delay=2)
     rng = np.random.default_rng(0)
     for k in range(300):

@@ -13,25 +13,46 @@ THESIS = [n for n in list_scenarios() if not n.endswith("_nmpc")]
 
 def minimal(**extra):
     raw = {
-        "name": "t", "robot": "planar3",
-        "task": {"start": {"position_mm": [-200, 400, 0], "rpy_deg": [0, 0, 90]},
-                 "goal": {"position_mm": [200, 400, 0], "rpy_deg": [0, 0, 90]}, "duration_s": 3.3},
+        "name": "t",
+        "robot": "planar3",
+        "task": {
+            "start": {"position_mm": [-200, 400, 0], "rpy_deg": [0, 0, 90]},
+            "goal": {"position_mm": [200, 400, 0], "rpy_deg": [0, 0, 90]},
+            "duration_s": 3.3,
+        },
     }
     raw.update(extra)
     return raw
 
 
 def test_every_thesis_scenario_is_shipped():
-    for name in ["planar3_static_sphere", "planar3_static_plane", "planar3_singularity_undamped",
-                 "planar3_singularity_damped", "planar3_dynamic_sphere", "elfin5_thesis_static_arm",
-                 "elfin5_thesis_torso", "elfin5_thesis_dynamic", "elfin5_static_arm", "elfin5_torso",
-                 "elfin5_dynamic", "elfin5_dynamic_headon"]:
+    for name in [
+        "planar3_static_sphere",
+        "planar3_static_plane",
+        "planar3_singularity_undamped",
+        "planar3_singularity_damped",
+        "planar3_dynamic_sphere",
+        "elfin5_thesis_static_arm",
+        "elfin5_thesis_torso",
+        "elfin5_thesis_dynamic",
+        "elfin5_static_arm",
+        "elfin5_torso",
+        "elfin5_dynamic",
+        "elfin5_dynamic_headon",
+    ]:
         assert name in THESIS
 
 
 def test_mm_and_deg_fields_are_converted_to_si_once():
-    s = scenario_from_mapping(minimal(obstacles={"spheres": [
-        {"center_mm": [0, 450, 0], "radius_mm": 50, "velocity_mm_s": [-40, 0, 0]}]}))
+    s = scenario_from_mapping(
+        minimal(
+            obstacles={
+                "spheres": [
+                    {"center_mm": [0, 450, 0], "radius_mm": 50, "velocity_mm_s": [-40, 0, 0]}
+                ]
+            }
+        )
+    )
     np.testing.assert_allclose(s.spheres[0].center, [0, 0.45, 0])
     assert s.spheres[0].radius == pytest.approx(0.05)
     np.testing.assert_allclose(s.obstacles_at(2.0).centers[0], [-0.08, 0.45, 0])
@@ -39,8 +60,14 @@ def test_mm_and_deg_fields_are_converted_to_si_once():
 
 
 def test_direction_spheres_move_at_the_scenario_speed_and_overrides_apply():
-    s = scenario_from_mapping(minimal(speed_mm_s=60, obstacles={"spheres": [
-        {"center_m": [0, 0, 0], "radius_m": 0.05, "direction": [3, 4, 0]}]}))
+    s = scenario_from_mapping(
+        minimal(
+            speed_mm_s=60,
+            obstacles={
+                "spheres": [{"center_m": [0, 0, 0], "radius_m": 0.05, "direction": [3, 4, 0]}]
+            },
+        )
+    )
     np.testing.assert_allclose(s.sphere_velocities()[0], [0.036, 0.048, 0])
     fast = s.with_overrides(speed_mm_s=300, delay_samples=2)
     assert fast.delay_samples == 2
@@ -59,16 +86,28 @@ def test_reference_numbers_are_matched_by_speed_and_delay():
     assert s.reference_for(80.0, 2) == {}
 
 
-@pytest.mark.parametrize(("raw", "match"), [
-    (minimal(robot=""), "robot"),
-    (minimal(bogus=1), "unknown field"),
-    (minimal(delay_samples=-1), "delay_samples"),
-    (minimal(obstacles={"spheres": [{"center_mm": [0, 0], "radius_mm": 5}]}), r"center_mm.*3 numbers"),
-    (minimal(obstacles={"spheres": [{"center_mm": [0, 0, 0], "radius_mm": -5}]}), "positive"),
-    (minimal(obstacles={"spheres": [{"center_mm": [0, 0, 0], "radius_mm": 5, "direction": [1, 0, 0]}]}),
-     "speed_mm_s"),
-    (minimal(obstacles={"clouds": []}), "unknown obstacle kind"),
-])
+@pytest.mark.parametrize(
+    ("raw", "match"),
+    [
+        (minimal(robot=""), "robot"),
+        (minimal(bogus=1), "unknown field"),
+        (minimal(delay_samples=-1), "delay_samples"),
+        (
+            minimal(obstacles={"spheres": [{"center_mm": [0, 0], "radius_mm": 5}]}),
+            r"center_mm.*3 numbers",
+        ),
+        (minimal(obstacles={"spheres": [{"center_mm": [0, 0, 0], "radius_mm": -5}]}), "positive"),
+        (
+            minimal(
+                obstacles={
+                    "spheres": [{"center_mm": [0, 0, 0], "radius_mm": 5, "direction": [1, 0, 0]}]
+                }
+            ),
+            "speed_mm_s",
+        ),
+        (minimal(obstacles={"clouds": []}), "unknown obstacle kind"),
+    ],
+)
 def test_bad_scenarios_raise_invalid_scenario_naming_the_field(raw, match):
     with pytest.raises(InvalidScenario, match=match):
         scenario_from_mapping(raw, "bad.yaml")
@@ -98,10 +137,23 @@ def test_every_scenario_runs_a_smoke_length_with_zero_limit_violations(name, con
     assert m.steps > 10 and len(run.t) == m.steps + 1
     assert np.all(np.isfinite(run.q))
     json.dumps(m.to_dict())  # JSON-ready
-    for key in ("scenario", "robot", "controller", "speed_mm_s", "delay_samples", "reached",
-                "normalized_time", "min_distance_m", "compute_time_s", "step_time_p50_s",
-                "step_time_p99_s", "position_error_m", "orientation_error_rad", "limit_violations",
-                "reference"):
+    for key in (
+        "scenario",
+        "robot",
+        "controller",
+        "speed_mm_s",
+        "delay_samples",
+        "reached",
+        "normalized_time",
+        "min_distance_m",
+        "compute_time_s",
+        "step_time_p50_s",
+        "step_time_p99_s",
+        "position_error_m",
+        "orientation_error_rad",
+        "limit_violations",
+        "reference",
+    ):
         assert key in m.to_dict()
 
 

@@ -52,9 +52,17 @@ class CLIKFR:
 
     name = "clikfr"
 
-    def __init__(self, robot: Any, params: CLIKFRParams | None = None, *, period: float = 1.0 / 30.0,
-                 delay_samples: int = 0, max_spheres: int = 16, max_planes: int = 2,
-                 joint_limits: Any = None) -> None:
+    def __init__(
+        self,
+        robot: Any,
+        params: CLIKFRParams | None = None,
+        *,
+        period: float = 1.0 / 30.0,
+        delay_samples: int = 0,
+        max_spheres: int = 16,
+        max_planes: int = 2,
+        joint_limits: Any = None,
+    ) -> None:
         if not (np.isfinite(period) and period > 0):
             raise InvalidParameter("period", period, "must be > 0 s")
         if int(delay_samples) != delay_samples or delay_samples < 0:
@@ -74,19 +82,36 @@ class CLIKFR:
         self._cap_links = np.array([c.link for c in caps], dtype=np.int64)
         self._cap_names = tuple(c.name for c in caps)
         one_sided = p.row_form is RowForm.INEQUALITY
-        self.pose_rows = PoseTaskRows(p.gain_position, p.gain_orientation, p.feedforward,
-                                      p.dropped_orientation_weight)
+        self.pose_rows = PoseTaskRows(
+            p.gain_position, p.gain_orientation, p.feedforward, p.dropped_orientation_weight
+        )
         self.sphere_rows = SphereRows(
-            max_spheres, len(caps), center_distance_m=p.sphere_center_distance_m,
-            clearance_m=p.sphere_clearance_m, gain=p.sphere_gain, alpha=p.sphere_alpha,
-            margin_m=p.activation_margin_m, horizon_s=p.activation_horizon_s,
-            weight=p.safety_weight, velocity_term=p.obstacle_velocity, one_sided=one_sided)
+            max_spheres,
+            len(caps),
+            center_distance_m=p.sphere_center_distance_m,
+            clearance_m=p.sphere_clearance_m,
+            gain=p.sphere_gain,
+            alpha=p.sphere_alpha,
+            margin_m=p.activation_margin_m,
+            horizon_s=p.activation_horizon_s,
+            weight=p.safety_weight,
+            velocity_term=p.obstacle_velocity,
+            one_sided=one_sided,
+        )
         self.plane_rows = PlaneRows(
-            max_planes, len(caps), center_distance_m=p.plane_center_distance_m,
-            clearance_m=p.plane_clearance_m, gain=p.plane_gain, alpha=p.plane_alpha,
-            margin_m=p.activation_margin_m, weight=p.safety_weight, one_sided=one_sided)
-        self.joint_rows = JointLimitRows(n, margin_rad=p.joint_margin_rad, gain=p.joint_gain,
-                                         weight=p.safety_weight)
+            max_planes,
+            len(caps),
+            center_distance_m=p.plane_center_distance_m,
+            clearance_m=p.plane_clearance_m,
+            gain=p.plane_gain,
+            alpha=p.plane_alpha,
+            margin_m=p.activation_margin_m,
+            weight=p.safety_weight,
+            one_sided=one_sided,
+        )
+        self.joint_rows = JointLimitRows(
+            n, margin_rad=p.joint_margin_rad, gain=p.joint_gain, weight=p.safety_weight
+        )
         self.safety_blocks: tuple[Rows, ...] = (self.sphere_rows, self.plane_rows, self.joint_rows)
         blocks: tuple[Rows, ...] = (self.pose_rows, *self.safety_blocks)
         total = sum(blk.size for blk in blocks)
@@ -100,7 +125,7 @@ class CLIKFR:
         i = 0
         for blk in blocks:
             self._slices.append(slice(i, i + blk.size))
-            self.one_sided[i: i + blk.size] = blk.one_sided
+            self.one_sided[i : i + blk.size] = blk.one_sided
             i += blk.size
         self._blocks = blocks
         self._n_task = self.pose_rows.size
@@ -116,8 +141,14 @@ class CLIKFR:
 
     # Private methods.
 
-    def _context(self, q: np.ndarray, t_eval: float, obstacles: HumanModel, reference: Reference,
-                 dq_prev: np.ndarray) -> StepContext:
+    def _context(
+        self,
+        q: np.ndarray,
+        t_eval: float,
+        obstacles: HumanModel,
+        reference: Reference,
+        dq_prev: np.ndarray,
+    ) -> StepContext:
         st = self.robot.state(q)
         seg = st.capsule_segments
         if obstacles.n_spheres:
@@ -126,10 +157,22 @@ class CLIKFR:
             centers = obstacles.centers
         ref = reference.sample(t_eval)
         return StepContext(
-            q=q, kin=st, seg_a=seg[:, 0], seg_b=seg[:, 1], cap_radii=st.capsule_radii,
-            cap_links=self._cap_links, centers=centers, sphere_radii=obstacles.radii,
-            sphere_vel=obstacles.velocities, planes=obstacles.planes, dq_prev=dq_prev,
-            lower=self._lower, upper=self._upper, pose_des=ref.pose, twist_des=ref.twist)
+            q=q,
+            kin=st,
+            seg_a=seg[:, 0],
+            seg_b=seg[:, 1],
+            cap_radii=st.capsule_radii,
+            cap_links=self._cap_links,
+            centers=centers,
+            sphere_radii=obstacles.radii,
+            sphere_vel=obstacles.velocities,
+            planes=obstacles.planes,
+            dq_prev=dq_prev,
+            lower=self._lower,
+            upper=self._upper,
+            pose_des=ref.pose,
+            twist_des=ref.twist,
+        )
 
     # Public API.
 
@@ -146,7 +189,7 @@ class CLIKFR:
         A, b, w, act = self.A, self.b, self.w, self.act
         for blk, sl in zip(self._blocks[1:], self._slices[1:], strict=True):
             blk.fill(ctx, A[sl], b[sl], w[sl], act[sl])
-        weight_sum = float(act[self._n_task: self._n_obstacle_end].sum())
+        weight_sum = float(act[self._n_task : self._n_obstacle_end].sum())
         drop = p.functional_redundancy and weight_sum > p.switch_threshold
         ctx.drop_orientation = drop
         sl0 = self._slices[0]
@@ -155,15 +198,17 @@ class CLIKFR:
             step = self._amax * T
             lo = np.maximum(dq_prev - step, -self._vmax)
             hi = np.minimum(dq_prev + step, self._vmax)
-            sol = solve_weighted_dls(A, b, w, self.one_sided, p.damping, lo=lo, hi=hi,
-                                     max_passes=p.max_passes)
+            sol = solve_weighted_dls(
+                A, b, w, self.one_sided, p.damping, lo=lo, hi=hi, max_passes=p.max_passes
+            )
         else:
             sol = solve_weighted_dls(A, b, w, self.one_sided, p.damping, max_passes=p.max_passes)
         dq = sol.dq
         if p.limit_mode == "scale":
             dq = scale_velocity_change(dq, dq_prev, self._vmax, self._amax, T)
-        q_cmd, dq_cmd = limit_command(q_e, dq, dq_prev, self._lower, self._upper, self._vmax,
-                                      self._amax, T)
+        q_cmd, dq_cmd = limit_command(
+            q_e, dq, dq_prev, self._lower, self._upper, self._vmax, self._amax, T
+        )
         self._q_cmd, self._dq_cmd = q_cmd, dq_cmd
         d_sph = self.sphere_rows.surface_distance
         d_pl = self.plane_rows.surface_distance
@@ -178,9 +223,15 @@ class CLIKFR:
             dmin = float(dp)
             link = self._cap_names[i_p % len(self._cap_names)]
         return Command(
-            q=q_cmd.copy(), dq=dq_cmd.copy(),
+            q=q_cmd.copy(),
+            dq=dq_cmd.copy(),
             mode=Mode.POSITION_ONLY if drop else Mode.FULL_POSE,
-            min_distance=dmin, closest_link=link,
-            active=(), info={"weight_sum": weight_sum, "passes": sol.passes,
-                             "active_rows": int(sol.active.sum())},
+            min_distance=dmin,
+            closest_link=link,
+            active=(),
+            info={
+                "weight_sum": weight_sum,
+                "passes": sol.passes,
+                "active_rows": int(sol.active.sum()),
+            },
         )

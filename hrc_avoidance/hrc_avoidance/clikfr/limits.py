@@ -15,8 +15,9 @@ __all__ = ["limit_command", "scale_velocity_change"]
 FloatArray = NDArray[np.float64]
 
 
-def scale_velocity_change(dq: FloatArray, dq_prev: FloatArray, v_max: FloatArray,
-                          a_max: FloatArray, period: float) -> FloatArray:
+def scale_velocity_change(
+    dq: FloatArray, dq_prev: FloatArray, v_max: FloatArray, a_max: FloatArray, period: float
+) -> FloatArray:
     """Largest ``dq_prev + s·(dq − dq_prev)``, ``s ∈ [0, 1]``, inside the velocity/acceleration box.
 
     Scaling the change as a whole keeps its direction (a per-joint clip can turn a retreat
@@ -38,9 +39,16 @@ def scale_velocity_change(dq: FloatArray, dq_prev: FloatArray, v_max: FloatArray
     return dq_prev + max(s, 0.0) * delta
 
 
-def limit_command(q_base: FloatArray, dq: FloatArray, dq_prev: FloatArray, lower: FloatArray,
-                  upper: FloatArray, v_max: FloatArray, a_max: FloatArray, period: float,
-                  ) -> tuple[FloatArray, FloatArray]:
+def limit_command(
+    q_base: FloatArray,
+    dq: FloatArray,
+    dq_prev: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    v_max: FloatArray,
+    a_max: FloatArray,
+    period: float,
+) -> tuple[FloatArray, FloatArray]:
     """Per-joint 4.57–4.59 with a braking bound; returns (q_cmd, dq_cmd).
 
     Same order as the arm: position clip, velocity clip with the speed from which the joint

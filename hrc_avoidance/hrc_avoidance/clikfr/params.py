@@ -101,28 +101,56 @@ class CLIKFRParams:
     limit_mode: str = "box"
 
     def __post_init__(self) -> None:
-        nonneg = ("damping", "sphere_center_distance_m", "sphere_clearance_m",
-                  "activation_margin_m", "activation_horizon_s", "plane_center_distance_m",
-                  "plane_clearance_m", "joint_margin_rad", "switch_threshold",
-                  "dropped_orientation_weight")
-        positive = ("gain_position", "gain_orientation", "sphere_gain", "sphere_alpha",
-                    "safety_weight", "plane_gain", "plane_alpha", "joint_gain")
+        nonneg = (
+            "damping",
+            "sphere_center_distance_m",
+            "sphere_clearance_m",
+            "activation_margin_m",
+            "activation_horizon_s",
+            "plane_center_distance_m",
+            "plane_clearance_m",
+            "joint_margin_rad",
+            "switch_threshold",
+            "dropped_orientation_weight",
+        )
+        positive = (
+            "gain_position",
+            "gain_orientation",
+            "sphere_gain",
+            "sphere_alpha",
+            "safety_weight",
+            "plane_gain",
+            "plane_alpha",
+            "joint_gain",
+        )
         for name in nonneg + positive:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
                 raise InvalidParameter(name, v, "must be a finite number")
             if v < 0 or (name in positive and v == 0):
-                raise InvalidParameter(name, v, "must be > 0" if name in positive else "must be ≥ 0")
+                raise InvalidParameter(
+                    name, v, "must be > 0" if name in positive else "must be ≥ 0"
+                )
             object.__setattr__(self, name, float(v))
         try:
-            object.__setattr__(self, "obstacle_velocity", ObstacleVelocityTerm(self.obstacle_velocity))
+            object.__setattr__(
+                self, "obstacle_velocity", ObstacleVelocityTerm(self.obstacle_velocity)
+            )
             object.__setattr__(self, "row_form", RowForm(self.row_form))
         except ValueError as exc:
-            raise InvalidParameter("obstacle_velocity/row_form", str(exc), "unknown choice") from None
-        if isinstance(self.max_passes, bool) or not isinstance(self.max_passes, int) or self.max_passes < 1:
+            raise InvalidParameter(
+                "obstacle_velocity/row_form", str(exc), "unknown choice"
+            ) from None
+        if (
+            isinstance(self.max_passes, bool)
+            or not isinstance(self.max_passes, int)
+            or self.max_passes < 1
+        ):
             raise InvalidParameter("max_passes", self.max_passes, "must be a whole number ≥ 1")
         if self.limit_mode not in ("box", "scale", "clip"):
-            raise InvalidParameter("limit_mode", self.limit_mode, "must be 'box', 'scale' or 'clip'")
+            raise InvalidParameter(
+                "limit_mode", self.limit_mode, "must be 'box', 'scale' or 'clip'"
+            )
         for name in ("feedforward", "functional_redundancy", "delay_compensation"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidParameter(name, getattr(self, name), "must be true or false")
@@ -139,7 +167,9 @@ class CLIKFRParams:
         unknown = set(raw) - known
         if unknown:
             name = sorted(unknown)[0]
-            raise InvalidParameter(name, raw[name], f"unknown CLIKFR parameter; known: {sorted(known)}")
+            raise InvalidParameter(
+                name, raw[name], f"unknown CLIKFR parameter; known: {sorted(known)}"
+            )
         return cls(**raw)
 
 

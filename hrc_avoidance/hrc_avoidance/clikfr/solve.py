@@ -30,8 +30,9 @@ def _solve(H: FloatArray, g: FloatArray) -> FloatArray:
         return np.linalg.lstsq(H, g, rcond=None)[0]
 
 
-def solve_box_dls(H: FloatArray, g: FloatArray, lo: FloatArray | None,
-                  hi: FloatArray | None) -> tuple[FloatArray, BoolArray]:
+def solve_box_dls(
+    H: FloatArray, g: FloatArray, lo: FloatArray | None, hi: FloatArray | None
+) -> tuple[FloatArray, BoolArray]:
     """Minimize ``½xᵀHx − gᵀx`` with ``lo ≤ x ≤ hi`` by fixing violated variables at bounds.
 
     Each pass clamps the variables outside the box and re-solves for the free ones
@@ -57,8 +58,15 @@ def solve_box_dls(H: FloatArray, g: FloatArray, lo: FloatArray | None,
 
 
 def solve_weighted_dls(
-    A: FloatArray, b: FloatArray, w: FloatArray, one_sided: BoolArray, damping: float,
-    *, lo: FloatArray | None = None, hi: FloatArray | None = None, max_passes: int = 8,
+    A: FloatArray,
+    b: FloatArray,
+    w: FloatArray,
+    one_sided: BoolArray,
+    damping: float,
+    *,
+    lo: FloatArray | None = None,
+    hi: FloatArray | None = None,
+    max_passes: int = 8,
     tol: float = 1e-9,
 ) -> SolveResult:
     r"""Minimize ``Σ_{i∈E∪S} w_i (A_i q̇ − b_i)² + λ‖q̇‖²`` subject to ``lo ≤ q̇ ≤ hi``.

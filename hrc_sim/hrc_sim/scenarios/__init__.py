@@ -65,7 +65,14 @@ _PACKAGE = "hrc_sim.scenarios"
 def rpy_matrix(rpy: Sequence[float]) -> FloatArray:
     """Rotation from roll-pitch-yaw about fixed x, y, z: ``Rz(y)·Ry(p)·Rx(r)`` (rad)."""
     r, p, y = (float(v) for v in rpy)
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y))
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     return np.array(
         [
             [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
@@ -124,7 +131,10 @@ class Scenario:
     extra: Mapping[str, Any] = field(default_factory=dict)
 
     def with_overrides(
-        self, *, speed_mm_s: float | None = None, delay_samples: int | None = None,
+        self,
+        *,
+        speed_mm_s: float | None = None,
+        delay_samples: int | None = None,
         max_time_s: float | None = None,
     ) -> Scenario:
         """Copy with another obstacle speed, delay or time-out."""
@@ -135,7 +145,11 @@ class Scenario:
             changes["speed_mm_s"] = float(speed_mm_s)
         if delay_samples is not None:
             if int(delay_samples) != delay_samples or delay_samples < 0:
-                raise InvalidScenario(self.source, "delay_samples", f"must be a whole number ≥ 0, got {delay_samples}")
+                raise InvalidScenario(
+                    self.source,
+                    "delay_samples",
+                    f"must be a whole number ≥ 0, got {delay_samples}",
+                )
             changes["delay_samples"] = int(delay_samples)
         if max_time_s is not None:
             changes["max_time_s"] = float(max_time_s)
@@ -158,14 +172,21 @@ class Scenario:
         c0 = np.array([s.center for s in self.spheres]).reshape(k, 3)
         r = np.array([s.radius for s in self.spheres]).reshape(k)
         return HumanModel(
-            centers=c0 + v * t, radii=r, velocities=v, planes=tuple(p.plane for p in self.planes),
-            stamp=t, frame="base", seeding=Seeding.GROUND_TRUTH,
+            centers=c0 + v * t,
+            radii=r,
+            velocities=v,
+            planes=tuple(p.plane for p in self.planes),
+            stamp=t,
+            frame="base",
+            seeding=Seeding.GROUND_TRUTH,
         )
 
     def reference_for(self, speed_mm_s: float | None, delay_samples: int) -> dict[str, Any]:
         """The thesis's numbers for this row (``{}`` when the thesis has none)."""
         for row in self.reference:
-            if "speed_mm_s" in row and (speed_mm_s is None or abs(row["speed_mm_s"] - speed_mm_s) > 1e-9):
+            if "speed_mm_s" in row and (
+                speed_mm_s is None or abs(row["speed_mm_s"] - speed_mm_s) > 1e-9
+            ):
                 continue
             if "delay_samples" in row and row["delay_samples"] != delay_samples:
                 continue
@@ -195,7 +216,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     else:
         res = importlib.resources.files(_PACKAGE) / f"{name_or_path}.yaml"
         if not res.is_file():
-            raise InvalidScenario(source, "", f"no such scenario; shipped: {', '.join(list_scenarios())}")
+            raise InvalidScenario(
+                source, "", f"no such scenario; shipped: {', '.join(list_scenarios())}"
+            )
         text = res.read_text()
         source = f"{name_or_path}.yaml"
     try:
@@ -231,12 +254,22 @@ class _Reader:
             raise self.fail(where, f"must have {size} numbers, got {out.size}")
         return out
 
-    def scaled(self, d: Mapping[str, Any], base: str, where: str, size: int | None, *,
-               units: Mapping[str, float], required: bool = True) -> Any:
+    def scaled(
+        self,
+        d: Mapping[str, Any],
+        base: str,
+        where: str,
+        size: int | None,
+        *,
+        units: Mapping[str, float],
+        required: bool = True,
+    ) -> Any:
         """Read ``base_<unit>`` from ``d`` in exactly one unit and convert to SI."""
         found = [(u, f) for u, f in units.items() if f"{base}_{u}" in d]
         if len(found) > 1:
-            raise self.fail(f"{where}.{base}", f"give one of {[f'{base}_{u}' for u in units]}, not several")
+            raise self.fail(
+                f"{where}.{base}", f"give one of {[f'{base}_{u}' for u in units]}, not several"
+            )
         if not found:
             if required:
                 raise self.fail(f"{where}.{base}_{next(iter(units))}", "is missing")
@@ -272,9 +305,25 @@ def _pose(rd: _Reader, d: Mapping[str, Any], where: str) -> FloatArray:
 def scenario_from_mapping(raw: Mapping[str, Any], source: str = "<mapping>") -> Scenario:
     """Validate a parsed scenario mapping and convert it to SI units."""
     rd = _Reader(source)
-    known = {"name", "description", "notes", "robot", "period_s", "delay_samples", "task",
-             "goal_tolerance", "max_time_s", "smoke_time_s", "limits", "speed_mm_s",
-             "obstacles", "controller", "sweep", "reference", "extra"}
+    known = {
+        "name",
+        "description",
+        "notes",
+        "robot",
+        "period_s",
+        "delay_samples",
+        "task",
+        "goal_tolerance",
+        "max_time_s",
+        "smoke_time_s",
+        "limits",
+        "speed_mm_s",
+        "obstacles",
+        "controller",
+        "sweep",
+        "reference",
+        "extra",
+    }
     unknown = set(raw) - known
     if unknown:
         raise rd.fail(sorted(unknown)[0], f"unknown field; known: {sorted(known)}")
@@ -308,17 +357,28 @@ def scenario_from_mapping(raw: Mapping[str, Any], source: str = "<mapping>") -> 
         for u, f in units.items():
             if f"{base}_{u}" in lim:
                 v = lim[f"{base}_{u}"]
-                limits[base] = (rd.vector(v, f"limits.{base}_{u}") if isinstance(v, Sequence)
-                                else rd.number(v, f"limits.{base}_{u}")) * f
-    for base, units in (("velocity", {"rad_s": 1.0, "deg_s": math.pi / 180}),
-                        ("acceleration", {"rad_s2": 1.0, "deg_s2": math.pi / 180})):
+                limits[base] = (
+                    rd.vector(v, f"limits.{base}_{u}")
+                    if isinstance(v, Sequence)
+                    else rd.number(v, f"limits.{base}_{u}")
+                ) * f
+    for base, units in (
+        ("velocity", {"rad_s": 1.0, "deg_s": math.pi / 180}),
+        ("acceleration", {"rad_s2": 1.0, "deg_s2": math.pi / 180}),
+    ):
         for u, f in units.items():
             if f"{base}_{u}" in lim:
                 v = lim[f"{base}_{u}"]
-                limits[base] = (rd.vector(v, f"limits.{base}_{u}") if isinstance(v, Sequence)
-                                else rd.number(v, f"limits.{base}_{u}", lo=1e-9)) * f
-    extra_lim = set(lim) - {f"{b}_{u}" for b in ("lower", "upper") for u in _ANG} - {
-        "velocity_rad_s", "velocity_deg_s", "acceleration_rad_s2", "acceleration_deg_s2"}
+                limits[base] = (
+                    rd.vector(v, f"limits.{base}_{u}")
+                    if isinstance(v, Sequence)
+                    else rd.number(v, f"limits.{base}_{u}", lo=1e-9)
+                ) * f
+    extra_lim = (
+        set(lim)
+        - {f"{b}_{u}" for b in ("lower", "upper") for u in _ANG}
+        - {"velocity_rad_s", "velocity_deg_s", "acceleration_rad_s2", "acceleration_deg_s2"}
+    )
     if extra_lim:
         raise rd.fail(f"limits.{sorted(extra_lim)[0]}", "unknown limit field")
 
@@ -343,8 +403,15 @@ def scenario_from_mapping(raw: Mapping[str, Any], source: str = "<mapping>") -> 
             direction = direction / norm
             if speed is None:
                 raise rd.fail("speed_mm_s", f"is needed by {where}.direction")
-        spheres.append(SphereSpec(str(s.get("name", f"sphere{i}")), center, radius,
-                                  np.zeros(3) if vel is None else vel, direction))
+        spheres.append(
+            SphereSpec(
+                str(s.get("name", f"sphere{i}")),
+                center,
+                radius,
+                np.zeros(3) if vel is None else vel,
+                direction,
+            )
+        )
     planes = []
     for i, p in enumerate(obs.get("planes") or []):
         where = f"obstacles.planes[{i}]"
@@ -356,8 +423,10 @@ def scenario_from_mapping(raw: Mapping[str, Any], source: str = "<mapping>") -> 
         n = n / np.linalg.norm(n)
         planes.append(PlaneSpec(str(p.get("name", f"plane{i}")), Plane(n, -float(n @ point))))
     if set(obs) - {"spheres", "planes"}:
-        raise rd.fail(f"obstacles.{sorted(set(obs) - {'spheres', 'planes'})[0]}",
-                      "unknown obstacle kind (spheres, planes)")
+        raise rd.fail(
+            f"obstacles.{sorted(set(obs) - {'spheres', 'planes'})[0]}",
+            "unknown obstacle kind (spheres, planes)",
+        )
 
     controllers = _mapping(rd, raw.get("controller"), "controller")
     for k, v in controllers.items():
@@ -368,7 +437,9 @@ def scenario_from_mapping(raw: Mapping[str, Any], source: str = "<mapping>") -> 
         if k not in ("speed_mm_s", "delay_samples"):
             raise rd.fail(f"sweep.{k}", "can sweep speed_mm_s and delay_samples")
         vals = rd.vector(v, f"sweep.{k}")
-        sweep[k] = tuple(int(x) for x in vals) if k == "delay_samples" else tuple(float(x) for x in vals)
+        sweep[k] = (
+            tuple(int(x) for x in vals) if k == "delay_samples" else tuple(float(x) for x in vals)
+        )
     ref = raw.get("reference") or []
     if isinstance(ref, Mapping):
         ref = [ref]
@@ -376,12 +447,28 @@ def scenario_from_mapping(raw: Mapping[str, Any], source: str = "<mapping>") -> 
         raise rd.fail("reference", "must be a list of mappings")
     reference = tuple(dict(_mapping(rd, r, f"reference[{i}]")) for i, r in enumerate(ref))
     return Scenario(
-        name=str(raw["name"]), source=source, robot=str(raw["robot"]), period_s=period,
-        delay_samples=int(delay), start_pose=start_pose, start_q=start_q, goal_pose=goal,
-        duration_s=duration, ik_seed=seed, tolerance_position_m=tol_p,
-        tolerance_orientation_rad=tol_r, max_time_s=max_time, smoke_time_s=smoke,
-        speed_mm_s=speed, spheres=tuple(spheres), planes=tuple(planes), limits=limits,
-        controllers={k: dict(v or {}) for k, v in controllers.items()}, sweep=sweep,
-        reference=reference, description=str(raw.get("description", "")),
-        notes=str(raw.get("notes", "")), extra=dict(_mapping(rd, raw.get("extra"), "extra")),
+        name=str(raw["name"]),
+        source=source,
+        robot=str(raw["robot"]),
+        period_s=period,
+        delay_samples=int(delay),
+        start_pose=start_pose,
+        start_q=start_q,
+        goal_pose=goal,
+        duration_s=duration,
+        ik_seed=seed,
+        tolerance_position_m=tol_p,
+        tolerance_orientation_rad=tol_r,
+        max_time_s=max_time,
+        smoke_time_s=smoke,
+        speed_mm_s=speed,
+        spheres=tuple(spheres),
+        planes=tuple(planes),
+        limits=limits,
+        controllers={k: dict(v or {}) for k, v in controllers.items()},
+        sweep=sweep,
+        reference=reference,
+        description=str(raw.get("description", "")),
+        notes=str(raw.get("notes", "")),
+        extra=dict(_mapping(rd, raw.get("extra"), "extra")),
     )

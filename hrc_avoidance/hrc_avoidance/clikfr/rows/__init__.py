@@ -6,4 +6,12 @@ from hrc_avoidance.clikfr.rows.plane import PlaneRows
 from hrc_avoidance.clikfr.rows.pose_task import PoseTaskRows
 from hrc_avoidance.clikfr.rows.sphere import SphereRows
 
-__all__ = ["JointLimitRows", "PlaneRows", "PoseTaskRows", "Rows", "SphereRows", "StepContext", "sigmoid_weight"]
+__all__ = [
+    "JointLimitRows",
+    "PlaneRows",
+    "PoseTaskRows",
+    "Rows",
+    "SphereRows",
+    "StepContext",
+    "sigmoid_weight",
+]

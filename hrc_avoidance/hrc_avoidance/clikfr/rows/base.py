@@ -80,8 +80,9 @@ class Rows(ABC):
     names: tuple[str, ...]
 
     @abstractmethod
-    def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray,
-             act: FloatArray) -> None:
+    def fill(
+        self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray
+    ) -> None:
         """Write this block's rows into ``A (size, n)``, ``b``, ``w`` and ``act`` (size,).
 
         ``act`` is the activation in [0, 1] that counts toward the functional-redundancy

@@ -28,13 +28,16 @@ class JointLimitRows(Rows):
         self.n = int(n)
         self.size = 2 * self.n
         self.names = tuple(f"joint{i + 1}.upper" for i in range(n)) + tuple(
-            f"joint{i + 1}.lower" for i in range(n))
+            f"joint{i + 1}.lower" for i in range(n)
+        )
         self.margin_rad = margin_rad
         self.gain = gain
         self.weight = weight
         self._eye = np.eye(self.n)
 
-    def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray) -> None:
+    def fill(
+        self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray
+    ) -> None:
         """Rows from ``ctx.q`` and the joint limits."""
         n = self.n
         d_up = ctx.upper - ctx.q

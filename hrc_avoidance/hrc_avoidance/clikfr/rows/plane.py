@@ -25,13 +25,25 @@ class PlaneRows(Rows):
 
     one_sided = True
 
-    def __init__(self, n_planes: int, n_capsules: int, *, center_distance_m: float,
-                 clearance_m: float, gain: float, alpha: float, margin_m: float,
-                 weight: float, one_sided: bool = True) -> None:
+    def __init__(
+        self,
+        n_planes: int,
+        n_capsules: int,
+        *,
+        center_distance_m: float,
+        clearance_m: float,
+        gain: float,
+        alpha: float,
+        margin_m: float,
+        weight: float,
+        one_sided: bool = True,
+    ) -> None:
         self.n_planes = int(n_planes)
         self.n_capsules = int(n_capsules)
         self.size = self.n_planes * self.n_capsules
-        self.names = tuple(f"plane{p}.capsule{c}" for p in range(n_planes) for c in range(n_capsules))
+        self.names = tuple(
+            f"plane{p}.capsule{c}" for p in range(n_planes) for c in range(n_capsules)
+        )
         self.center_distance_m = center_distance_m
         self.clearance_m = clearance_m
         self.gain = gain
@@ -41,7 +53,9 @@ class PlaneRows(Rows):
         self.one_sided = one_sided
         self.surface_distance = np.full(self.size, np.inf)
 
-    def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray) -> None:
+    def fill(
+        self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray
+    ) -> None:
         """Rows for the first ``n_planes`` planes of ``ctx``."""
         A[:] = 0.0
         b[:] = 0.0

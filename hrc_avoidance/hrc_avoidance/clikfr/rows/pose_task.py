@@ -28,13 +28,20 @@ class PoseTaskRows(Rows):
     one_sided = False
     names = ("vx", "vy", "vz", "wx", "wy", "wz")
 
-    def __init__(self, gain_position: float, gain_orientation: float, feedforward: bool = True,
-                 dropped_orientation_weight: float = 0.0) -> None:
+    def __init__(
+        self,
+        gain_position: float,
+        gain_orientation: float,
+        feedforward: bool = True,
+        dropped_orientation_weight: float = 0.0,
+    ) -> None:
         self.gain = np.array([gain_position] * 3 + [gain_orientation] * 3)
         self.feedforward = feedforward
         self.dropped_orientation_weight = dropped_orientation_weight
 
-    def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray) -> None:
+    def fill(
+        self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray
+    ) -> None:
         """Rows from the tool Jacobian and the pose error at ``ctx.q``."""
         A[:] = ctx.kin.jacobian
         e = pose_error(ctx.pose_des, ctx.kin.tool)

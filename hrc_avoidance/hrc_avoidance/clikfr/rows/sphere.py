@@ -57,9 +57,21 @@ class SphereRows(Rows):
 
     one_sided = True
 
-    def __init__(self, k: int, n_capsules: int, *, center_distance_m: float, clearance_m: float,
-                 gain: float, alpha: float, margin_m: float, horizon_s: float, weight: float,
-                 velocity_term: ObstacleVelocityTerm, one_sided: bool = True) -> None:
+    def __init__(
+        self,
+        k: int,
+        n_capsules: int,
+        *,
+        center_distance_m: float,
+        clearance_m: float,
+        gain: float,
+        alpha: float,
+        margin_m: float,
+        horizon_s: float,
+        weight: float,
+        velocity_term: ObstacleVelocityTerm,
+        one_sided: bool = True,
+    ) -> None:
         if k < 0 or n_capsules < 1:
             raise InvalidParameter("k", k, "needs k ≥ 0 spheres and at least one capsule")
         self.k = int(k)
@@ -79,7 +91,9 @@ class SphereRows(Rows):
         self.surface_distance = np.full(self.size, np.inf)
         self._links = np.zeros(self.size, dtype=np.int64)
 
-    def fill(self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray) -> None:
+    def fill(
+        self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray
+    ) -> None:
         """Rows for the first ``k`` spheres of ``ctx`` × every capsule (the rest inactive)."""
         A[:] = 0.0
         b[:] = 0.0

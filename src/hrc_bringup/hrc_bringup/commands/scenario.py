@@ -26,7 +26,9 @@ def _run(args: argparse.Namespace) -> int:
 
     try:
         scn = load_scenario(args.file or args.name)
-        scn = scn.with_overrides(speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time)
+        scn = scn.with_overrides(
+            speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time
+        )
         run = run_scenario(scn, args.controller)
     except (SimError, AvoidanceError) as exc:
         print(f"hrc scenario run: {exc}", file=sys.stderr)
@@ -49,8 +51,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add ``scenario list`` and ``scenario run``."""
     p = sub.add_parser("list", help="shipped scenario files")
     p.set_defaults(func=_list)
-    p = sub.add_parser("run", help="run one scenario closed-loop (controller + delayed arm + obstacles)")
-    p.add_argument("name", nargs="?", default=None, help="shipped scenario name (see `hrc scenario list`)")
+    p = sub.add_parser(
+        "run", help="run one scenario closed-loop (controller + delayed arm + obstacles)"
+    )
+    p.add_argument(
+        "name", nargs="?", default=None, help="shipped scenario name (see `hrc scenario list`)"
+    )
     p.add_argument("--file", help="a scenario YAML file anywhere")
     p.add_argument("--controller", default="clikfr", help="clikfr | clikfr_thesis | none (| nmpc)")
     p.add_argument("--speed", type=float, default=None, help="obstacle speed (mm/s)")

@@ -1,0 +1,228 @@
+"""CLIKFR rows: the sphere row holds the asked distance rate (finite differences), and each row
+type changes the motion as intended in a small targeted case."""
+
+import numpy as np
+import pytest
+from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams, SphereRows, StepContext, solve_weighted_dls
+from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.errors import InvalidParameter, UnknownController
+from hrc_avoidance.interface import ArmState, Mode
+from hrc_kinematics.geometry import capsule_sphere
+from hrc_kinematics.obstacles import HumanModel, Plane
+from hrc_kinematics.trajectory import LinePoseReference
+
+from hrc_kinematics import load_robot
+
+
+@pytest.fixture(scope="module")
+def elfin():
+    return load_robot("elfin5")
+
+
+@pytest.fixture(scope="module")
+def planar():
+    return load_robot("planar3")
+
+
+def context(robot, q, centers, radii, vel):
+    st = robot.state(q)
+    seg = st.capsule_segments
+    return StepContext(
+        q=q,
+        kin=st,
+        seg_a=seg[:, 0],
+        seg_b=seg[:, 1],
+        cap_radii=st.capsule_radii,
+        cap_links=np.array([c.link for c in robot.capsules]),
+        centers=centers,
+        sphere_radii=radii,
+        sphere_vel=vel,
+        planes=(),
+        dq_prev=np.zeros(robot.n),
+        lower=robot.limits.lower,
+        upper=robot.limits.upper,
+        pose_des=st.tool,
+        twist_des=np.zeros(6),
+    )
+
+
+def surface(robot, q, c, r):
+    st = robot.state(q)
+    seg = st.capsule_segments
+    return capsule_sphere(seg[:, 0], seg[:, 1], st.capsule_radii, c, r).distance
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_sphere_row_holds_the_asked_distance_rate_by_finite_differences(elfin, seed):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-1.2, 1.2, 6)
+    c = rng.uniform([-0.4, -0.4, 0.3], [0.4, 0.4, 0.9], (1, 3))
+    v = rng.uniform(-0.3, 0.3, (1, 3))  # moving obstacle, m/s
+    r = np.array([0.05])
+    gain, clearance = 2.5, 0.02
+    rows = SphereRows(
+        1,
+        3,
+        center_distance_m=0.0,
+        clearance_m=clearance,
+        gain=gain,
+        alpha=40,
+        margin_m=0.05,
+        horizon_s=0.3,
+        weight=1.0,
+        velocity_term="correct",
+    )
+    A, b = np.zeros((3, 6)), np.zeros(3)
+    rows.fill(context(elfin, q, c, r, v), A, b, np.zeros(3), np.zeros(3))
+    h = 1e-6
+    for j in range(3):  # every (sphere, capsule) row
+        dq = np.linalg.pinv(A[j : j + 1]) @ b[j : j + 1]  # any q̇ with A_j q̇ = b_j
+        rate = (
+            surface(elfin, q + h * dq, c + h * v, r)[j, 0]
+            - surface(elfin, q - h * dq, c - h * v, r)[j, 0]
+        ) / (2 * h)
+        d = surface(elfin, q, c, r)[j, 0]
+        asked = gain * (clearance - d)  # δ̇ = K_es (d_s − δ) with d_s = r_cap + r_sph + clearance
+        assert rate == pytest.approx(asked, rel=1e-5, abs=1e-7)
+
+
+def test_thesis_sign_of_b_f_follows_an_approaching_obstacle(elfin):
+    q = np.array([0.3, -0.5, 1.0, 0.2, 0.8, 0.0])
+    st = elfin.state(q)
+    p = st.capsule_segments[2, 1]
+    c = (p + np.array([0.2, 0.0, 0.0]))[None]
+    v = np.array([[-0.3, 0.0, 0.0]])  # approaching the wrist capsule
+    out = {}
+    for term in ("correct", "thesis", "ignore"):
+        rows = SphereRows(
+            1,
+            3,
+            center_distance_m=0.0,
+            clearance_m=0.0,
+            gain=1e-9,
+            alpha=40,
+            margin_m=0.0,
+            horizon_s=0.0,
+            weight=1.0,
+            velocity_term=term,
+        )
+        A, b = np.zeros((3, 6)), np.zeros(3)
+        rows.fill(context(elfin, q, c, np.array([0.05]), v), A, b, np.zeros(3), np.zeros(3))
+        out[term] = b[2]
+    assert out["correct"] < -0.2 or out["correct"] > 0.2  # the ċ term is there
+    assert out["thesis"] == pytest.approx(-out["correct"], abs=1e-6)
+    assert abs(out["ignore"]) < 1e-6
+    # Correct sign: hold the distance means moving away at the obstacle's speed (n·ċ < 0 seen
+    # from the capsule): the distance rate n·(J q̇ − ċ) = b − n·ċ = 0.
+
+
+def step_once(robot, q0, goal_shift, obstacles, params=None):
+    T0 = robot.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += goal_shift
+    ref = LinePoseReference(T0, T1, 1.0)
+    ctrl = CLIKFR(robot, params or CLIKFRParams(), period=1 / 30)
+    state = ArmState(q=q0, dq=np.zeros(robot.n), t=0.0)
+    ctrl.reset(state)
+    cmds = []
+    for k in range(15):
+        cmd = ctrl.step(state, obstacles, ref)
+        cmds.append(cmd)
+        state = ArmState(q=cmd.q, dq=cmd.dq, t=(k + 1) / 30)
+    return ctrl, cmds
+
+
+Q_PLANAR = np.radians([150.0, -120.0, 60.0])  # tool at (0, 0.4) pointing +y
+
+
+def test_sphere_row_stops_the_tool_short_of_a_sphere_on_its_path(planar):
+    tool = planar.fk(Q_PLANAR)[:3, 3]
+    sphere = HumanModel(centers=[tool + np.array([0.16, 0, 0])], radii=[0.05])
+    _, free = step_once(planar, Q_PLANAR, [0.3, 0, 0], HumanModel())
+    _, avoid = step_once(planar, Q_PLANAR, [0.3, 0, 0], sphere)
+    d_free = surface(planar, free[-1].q, sphere.centers, sphere.radii).min()
+    d_avoid = surface(planar, avoid[-1].q, sphere.centers, sphere.radii).min()
+    assert d_free < 0.0  # tracking alone drives the tool into the sphere
+    assert d_avoid > 0.01  # the sphere row keeps a clearance
+    assert any(c.mode is Mode.POSITION_ONLY for c in avoid)
+
+
+def test_plane_row_keeps_the_arm_on_the_robot_side(planar):
+    tool = planar.fk(Q_PLANAR)[:3, 3]
+    wall = HumanModel(planes=(Plane(np.array([-1.0, 0, 0]), tool[0] + 0.1),))  # x = tool_x + 0.1
+    _, cmds = step_once(planar, Q_PLANAR, [0.3, 0, 0], wall)
+    segs = planar.state(cmds[-1].q).capsule_segments
+    s = segs.reshape(-1, 3) @ wall.planes[0].normal + wall.planes[0].offset
+    assert s.min() > 0.04  # centre line stays ≥ r_cap + clearance (0.06) minus a little
+    _, free = step_once(planar, Q_PLANAR, [0.3, 0, 0], HumanModel())
+    s_free = (
+        planar.state(free[-1].q).capsule_segments.reshape(-1, 3) @ wall.planes[0].normal
+        + wall.planes[0].offset
+    )
+    assert s_free.min() < 0.0
+
+
+def test_joint_limit_row_turns_a_joint_back_from_its_limit(planar):
+    q0 = np.radians([150.0, -120.0, 60.0])
+    q0[2] = planar.limits.upper[2] - 0.05  # inside the d_q = 0.1 band
+    T0 = planar.fk(q0)
+    ctrl = CLIKFR(planar, CLIKFRParams(), period=1 / 30)
+    state = ArmState(q=q0, dq=np.zeros(3), t=0.0)
+    ctrl.reset(state)
+    cmd = ctrl.step(state, HumanModel(), LinePoseReference(T0, T0, 1.0))
+    assert cmd.dq[2] < 0.0  # pushed out of the band although the pose task asks to stay
+    names = ctrl.row_names
+    i = names.index("joint3.upper")
+    assert ctrl.w[i] > 0 and ctrl.w[names.index("joint2.upper")] == 0
+
+
+def test_orientation_rows_are_dropped_only_when_an_obstacle_is_close(planar):
+    tool = planar.fk(Q_PLANAR)[:3, 3]
+    ctrl, cmds = step_once(
+        planar,
+        Q_PLANAR,
+        [0.3, 0, 0],
+        HumanModel(centers=[tool + np.array([0.14, 0, 0])], radii=[0.05]),
+    )
+    assert cmds[0].mode is Mode.POSITION_ONLY
+    assert ctrl.w[3:6].max() == pytest.approx(ctrl.params.dropped_orientation_weight)
+    ctrl, cmds = step_once(
+        planar,
+        Q_PLANAR,
+        [0.3, 0, 0],
+        HumanModel(centers=[tool + np.array([0.0, 1.0, 0])], radii=[0.05]),
+    )
+    assert all(c.mode is Mode.FULL_POSE for c in cmds)
+    assert ctrl.w[3:6].min() == 1.0
+
+
+def test_box_solve_respects_the_bounds_and_one_sided_rows():
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(8, 4))
+    b = rng.normal(size=8)
+    w = np.ones(8)
+    one = np.array([False] * 4 + [True] * 4)
+    lo, hi = -0.3 * np.ones(4), 0.3 * np.ones(4)
+    sol = solve_weighted_dls(A, b, w, one, 1e-6, lo=lo, hi=hi)
+    assert np.all(sol.dq >= lo - 1e-12) and np.all(sol.dq <= hi + 1e-12)
+    # Heavy one-sided rows (2 equalities, 2 inequalities, 4 unknowns): all inequalities hold.
+    A2, b2 = A[2:6], b[2:6]
+    one2 = np.array([False, False, True, True])
+    w2 = np.array([1.0, 1.0, 1e6, 1e6])
+    sol2 = solve_weighted_dls(A2, b2, w2, one2, 1e-9)
+    assert np.all(A2[2:] @ sol2.dq >= b2[2:] - 1e-4)
+    plain = np.linalg.lstsq(A2[:2], b2[:2], rcond=None)[0]
+    assert np.any(A2[2:] @ plain < b2[2:]) == sol2.active.any()
+
+
+def test_parameters_are_validated_and_the_registry_knows_the_controllers(planar):
+    with pytest.raises(InvalidParameter, match="damping"):
+        CLIKFRParams(damping=-1.0)
+    with pytest.raises(InvalidParameter, match="unknown CLIKFR parameter"):
+        CLIKFRParams.from_mapping({"K": 1000})
+    with pytest.raises(InvalidParameter, match="limit_mode"):
+        CLIKFRParams(limit_mode="soft")
+    with pytest.raises(UnknownController, match=r"known: .*clikfr"):
+        make_controller("magic", planar)
+    for name in ("clikfr", "clikfr_thesis", "none"):
+        assert make_controller(name, planar).name == name
