@@ -77,13 +77,17 @@ class NmpcController:
         self._slack: FloatArray = np.zeros(0)
         self._braking = False  # the current plan is a braking plan, not a solution
         self._sent: deque[FloatArray] = deque(maxlen=max(self.params.delay_steps, 1))
-        self._last_q: FloatArray | None = None
+        self._ready = False  # reset() has run
         self.force_failure = False  # test hook: treat the next solves as failed (real path)
 
     # ------------------------------------------------------------------ Controller door
 
     def reset(self, state: ArmState) -> None:
-        """Forget plan, warm start and delay buffer; the arm holds ``state.q``."""
+        """Forget plan, warm start and delay buffer; the arm is taken to hold ``state.q``.
+
+        The τ_d commands in flight are assumed to be ``state.q`` (an arm at rest, as at the
+        start of a run or after a stop).
+        """
         q = self._check_state(state)
         self.fallbacks = 0
         self._plan = np.zeros((0, self.n))
@@ -92,13 +96,13 @@ class NmpcController:
         self._sent.clear()
         for _ in range(self.params.delay_steps):
             self._sent.append(q.copy())  # commands in flight = hold position
-        self._last_q = q - np.asarray(state.dq, float) * self.period
+        self._ready = True
 
     def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
         """One period: returns the command that the arm reaches τ_d + 1 samples later."""
         t_start = time.perf_counter()
         q = self._check_state(state)
-        if self._last_q is None:
+        if not self._ready:
             self.reset(state)
         x_prev = self._fixed_states(state, q)
         data = self._data(state, x_prev, obstacles, reference)
@@ -137,7 +141,8 @@ class NmpcController:
             mode = Mode.STOPPED
         self._plan = self._plan[1:]
         self._slack = self._slack[1:]
-        self._record_sent(q, u)
+        if self.params.delay_steps > 0:
+            self._sent.append(u.copy())  # in flight; the oldest drops out as the arm reaches it
         dq = (u - x_prev[1]) / self.period
         d_min, link = self._min_distance(q, obstacles, state.t)
         info = {
@@ -290,11 +295,6 @@ class NmpcController:
         return np.clip(u, self.lower, self.upper)
 
     # ------------------------------------------------------------------ helpers
-
-    def _record_sent(self, q: FloatArray, u: FloatArray) -> None:
-        self._last_q = q.copy()
-        if self.params.delay_steps > 0:
-            self._sent.append(u.copy())  # in flight; the oldest drops out as the arm reaches it
 
     def _check_state(self, state: ArmState) -> FloatArray:
         q = np.asarray(state.q, dtype=float).reshape(-1)
