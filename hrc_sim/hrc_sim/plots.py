@@ -1,5 +1,7 @@
-"""Plots of one run (matplotlib Agg): distance vs time (thesis Fig. 5.7/5.30), joint q/q̇/q̈ with
-limits (Fig. 5.8), and a strip of snapshots of arm capsules and obstacles (Fig. 5.6).
+"""Plots of one run (matplotlib Agg), like thesis Fig. 5.6–5.8 and 5.30.
+
+Distance vs time, joint q/q̇/q̈ with their limits, and a strip of snapshots of the arm
+capsules and the obstacles.
 """
 
 from __future__ import annotations

@@ -226,3 +226,20 @@ def test_parameters_are_validated_and_the_registry_knows_the_controllers(planar)
         make_controller("magic", planar)
     for name in ("clikfr", "clikfr_thesis", "none"):
         assert make_controller(name, planar).name == name
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_compiled_solver_matches_the_numpy_reference(seed):
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(20, 6))
+    b = rng.normal(size=20)
+    w = rng.uniform(0, 100, 20) * (rng.uniform(size=20) > 0.3)
+    one = rng.uniform(size=20) > 0.4
+    one[:6] = False
+    w[:6] = 1.0
+    lo, hi = -0.5 * np.ones(6), 0.5 * np.ones(6)
+    for box in ((None, None), (lo, hi)):
+        ref = solve_weighted_dls(A, b, w, one, 1e-3, lo=box[0], hi=box[1], compiled=False)
+        fast = solve_weighted_dls(A, b, w, one, 1e-3, lo=box[0], hi=box[1], compiled=True)
+        np.testing.assert_allclose(fast.dq, ref.dq, atol=1e-9)
+        np.testing.assert_array_equal(fast.active, ref.active)

@@ -11,6 +11,7 @@ __all__ = ["SolveResult", "solve_box_dls", "solve_weighted_dls"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+_EMPTY = np.zeros(0)
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,7 @@ def solve_weighted_dls(
     hi: FloatArray | None = None,
     max_passes: int = 8,
     tol: float = 1e-9,
+    compiled: bool = True,
 ) -> SolveResult:
     r"""Minimize ``Σ_{i∈E∪S} w_i (A_i q̇ − b_i)² + λ‖q̇‖²`` subject to ``lo ≤ q̇ ≤ hi``.
 
@@ -77,8 +79,33 @@ def solve_weighted_dls(
     Each pass is thesis 4.50, ``q̇ = (AᵀWA + λI)⁻¹ AᵀW b`` over the chosen rows, solved
     inside the box (the velocity and acceleration limits of this period, 4.58–4.59) so that
     the other joints make up for a saturated one instead of the whole motion being scaled.
+    With ``damping > 0`` and ``compiled`` the numba kernel runs (same algorithm, Cholesky);
+    otherwise this numpy reference.
     """
     n = A.shape[1]
+    if compiled and damping > 0.0:
+        from hrc_avoidance.clikfr._kernels import solve_kernel
+
+        active = np.zeros(A.shape[0], dtype=np.bool_)
+        fixed = np.zeros(n, dtype=np.bool_)
+        use_box = lo is not None and hi is not None
+        lo_a = lo if use_box else _EMPTY
+        hi_a = hi if use_box else _EMPTY
+        dq, passes = solve_kernel(
+            A,
+            b,
+            w,
+            one_sided,
+            float(damping),
+            lo_a,
+            hi_a,
+            use_box,
+            int(max_passes),
+            float(tol),
+            active,
+            fixed,
+        )
+        return SolveResult(dq=dq, active=active, passes=int(passes), at_bound=fixed)
     eq = (~one_sided) & (w > 0)
     We = w * eq
     H = (A.T * We) @ A + damping * np.eye(n)

@@ -1,0 +1,74 @@
+"""``hrc bench clikfr``: CLIKFR step time on elfin5 with 8 spheres + a plane + joint rows."""
+
+from __future__ import annotations
+
+import argparse
+
+GROUP = "bench"
+
+
+def _bench(args: argparse.Namespace) -> int:
+    import numpy as np
+    from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams
+    from hrc_avoidance.interface import ArmState
+    from hrc_bringup.bench import print_table, time_calls, write_report
+    from hrc_kinematics import load_robot
+    from hrc_kinematics.obstacles import HumanModel, Plane
+    from hrc_kinematics.trajectory import LinePoseReference
+
+    robot = load_robot("elfin5")
+    q = np.radians([-90.0, -47.0, 55.0, 0.0, 78.0, 0.0])
+    T0 = robot.fk(q)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.6, 0.79, 0.0]
+    ref = LinePoseReference(T0, T1, 3.33)
+    rng = np.random.default_rng(0)
+    tool = T0[:3, 3]
+    # 8 spheres within 0.1–0.3 m of the tool/wrist (all rows active), moving; a torso plane.
+    centers = tool + rng.uniform([-0.25, -0.25, 0.1], [0.25, 0.25, 0.4], (8, 3))
+    human = HumanModel(
+        centers=centers,
+        radii=np.full(8, 0.05),
+        velocities=rng.uniform(-0.2, 0.2, (8, 3)),
+        planes=(Plane(np.array([0.0, 1.0, 0.0]), 0.9),),
+    )
+    ctrl = CLIKFR(
+        robot, CLIKFRParams(), period=1 / 30, delay_samples=2, max_spheres=8, max_planes=1
+    )
+    state = ArmState(q=q, dq=np.zeros(6), t=0.0)
+    ctrl.reset(state)
+    cmd = ctrl.step(state, human, ref)
+    active = int((ctrl.w[6:] > 1e-3).sum())
+
+    def step() -> None:
+        ctrl.step(state, human, ref)
+
+    rows = [
+        time_calls(
+            step,
+            args.n,
+            "clikfr_step_elfin5_8spheres_plane_joints",
+            warmup=50,
+            rows=int(ctrl.A.shape[0]),
+            active_safety_rows=active,
+            mode=str(cmd.mode),
+            goal_median_s=50e-6,
+            thesis_matlab_s=0.026,
+        )
+    ]
+    print_table(rows)
+    r = rows[0]
+    print(
+        f"rows {r['rows']} (active safety rows {active}); goal ≤ 50 µs median: "
+        f"{'met' if r['median_s'] <= 50e-6 else 'NOT met'}; thesis MATLAB 26 ms/step"
+    )
+    write_report(rows, args.json, bench="clikfr")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``bench clikfr``."""
+    p = sub.add_parser("clikfr", help="CLIKFR step time (elfin5, 8 spheres + plane + joint rows)")
+    p.add_argument("--json", help="write the result here")
+    p.add_argument("-n", type=int, default=2000, help="timed steps")
+    p.set_defaults(func=_bench)
