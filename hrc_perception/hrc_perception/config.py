@@ -117,7 +117,7 @@ class PerceptionConfig:
     rg_angle_deg: float = 10.0
     rg_curvature: float = 0.05
     plane_threshold_m: float = 0.015
-    plane_iterations: int = 200
+    plane_iterations: int = 128
     min_plane_inliers: int = 120
     min_plane_extent_m: float = 0.25
     max_plane_tilt_deg: float = 45.0

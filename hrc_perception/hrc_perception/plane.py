@@ -45,7 +45,7 @@ def fit_plane_mlesac(
     up: FloatArray | None = None,
     max_tilt_deg: float = 90.0,
     em_steps: int = 3,
-    max_score_points: int = 512,
+    max_score_points: int = 384,
 ) -> PlaneFit | None:
     """Fit one plane to (N, 3) points; None when fewer than 3 points or no valid hypothesis.
 
@@ -58,7 +58,8 @@ def fit_plane_mlesac(
         max_tilt_deg: largest angle between the plane normal and the horizontal.
         em_steps: EM iterations for the inlier fraction of each hypothesis.
         max_score_points: hypotheses are scored on a random subset of this many points
-            (5 people × 2.5k voxels × 128 hypotheses took 115 ms scored on all points).
+            (5 people × 2.5k voxels × 128 hypotheses took 115 ms scored on all points; on the
+            synthetic torso 200 × 512 took 3.3 ms, 128 × 384 1.6 ms).
     """
     n_pts = points.shape[0]
     if n_pts < 3:
@@ -79,16 +80,17 @@ def fit_plane_mlesac(
     sub = points
     if n_pts > max_score_points:
         sub = points[rng.choice(n_pts, max_score_points, replace=False)]
-    res = sub @ nrm.T + d  # (N', H)
+    res = (sub @ nrm.T + d).astype(np.float32)  # (N', H) residuals
     sigma = threshold / 1.96
     span = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) + threshold
-    g_in = np.exp(-0.5 * (res / sigma) ** 2) / (np.sqrt(2 * np.pi) * sigma)
-    p_out = 1.0 / span
-    gamma = np.full(nrm.shape[0], 0.5)
+    g_in = np.exp(np.float32(-0.5 / sigma**2) * res * res) * np.float32(
+        1.0 / (np.sqrt(2 * np.pi) * sigma)
+    )
+    p_out = np.float32(1.0 / span)
+    gamma = np.full(nrm.shape[0], 0.5, dtype=np.float32)
     for _ in range(em_steps):
         num = gamma * g_in
-        w = num / (num + (1 - gamma) * p_out)
-        gamma = w.mean(axis=0)
+        gamma = (num / (num + (1 - gamma) * p_out)).mean(axis=0)
     nll = -np.log(gamma * g_in + (1 - gamma) * p_out).sum(axis=0)
     best = int(np.argmin(nll))
     inl = np.abs(points @ nrm[best] + d[best]) <= threshold

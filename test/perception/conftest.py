@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from hrc_perception.cloud import CameraIntrinsics
 from hrc_perception.config import PerceptionConfig
 

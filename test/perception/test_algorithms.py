@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from hrc_perception.plane import fit_plane_mlesac, orient_toward
 from hrc_perception.segmentation import pca_normals, region_grow
 from hrc_perception.skin import rgb_to_ycbcr, skin_mask
@@ -42,16 +41,22 @@ def test_components_split_at_gaps_and_join_diagonal_neighbours():
 
 def test_mlesac_finds_a_vertical_plane_among_outliers_and_refuses_horizontal_ones():
     rng = np.random.default_rng(1)
-    wall = np.column_stack([np.full(300, 0.8), rng.uniform(-0.2, 0.2, 300), rng.uniform(0, 0.5, 300)])
+    wall = np.column_stack(
+        [np.full(300, 0.8), rng.uniform(-0.2, 0.2, 300), rng.uniform(0, 0.5, 300)]
+    )
     wall += rng.normal(0, 0.003, wall.shape)
     junk = rng.uniform([0.3, -0.3, 0], [0.75, 0.3, 0.5], (150, 3))
-    fit = fit_plane_mlesac(np.vstack([wall, junk]), 0.015, 200, rng, up=np.array([0, 0, 1.0]), max_tilt_deg=45)
+    fit = fit_plane_mlesac(
+        np.vstack([wall, junk]), 0.015, 200, rng, up=np.array([0, 0, 1.0]), max_tilt_deg=45
+    )
     assert fit is not None and abs(fit.normal[0]) > 0.999
     assert fit.inliers[:300].mean() > 0.95 and fit.inliers[300:].mean() < 0.1
     n, d = orient_toward(fit.normal, fit.offset, np.zeros(3))
     assert n[0] < 0 and d > 0  # toward the robot at the origin
     table = np.column_stack([rng.uniform(0, 1, 200), rng.uniform(0, 1, 200), np.zeros(200)])
-    assert fit_plane_mlesac(table, 0.015, 100, rng, up=np.array([0, 0, 1.0]), max_tilt_deg=45) is None
+    assert (
+        fit_plane_mlesac(table, 0.015, 100, rng, up=np.array([0, 0, 1.0]), max_tilt_deg=45) is None
+    )
 
 
 def _front_of_cylinder(radius, length, spacing, cam_dir):
@@ -59,7 +64,9 @@ def _front_of_cylinder(radius, length, spacing, cam_dir):
     ys = np.arange(0, length, spacing)
     th = np.linspace(-np.pi / 2, np.pi / 2, 9)
     Y, T = np.meshgrid(ys, th)
-    return np.column_stack([0.5 - radius * np.cos(T).ravel(), Y.ravel(), 0.3 + radius * np.sin(T).ravel()])
+    return np.column_stack(
+        [0.5 - radius * np.cos(T).ravel(), Y.ravel(), 0.3 + radius * np.sin(T).ravel()]
+    )
 
 
 def test_repaired_algorithm_3_2_ends_and_covers_every_point():
@@ -85,7 +92,9 @@ def test_spheres_pushed_back_along_the_view_enclose_the_hidden_back_of_the_limb(
     assert inside.mean() >= 0.99
     bare = fit_spheres(pts, -pts[:, 0], np.array([-1.0, 0.2, 0.3]), radius=0.06, min_points=1,
                        limb_radius=0.0, margin=0.0, max_spheres=100)  # fmt: skip
-    bare_in = (np.linalg.norm(full[:, None] - bare.centers[None], axis=2) <= bare.radii).any(axis=1)
+    bare_in = (np.linalg.norm(full[:, None] - bare.centers[None], axis=2) <= bare.radii).any(
+        axis=1
+    )
     assert bare_in.mean() < 0.9  # without the push-back the back half is left out
 
 
@@ -127,7 +136,9 @@ def test_region_growing_on_a_plane_stays_on_the_plane():
     plane = np.column_stack([g, np.zeros(len(g))])
     box = plane[:50] + np.array([0, 0, 0.3])  # parallel but far: not linked
     pts = np.vstack([plane, box])
-    normals, curv = pca_normals(pts, np.argsort(np.linalg.norm(pts[:, None] - pts[None], axis=2), axis=1)[:, :10])
+    normals, curv = pca_normals(
+        pts, np.argsort(np.linalg.norm(pts[:, None] - pts[None], axis=2), axis=1)[:, :10]
+    )
     assert np.allclose(np.abs(normals[:400, 2]), 1, atol=1e-6) and curv[:400].max() < 1e-9
     region = region_grow(pts, np.array([0]), k=10, angle_deg=10, curvature=0.05, max_link_m=0.05)
     assert region[:400].all() and not region[400:].any()

@@ -1,6 +1,5 @@
 import numpy as np
 import pytest
-
 from hrc_perception.config import PerceptionConfig, load_config, preset_names
 from hrc_perception.errors import InvalidConfig
 
@@ -14,12 +13,16 @@ def test_shipped_presets_load_and_are_rigid_transforms():
     # five_people: the camera is 1.266 m above the floor, looking along +x.
     cfg = load_config("five_people")
     assert np.allclose(cfg.camera_position, [0, 0, 1.26614])
-    assert cfg.extrinsic[:3, :3] @ np.array([0, 0, 1.0]) == pytest.approx([0.997, 0, -0.0766], abs=1e-3)
+    assert cfg.extrinsic[:3, :3] @ np.array([0, 0, 1.0]) == pytest.approx(
+        [0.997, 0, -0.0766], abs=1e-3
+    )
 
 
 def test_yaml_accepts_translation_and_rpy(tmp_path):
     p = tmp_path / "c.yaml"
-    p.write_text("extrinsic: {translation: [1, 2, 3], rpy: [0, 0, 1.5707963]}\nvoxel_size_m: 0.03\n")
+    p.write_text(
+        "extrinsic: {translation: [1, 2, 3], rpy: [0, 0, 1.5707963]}\nvoxel_size_m: 0.03\n"
+    )
     cfg = PerceptionConfig.from_yaml(p)
     assert cfg.voxel_size_m == 0.03
     assert np.allclose(cfg.extrinsic[:3, 3], [1, 2, 3])

@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 from conftest import DATA, FIVE_K, TUM_K
-
 from hrc_perception.cloud import Cloud, cloud_from_depth
 from hrc_perception.errors import InvalidCloud, PcdFormatError
 from hrc_perception.files import read_pcd, read_rgbd_pngs, write_pcd
@@ -69,7 +68,7 @@ def test_bad_pcd_files_raise_typed_errors(tmp_path):
         read_pcd(tmp_path / "nodata.pcd")
     good = (DATA / "pcl_five_people.pcd").read_bytes()
     (tmp_path / "cut.pcd").write_bytes(good[: len(good) // 2])
-    with pytest.raises(PcdFormatError, match="do not match|corrupt"):
+    with pytest.raises(PcdFormatError, match=r"do not match|corrupt"):
         read_pcd(tmp_path / "cut.pcd")
     (tmp_path / "noxyz.pcd").write_text(
         "FIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2\n"

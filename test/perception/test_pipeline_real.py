@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from hrc_kinematics.obstacles import Seeding
 from hrc_perception.config import load_config
 from hrc_perception.pipeline import perceive_frame

@@ -1,0 +1,128 @@
+"""``hrc bench perception``: per-frame and per-stage cost of the perception pipeline.
+
+Frames: the synthetic D415 (hrc_sim.camera) at 640×480 and 1280×720 over a 0.5 m/s reach, plus
+the real five_people capture (Kinect, 5 people, 12k voxels) as a heavy case. Cost growth: the
+same frames with pixel strides 1–4 (points in the volume ∝ 1/stride²). One core, one process.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hrc_bringup.bench import print_table, stats, write_report
+
+GROUP = "bench"
+STAGES = ("crop", "voxelize", "skin", "cluster", "seed", "plane", "spheres", "track", "total")
+_CELL_MIN = np.array([-0.45, -0.85, 0.02])  # the shared cell of hrc_sim: robot at the origin
+_CELL_MAX = np.array([1.10, 0.85, 1.20])
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``bench perception``."""
+    p = subparsers.add_parser("perception", help="perception pipeline ms per frame, by stage")
+    p.add_argument("--json", dest="json_out", default=None, help="write the report here")
+    p.add_argument("--frames", type=int, default=20, help="distinct synthetic frames")
+    p.add_argument("--repeat", type=int, default=5, help="passes over the frames")
+    p.set_defaults(func=run)
+
+
+def _synthetic(intr_name: str, n: int) -> tuple[list[Any], Any]:
+    from hrc_perception.cloud import Cloud
+    from hrc_sim.camera import CameraIntrinsics, SyntheticD415, default_scene
+
+    cam = SyntheticD415(intrinsics=getattr(CameraIntrinsics, intr_name)(), seed=0)
+    scene = default_scene(distractor=True)
+    times = np.linspace(0.3, 1.8, n)
+    clouds = []
+    for t in times:
+        fr = cam.render(scene, t=float(t))
+        clouds.append(Cloud(fr.xyz, fr.rgb, stamp=float(t)))
+    return clouds, cam.T_base_camera
+
+
+def _run_frames(clouds: list[Any], cfg: Any, repeat: int, name: str) -> list[dict[str, Any]]:
+    from hrc_perception.pipeline import Perception
+
+    samples: dict[str, list[float]] = {s: [] for s in STAGES}
+    pts, vox, sph = [], [], []
+    perc = Perception(cfg)
+    for _ in range(2):  # warm-up (numba, caches)
+        perc.process(clouds[0])
+    for r in range(repeat):
+        perc.reset()
+        for k, c in enumerate(clouds):
+            m = perc.process(c)
+            for s in STAGES:
+                samples[s].append(m.timings_s.get(s, 0.0))
+            if r == 0 and perc.last is not None:
+                pts.append(perc.last.debug.points.shape[0])
+                vox.append(perc.last.debug.grid.n)
+                sph.append(m.n_spheres)
+            _ = k
+    extra = {
+        "points_in_volume_median": float(np.median(pts)),
+        "voxels_median": float(np.median(vox)),
+        "spheres_median": float(np.median(sph)),
+        "stride": cfg.pixel_stride,
+    }
+    rows = [stats(samples["total"], f"{name}/total", **extra)]
+    rows += [stats(samples[s], f"{name}/{s}") for s in STAGES if s != "total"]
+    return rows
+
+
+def run(args: argparse.Namespace) -> int:
+    """Time the pipeline and write the report."""
+    from hrc_perception.config import PerceptionConfig, load_config
+    from hrc_perception.files import read_pcd
+
+    results: list[dict[str, Any]] = []
+    growth: list[dict[str, Any]] = []
+    for intr, label in (
+        ("d415_640x480", "synthetic_640x480"),
+        ("d415_1280x720", "synthetic_1280x720"),
+    ):
+        clouds, T = _synthetic(intr, args.frames)
+        base = PerceptionConfig(extrinsic=T, workspace_min=_CELL_MIN, workspace_max=_CELL_MAX)
+        default_stride = base.pixel_stride if intr == "d415_640x480" else 3
+        for stride in (1, 2, 3, 4):
+            rows = _run_frames(
+                clouds, base.replace(pixel_stride=stride), args.repeat, f"{label}/stride{stride}"
+            )
+            tot = rows[0]
+            growth.append(
+                {
+                    "frames": label,
+                    "stride": stride,
+                    "points_in_volume": tot["points_in_volume_median"],
+                    "voxels": tot["voxels_median"],
+                    "median_s": tot["median_s"],
+                    "p99_s": tot["p99_s"],
+                }
+            )
+            if stride == default_stride:
+                results += rows
+            else:
+                results.append(tot)
+    data = Path(__file__).resolve().parents[4] / "test" / "data" / "rgbd" / "pcl_five_people.pcd"
+    if data.exists():
+        cloud = read_pcd(data)
+        results += _run_frames(
+            [cloud] * 5, load_config("five_people"), args.repeat, "five_people_kinect"
+        )[:1]
+    pts = np.array([g["points_in_volume"] for g in growth])
+    tms = np.array([g["median_s"] for g in growth])
+    slope, icpt = np.polyfit(pts, tms, 1)
+    report = write_report(
+        results,
+        args.json_out,
+        goal={"median_s": 0.010, "p99_s": 0.020, "frames": "synthetic_640x480/stride2"},
+        growth=growth,
+        growth_fit={"seconds_per_point": float(slope), "intercept_s": float(icpt)},
+    )
+    print_table(report["results"])
+    print(f"cost growth: {slope * 1e9:.1f} ns per point in the volume + {icpt * 1e3:.2f} ms")
+    return 0

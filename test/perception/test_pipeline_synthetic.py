@@ -1,0 +1,127 @@
+"""The pipeline on the synthetic D415 (hrc_sim.camera): coverage, false spheres, torso, velocity."""
+
+import numpy as np
+import pytest
+from conftest import (
+    CELL_MAX,
+    CELL_MIN,
+    cell_config,
+    point_capsule_distance,
+    sample_capsule_surface,
+)
+from hrc_kinematics.obstacles import Seeding
+from hrc_perception.cloud import Cloud
+from hrc_perception.pipeline import Perception, learn_background, perceive_frame
+
+camera_mod = pytest.importorskip("hrc_sim.camera")
+FRAME_TIMES = (0.0, 0.8, 1.2, 2.0)  # at rest, mid-reach, late reach, holding at the target
+
+
+@pytest.fixture(scope="module")
+def camera():
+    return camera_mod.SyntheticD415(seed=0)
+
+
+@pytest.fixture(scope="module")
+def frames(camera):
+    scene = camera_mod.default_scene(distractor=True)
+    return [camera.render(scene, t=t) for t in FRAME_TIMES]
+
+
+def _cloud(fr):
+    return Cloud(fr.xyz, fr.rgb, stamp=fr.stamp)
+
+
+def _in_box(p):
+    return np.all((p >= CELL_MIN) & (p <= CELL_MAX), axis=1)
+
+
+def test_arm_capsules_are_enclosed_by_the_spheres_and_the_plane(camera, frames):
+    cfg = cell_config(camera)
+    rng = np.random.default_rng(0)
+    for fr in frames:
+        m = perceive_frame(_cloud(fr), cfg).model
+        assert m.seeding is Seeding.SKIN and len(m.planes) == 1
+        for cap in fr.truth:
+            if not any(k in cap.name for k in ("forearm", "hand", "upper_arm")):
+                continue
+            P = sample_capsule_surface(cap.a, cap.b, cap.radius, 600, rng)
+            P = P[_in_box(P)]
+            in_sphere = (np.linalg.norm(P[:, None] - m.centers[None], axis=2) <= m.radii).any(1)
+            behind = m.planes[0].signed_distance(P) <= 0
+            if "upper_arm" in cap.name:
+                # Upper arms hang beside the torso: the plane's half-space covers what spheres don't.
+                assert (in_sphere | behind).mean() >= 0.95, (fr.stamp, cap.name)
+            else:
+                assert in_sphere.mean() >= 0.95, (fr.stamp, cap.name, in_sphere.mean())
+
+
+def test_no_sphere_is_far_from_the_person(camera, frames):
+    cfg = cell_config(camera)
+    for fr in frames:
+        m = perceive_frame(_cloud(fr), cfg).model
+        d = np.min(
+            [point_capsule_distance(m.centers, c.a, c.b, c.radius) for c in fr.truth], axis=0
+        )
+        assert d.max() <= 0.10, (fr.stamp, d.max())  # no false sphere (the distractor box)
+        assert d.max() <= 0.02  # in fact every centre is at or inside a body capsule
+
+
+def test_torso_normal_is_within_10_degrees_of_the_truth(camera, frames):
+    cfg = cell_config(camera)
+    for fr in frames:
+        for seed in range(3):
+            m = perceive_frame(_cloud(fr), cfg, seed=seed).model
+            cos = float(m.planes[0].normal @ fr.truth_planes[0].normal)
+            assert np.degrees(np.arccos(min(cos, 1.0))) <= 10.0  # same side too (toward robot)
+
+
+def test_an_empty_cell_with_a_skin_coloured_box_reports_no_human(camera):
+    scene = camera_mod.default_scene(distractor=True)
+    empty = camera_mod.Scene(objects=scene.objects, person=None)
+    fr = camera.render(empty, t=0.0)
+    for cloud in (_cloud(fr), _cloud(fr).without_colour()):
+        assert perceive_frame(cloud, cell_config(camera)).model.seeding is Seeding.NONE
+
+
+def test_geometry_only_seeding_finds_the_person_without_colour(camera, frames):
+    m = perceive_frame(_cloud(frames[2]).without_colour(), cell_config(camera)).model
+    assert m.seeding is Seeding.GEOMETRY and len(m.planes) == 1 and m.n_spheres >= 5
+
+
+def test_background_model_from_empty_frames_removes_the_table_objects(camera):
+    scene = camera_mod.default_scene(distractor=True)
+    empty = camera_mod.Scene(objects=scene.objects, person=None)
+    cfg = cell_config(camera, require_torso=False, min_person_voxels=20, seeding="geometry")
+    fr_empty = camera.render(empty, t=0.0)
+    # Without a background model, an object on the table is "the largest cluster".
+    assert perceive_frame(_cloud(fr_empty), cfg).model.seeding is Seeding.GEOMETRY
+    bg = learn_background([_cloud(camera.render(empty, t=0.1 * k)) for k in range(3)], cfg)
+    later = camera.render(empty, t=1.0)  # new noise, new holes
+    assert perceive_frame(_cloud(later), cfg, background=bg).model.seeding is Seeding.NONE
+    fr = camera.render(scene, t=1.2)
+    m = perceive_frame(_cloud(fr), cfg, background=bg).model
+    assert m.seeding is Seeding.GEOMETRY and m.n_spheres >= 5
+
+
+@pytest.mark.parametrize("speed", [0.2, 0.5, 1.0])
+def test_tracked_hand_velocity_is_within_20_percent_of_the_scripted_speed(camera, speed):
+    person = camera_mod.reaching_person(start_s=0.3, speed_m_s=speed)
+    scene = camera_mod.default_scene(person)
+    end = 0.3 + person.reach_duration_s
+    perc = Perception(cell_config(camera))
+    errs, ids = [], []
+    for k in range(int(min(end, 1.2) * 30) + 1):
+        t = k / 30
+        fr = camera.render(scene, t=t)
+        m = perc.process(_cloud(fr))
+        if t < 0.3 + 5 / 30 or t > end:  # five frames for the filter to pick up the motion
+            continue
+        hand = next(c for c in fr.truth if c.name == "right_hand")
+        i = int(np.argmin(np.linalg.norm(m.centers - hand.b, axis=1)))
+        v_true = hand.velocity_b
+        errs.append(np.linalg.norm(m.velocities[i] - v_true) / np.linalg.norm(v_true))
+        ids.append(int(m.ids[i]))
+    assert len(errs) >= 3
+    assert np.median(errs) <= 0.20, np.round(errs, 2)
+    assert len(set(ids)) <= max(2, len(ids) // 3)  # the hand sphere keeps its id
