@@ -110,7 +110,11 @@ class CLIKFR:
             one_sided=one_sided,
         )
         self.joint_rows = JointLimitRows(
-            n, margin_rad=p.joint_margin_rad, gain=p.joint_gain, weight=p.safety_weight
+            n,
+            margin_rad=p.joint_margin_rad,
+            gain=p.joint_gain,
+            weight=p.safety_weight,
+            stop_rad=p.joint_stop_rad,
         )
         self.safety_blocks: tuple[Rows, ...] = (self.sphere_rows, self.plane_rows, self.joint_rows)
         blocks: tuple[Rows, ...] = (self.pose_rows, *self.safety_blocks)

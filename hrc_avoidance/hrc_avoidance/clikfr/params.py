@@ -57,6 +57,8 @@ class CLIKFRParams:
         plane_clearance_m: desired surface gap to a plane.
         plane_gain: rate (1/s) for the plane row; plane_alpha: α of 4.36.
         joint_margin_rad: d_q of 4.30–4.32; joint_gain: rate (1/s) of the joint rows.
+        joint_stop_rad: inside the band, the joint is only pushed back closer than this
+            (thesis: = d_q); see JointLimitRows.
         switch_threshold: w_t of Algorithm 4.1 step 5: orientation is dropped when the summed
             sphere and plane activations exceed it. Joint-limit rows do not count (thesis: they
             do); counting them locks the arm in position-only mode whenever a wrist joint ends
@@ -93,6 +95,7 @@ class CLIKFRParams:
     plane_alpha: float = 40.0
     joint_margin_rad: float = 0.1
     joint_gain: float = 4.0
+    joint_stop_rad: float = 0.02
     switch_threshold: float = 0.1
     dropped_orientation_weight: float = 0.01
     max_passes: int = 8
@@ -110,6 +113,7 @@ class CLIKFRParams:
             "plane_center_distance_m",
             "plane_clearance_m",
             "joint_margin_rad",
+            "joint_stop_rad",
             "switch_threshold",
             "dropped_orientation_weight",
         )
@@ -198,6 +202,7 @@ THESIS_PRESET: dict[str, Any] = {
     "plane_alpha": 40.0,
     "joint_margin_rad": 0.1,
     "joint_gain": 1.0,
+    "joint_stop_rad": 0.1,
     "switch_threshold": 0.1,
     "dropped_orientation_weight": 0.0,
     "functional_redundancy": True,

@@ -12,6 +12,9 @@ notes: >
   toward the start, so plain tracking (--controller none) drives the wrist/tool capsule
   straight through it at every speed (penetration up to r_cap + r_sphere = 91 mm). At low
   speeds the sphere sits at the goal for a long time, so the goal is reached late.
+  Goal tolerance 1 mm / 0.1 rad instead of the thesis's 0.1 mm: dodging can flip the wrist,
+  and on the flipped branch the goal needs joint 4 at 180 deg while the real limit is
+  179.9 deg (3.14 rad), which leaves 0.36 mm / 1.1 deg that no joint motion can remove.
 robot: elfin5
 period_s: 0.0333
 delay_samples: 2
@@ -20,6 +23,7 @@ task:
   goal: {position_mm: [600, 100, 133.7], rpy_deg: [180, 0, 90]}
   duration_s: 3.33
   ik_seed_deg: [-90, -47, 55, 0, 78, 0]
+goal_tolerance: {position_m: 1.0e-3, orientation_rad: 0.1}
 max_time_s: 30.0
 smoke_time_s: 3.0
 speed_mm_s: 300
