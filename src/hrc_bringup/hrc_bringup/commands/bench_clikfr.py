@@ -11,10 +11,11 @@ def _bench(args: argparse.Namespace) -> int:
     import numpy as np
     from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams
     from hrc_avoidance.interface import ArmState
-    from hrc_bringup.bench import print_table, time_calls, write_report
-    from hrc_kinematics import load_robot
     from hrc_kinematics.obstacles import HumanModel, Plane
     from hrc_kinematics.trajectory import LinePoseReference
+
+    from hrc_bringup.bench import print_table, time_calls, write_report
+    from hrc_kinematics import load_robot
 
     robot = load_robot("elfin5")
     q = np.radians([-90.0, -47.0, 55.0, 0.0, 78.0, 0.0])
