@@ -125,3 +125,15 @@ def test_tracked_hand_velocity_is_within_20_percent_of_the_scripted_speed(camera
     assert len(errs) >= 3
     assert np.median(errs) <= 0.20, np.round(errs, 2)
     assert len(set(ids)) <= max(2, len(ids) // 3)  # the hand sphere keeps its id
+
+
+def test_thesis_region_growing_at_10_degrees_loses_most_of_the_person(camera, frames):
+    cfg = cell_config(camera)
+    eu = perceive_frame(_cloud(frames[2]), cfg).debug
+    rg = perceive_frame(_cloud(frames[2]), cfg.replace(segmentation="region_growing")).debug
+    n_eu, n_rg = int((eu.person >= 0).sum()), int((rg.person >= 0).sum())
+    assert n_rg < 0.5 * n_eu  # measured 561 of 1476 voxels: curved limbs break the 10° test
+    wide = perceive_frame(
+        _cloud(frames[2]), cfg.replace(segmentation="region_growing", rg_angle_deg=30)
+    )
+    assert (wide.debug.person >= 0).sum() > 0.9 * n_eu
