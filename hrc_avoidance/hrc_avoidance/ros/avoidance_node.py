@@ -8,11 +8,12 @@ with the reference clock paused while stopped. Every command is clamped to the l
 
 from __future__ import annotations
 
+import dataclasses
 import sys
+import time
 from typing import Any
 
 import numpy as np
-import rclpy
 import yaml
 from geometry_msgs.msg import PoseStamped
 from hrc_kinematics.trajectory import LinePoseReference, pose_error
@@ -20,7 +21,7 @@ from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
 from hrc_perception.ros.conversions import human_model_from_msg, sec_to_stamp
 from hrc_perception.ros.errors import MessageError, ParameterError
 from hrc_perception.ros.params import Param, declare_params, in_range, one_of, positive
-from rclpy.executors import ExternalShutdownException
+from hrc_perception.ros.spin import run_node
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -61,7 +62,20 @@ PARAMS = (
     Param("tolerance_orientation", 0.05, "… and this orientation error (rad).", positive),
     Param("max_model_age", 0.1, "Brake when the human model is older than this (s).", positive),
     Param("joint_state_timeout", 0.1, "Brake when joint states are older than this (s).", positive),
+    Param("sync_to_model", True, "Run the control step right after a new human model arrives "
+          "(single periods 0.7–1.2 T, the mean rate follows the camera; exactly 1/rate_hz "
+          "without models) instead of on a free-running timer.",
+          read_only=True),
+    Param("exit_after_goal", -1.0, "End the node this many seconds after the final goal is "
+          "reached (< 0: never; the demo uses it to end the run).", read_only=True),
 )  # fmt: skip
+
+
+# sync_to_model: a new model triggers the step once SYNC_MIN·T has passed since the last one;
+# without a model the timer steps at SYNC_MAX·T. Measured (hrc demo, 2 loaded cores): model
+# arrivals jitter ±4 ms (perception compute), so a [0.9, 1.1]·T window made 1 model in 4 wait
+# up to a period; [0.7, 1.2]·T lets arrivals lead the step.
+SYNC_MIN, SYNC_MAX = 0.7, 1.2
 
 
 class AvoidanceNode(Node):
@@ -81,9 +95,11 @@ class AvoidanceNode(Node):
                                     delay_samples=int(self.p["delay_samples"]))  # fmt: skip
         self.names = list(self.robot.joint_names)
         self.model, self.js, self.js_rx = None, None, -np.inf
+        self.model_latency, self.model_rx, self.last_tick = np.inf, -np.inf, -np.inf
+        self.model_stamp = None
         self.q_cmd = self.v_cmd = None
         self.reference, self.t_ref, self.goal_index, self.goal_reached = None, 0.0, 0, False
-        self.running = False
+        self.running, self.done, self.mode, self.t_goal = False, False, None, np.inf
         cmd_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self.pub_cmd = self.create_publisher(JointState, "/hrc/joint_command", cmd_qos)
         self.pub_status = self.create_publisher(AvoidanceStatus, "/hrc/status", 10)
@@ -91,7 +107,7 @@ class AvoidanceNode(Node):
         self.create_subscription(JointState, "/joint_states", self._on_js, cmd_qos)
         self.create_subscription(HumanModelMsg, "/hrc/human_model", self._on_model, 2)
         self.create_subscription(PoseStamped, "/hrc/goal", self._on_goal, 2)
-        self.create_timer(self.T, self._tick)
+        self.timer = self.create_timer(self.T, self._on_timer)
         self.get_logger().info(f"{self.ctrl.name} at {self.p['rate_hz']} Hz on {self.robot.name}")
 
     def _now(self) -> float:
@@ -126,7 +142,15 @@ class AvoidanceNode(Node):
         except MessageError as exc:
             self.get_logger().warning(f"dropped: {exc}", throttle_duration_sec=1.0)
             return
-        self.model = model
+        self.model, self.model_stamp = model, msg.header.stamp
+        self.model_rx = self._now()
+        self.model_latency = self.model_rx - model.stamp
+        if self.p["sync_to_model"] and self.model_rx - self.last_tick >= SYNC_MIN * self.T:
+            self._tick()  # a fresh model: act on it now rather than up to a period later
+
+    def _on_timer(self) -> None:
+        if not self.p["sync_to_model"] or self._now() - self.last_tick >= SYNC_MIN * self.T:
+            self._tick()
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:
@@ -141,6 +165,15 @@ class AvoidanceNode(Node):
         if self.q_cmd is None:
             return  # no joint state yet: nothing to hold
         now = self._now()
+        self.last_tick = now
+        if self.p["sync_to_model"]:
+            # Watchdog for the next step: 1.2 T while models come (the next one triggers the
+            # step), T when they have stopped (braking keeps the nominal rate).
+            models_flowing = now - self.model_rx < 2.0 * self.T
+            period = SYNC_MAX * self.T if models_flowing else self.T
+            if self.timer.timer_period_ns != round(period * 1e9):
+                self.timer.timer_period_ns = round(period * 1e9)
+            self.timer.reset()
         age = now - self.model.stamp if self.model is not None else np.inf
         fresh = (
             age <= self.p["max_model_age"] and now - self.js_rx <= self.p["joint_state_timeout"]
@@ -150,7 +183,10 @@ class AvoidanceNode(Node):
             if not self.running:
                 self.ctrl.reset(state)
                 self.running = True
+            t0 = time.perf_counter()
             cmd = self.ctrl.step(state, self.model, self.reference)
+            # The node measures the step: CLIKFR leaves Command.solve_time_s at 0.
+            cmd = dataclasses.replace(cmd, solve_time_s=time.perf_counter() - t0)
             q, v = clamp_command(cmd.q, self.q_cmd, self.v_cmd, self.robot.limits, self.T)
             self.t_ref += self.T
         else:
@@ -159,6 +195,10 @@ class AvoidanceNode(Node):
             mode = Mode.STOPPING if np.any(v != 0) else Mode.STOPPED
             cmd = Command(q=q, dq=v, mode=mode, min_distance=float("nan"))
         self.q_cmd, self.v_cmd = q, v
+        if cmd.mode != self.mode:
+            why = f" (model age {age * 1e3:.0f} ms)" if not fresh else ""
+            self.get_logger().info(f"mode {cmd.mode}{why}")
+            self.mode = cmd.mode
         stamp = sec_to_stamp(now)
         self.pub_cmd.publish(joint_command_to_msg(self.names, q, v, stamp))
         e = pose_error(self.reference.goal, self.robot.fk(self.js[0]))
@@ -171,8 +211,11 @@ class AvoidanceNode(Node):
             self._next_goal()
         self.pub_status.publish(status_to_msg(
             cmd, controller=self.ctrl.name, frame=self.robot.base_frame, stamp=stamp,
-            position_error=ep, orientation_error=er, model_age=age, goal_reached=self.goal_reached,
+            position_error=ep, orientation_error=er, model_age=age, model_latency=self.model_latency, model_stamp=self.model_stamp,
+            goal_reached=self.goal_reached,
         ))  # fmt: skip
+        if 0 <= self.p["exit_after_goal"] <= now - self.t_goal:
+            self.done = True
         st = self.robot.state(self.js[0])
         self.pub_markers.publish(capsule_markers(st.capsule_segments, st.capsule_radii,
                                                  self.robot.base_frame, stamp))  # fmt: skip
@@ -183,27 +226,13 @@ class AvoidanceNode(Node):
             self.goal_index = (self.goal_index + 1) % n
             self._start_move(self._pose(self.goal_index))
         else:
-            self.goal_reached = True
+            self.goal_reached, self.t_goal = True, self._now()
             self.get_logger().info("goal reached")
 
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``ros2 run hrc_avoidance avoidance_node``)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = AvoidanceNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as exc:
-        print(f"avoidance_node: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(AvoidanceNode, args, fatal=(ParameterError,), fatal_code=2)
 
 
 if __name__ == "__main__":

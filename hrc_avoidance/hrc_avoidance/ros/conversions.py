@@ -127,6 +127,8 @@ def status_to_msg(
     position_error: float = float("nan"),
     orientation_error: float = float("nan"),
     model_age: float = float("inf"),
+    model_latency: float = float("inf"),
+    model_stamp: Time | None = None,
     goal_reached: bool = False,
 ) -> AvoidanceStatus:
     """One controller :class:`Command` plus node-level facts → AvoidanceStatus."""
@@ -142,6 +144,8 @@ def status_to_msg(
         position_error=float(position_error),
         orientation_error=float(orientation_error),
         model_age=float(model_age),
+        model_latency=float(model_latency),
+        model_stamp=model_stamp if model_stamp is not None else Time(),
         goal_reached=bool(goal_reached),
     )
 

@@ -11,8 +11,6 @@ import sys
 import time
 from typing import Any
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import PointCloud2
@@ -22,9 +20,15 @@ from hrc_interfaces.msg import HumanModel as HumanModelMsg
 from hrc_perception.config import PerceptionConfig, load_config
 from hrc_perception.errors import PerceptionError
 from hrc_perception.pipeline import Perception
-from hrc_perception.ros.conversions import cloud_from_msg, human_markers, human_model_to_msg
+from hrc_perception.ros.conversions import (
+    cloud_from_msg,
+    human_markers,
+    human_model_to_msg,
+    stamp_to_sec,
+)
 from hrc_perception.ros.errors import MessageError, ParameterError
 from hrc_perception.ros.params import Param, declare_params
+from hrc_perception.ros.spin import run_node
 
 PARAMS = (
     Param("config", "", "Perception preset name or YAML path (empty: built-in defaults).",
@@ -56,6 +60,8 @@ class PerceptionNode(Node):
 
     def _on_cloud(self, msg: PointCloud2) -> None:
         t0 = time.perf_counter()
+        # Camera stamp → this callback: DDS transport plus the wait for this executor.
+        transport = self.get_clock().now().nanoseconds * 1e-9 - stamp_to_sec(msg.header.stamp)
         try:
             cloud = cloud_from_msg(msg)
             model = self.perception.process(cloud)
@@ -63,8 +69,8 @@ class PerceptionNode(Node):
             self.get_logger().warning(f"dropped frame: {exc}", throttle_duration_sec=1.0)
             return
         out = human_model_to_msg(model)
-        out.timing_names.append("node_total")
-        out.timing_values.append(time.perf_counter() - t0)
+        out.timing_names.extend(["transport", "node_total"])
+        out.timing_values.extend([transport, time.perf_counter() - t0])
         self.pub_model.publish(out)
         self.frames += 1
         if self.get_parameter("markers").value:
@@ -73,21 +79,7 @@ class PerceptionNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``ros2 run hrc_perception perception_node``)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PerceptionNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as exc:
-        print(f"perception_node: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(PerceptionNode, args, fatal=(ParameterError,), fatal_code=2)
 
 
 if __name__ == "__main__":

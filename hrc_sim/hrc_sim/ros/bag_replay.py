@@ -3,6 +3,10 @@
 Messages are published as the recorded CDR bytes (no Python conversion); with ``restamp`` the
 header stamp of stamped messages is set to the publish time, so downstream age checks see a
 live camera. Loops if asked; otherwise exits when the bag is done.
+
+A looping replay keeps the decoded messages of the first pass in memory (up to
+``cache_mb``), so later passes cost no decompression; the timer is re-armed for the next
+message's due time instead of polling.
 """
 
 from __future__ import annotations
@@ -12,10 +16,9 @@ import sys
 from collections.abc import Iterator
 from typing import Any
 
-import rclpy
 from hrc_perception.ros.errors import ParameterError
 from hrc_perception.ros.params import Param, declare_params, in_range, positive, string_list
-from rclpy.executors import ExternalShutdownException
+from hrc_perception.ros.spin import run_node
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
@@ -31,6 +34,8 @@ PARAMS = (
     Param("restamp", True, "Set header stamps to the publish time."),
     Param("start_delay", 0.5, "Seconds to wait before the first message (discovery).",
           in_range(0.0, 60.0)),
+    Param("cache_mb", 512.0, "Keep up to this many MB of messages in memory for loops.",
+          in_range(0.0, 1e5), read_only=True),
 )  # fmt: skip
 
 
@@ -68,20 +73,48 @@ class BagReplay(Node):
         self._next: BagMessage | None = None
         self._t0_bag = 0
         self._t0_wall = self.get_clock().now().nanoseconds + int(self.p["start_delay"] * 1e9)
-        self.create_timer(0.002, self._tick)
+        self._cache: list[BagMessage] | None = []  # first pass, None once over cache_mb
+        self._cache_bytes = 0
+        self._in_pass = 0
+        self.lateness_ns: list[int] = []  # publish time − due time of each message
+        self._timer = self.create_timer(max(self.p["start_delay"], 0.001), self._tick)
         self.get_logger().info(f"replaying {self.p['bag']}: {', '.join(wanted)}")
 
     def _start_pass(self, now_ns: int) -> None:
-        self._it = read_bag(self.p["bag"], self.topics)
+        if self.passes >= 1 and self._cache:
+            self._it = iter(self._cache)
+        else:
+            self._it = self._read()
         self._next = next(self._it, None)
+        self._in_pass = 0
         if self._next is None:
             raise BagError(f"{self.p['bag']} has no messages on {self.topics}")
         self._t0_bag, self._t0_wall = self._next.t_ns, now_ns
         self.passes += 1
 
+    def _read(self) -> Iterator[BagMessage]:
+        limit = self.p["cache_mb"] * 1e6 if self.get_parameter("loop").value else 0.0
+        for m in read_bag(self.p["bag"], self.topics):
+            if self._cache is not None:
+                self._cache_bytes += len(m.data)
+                if self._cache_bytes <= limit:
+                    self._cache.append(m)
+                else:
+                    self._cache = None
+            yield m
+
+    def _arm(self, due_ns: int, now_ns: int) -> None:
+        """Fire the timer again at ``due_ns`` (at least 1 ms from now)."""
+        self._timer.timer_period_ns = max(due_ns - now_ns, 1_000_000)
+        self._timer.reset()
+
     def _tick(self) -> None:
         now = self.get_clock().now().nanoseconds
-        if self.done or now < self._t0_wall:
+        if self.done:
+            self._timer.cancel()
+            return
+        if now < self._t0_wall:
+            self._arm(self._t0_wall, now)
             return
         if self._it is None:
             self._start_pass(now)
@@ -90,7 +123,9 @@ class BagReplay(Node):
             m = self._next
             due = self._t0_wall + int((m.t_ns - self._t0_bag) / rate)
             if due > now:
+                self._arm(due, now)
                 return
+            self.lateness_ns.append(now - due)
             data = (
                 restamp_cdr(m.data, now)
                 if self.p["restamp"] and self._stamped[m.topic]
@@ -98,9 +133,15 @@ class BagReplay(Node):
             )
             self._pubs[m.topic].publish(data)
             self.published += 1
+            self._in_pass += 1
             self._next = next(self._it, None)
+            now = self.get_clock().now().nanoseconds
         if self.get_parameter("loop").value:
-            self._start_pass(now)
+            # The next pass starts one mean message spacing after the last message.
+            span = m.t_ns - self._t0_bag
+            gap = span // max(self._in_pass - 1, 1)
+            self._start_pass(self._t0_wall + int((span + gap) / rate))
+            self._arm(self._t0_wall, now)
         else:
             self.get_logger().info(f"bag done: {self.published} messages published")
             self.done = True
@@ -108,22 +149,7 @@ class BagReplay(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``ros2 run hrc_sim bag_replay --ros-args -p bag:=...``)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = BagReplay()
-        while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (BagError, ParameterError) as exc:
-        print(f"bag_replay: {exc}", file=sys.stderr)
-        return 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(BagReplay, args, fatal=(BagError, ParameterError), fatal_code=1)
 
 
 if __name__ == "__main__":

@@ -1,30 +1,57 @@
-"""Make the shipped bags: synthetic D415 frames of a person reaching into the arm's path.
+"""Make the shipped bags (bags/README.md): a synthetic reach into the arm's path, and five_people.
 
-The clouds are 160×120 organized x, y, z, rgb — a 640×480 D415 after a RealSense decimation
-filter of magnitude 4 — so a few seconds at 30 Hz fit in about 10 MB of zstd MCAP. Depth
-noise is off (noise floats do not compress); stereo holes stay on.
+``synthetic_reach``: 160×120 organized x, y, z, rgb clouds — a 640×480 D415 after a RealSense
+decimation filter of magnitude 4 — of the default scene's person reaching in and back out
+again (the frames played forward, then backward), so a looping replay has no jump where the
+bag starts over (a jump made the tracker's spheres leap into the arm in the first demo runs).
+Depth noise is off (noise floats do not compress); stereo holes stay on.
+
+``five_people``: the real PCL ``five_people.pcd`` Kinect frame (640×480, decimated by 2 to
+320×240), 8 times at 30 Hz (0.5 MB each after zstd; loop it for a steady stream).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable
 from pathlib import Path
 
+import numpy as np
 from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
 from rclpy.serialization import serialize_message
 
 from hrc_sim.ros.bags import BagMessage, BagRecorder
 
-__all__ = ["CLOUD_TOPIC", "make_synthetic_bag"]
+__all__ = ["CLOUD_TOPIC", "make_five_people_bag", "make_synthetic_bag"]
 
 CLOUD_TOPIC = "/camera/camera/depth/color/points"
+_T0_NS = 1_000_000_000
+
+
+def _write_clouds(path: str | Path, frames: Iterable[tuple[np.ndarray, np.ndarray | None]],
+                  rate_hz: float, frame_id: str) -> dict[str, int]:  # fmt: skip
+    with BagRecorder(path) as rec:
+        for j, (xyz, rgb) in enumerate(frames):
+            stamp = _T0_NS + round(j * 1e9 / rate_hz)
+            msg = arrays_to_pointcloud2(xyz, rgb, frame_id=frame_id,
+                                        stamp=sec_to_stamp(stamp * 1e-9))  # fmt: skip
+            rec.write_all([BagMessage(CLOUD_TOPIC, "sensor_msgs/msg/PointCloud2", stamp,
+                                      serialize_message(msg))])  # fmt: skip
+        return dict(rec.counts)
+
+
+def synthetic_times(duration_s: float, rate_hz: float, t0_s: float, bounce: bool) -> np.ndarray:
+    """Scene times of the frames: forward from ``t0_s``, then back (end frames not repeated)."""
+    fwd = t0_s + np.arange(round(duration_s * rate_hz)) / rate_hz
+    return np.concatenate([fwd, fwd[-2:0:-1]]) if bounce else fwd
 
 
 def make_synthetic_bag(
-    path: str | Path, *, duration_s: float = 2.4, rate_hz: float = 30.0, decimation: int = 4,
-    t0_s: float = 0.3, noise: bool = False, frame_id: str = "camera_color_optical_frame",
+    path: str | Path, *, duration_s: float = 1.6, rate_hz: float = 30.0, decimation: int = 4,
+    t0_s: float = 0.3, noise: bool = False, bounce: bool = True,
+    frame_id: str = "camera_color_optical_frame",
 ) -> dict[str, int]:  # fmt: skip
-    """Render the default scene (person reaching from t = 0.5 s) into a new MCAP bag."""
+    """Render the default scene (reach from t = 0.5 s, 0.54 s long) into a new MCAP bag."""
     from hrc_sim.camera import SyntheticD415, default_scene
 
     i = SyntheticD415().intrinsics
@@ -33,20 +60,20 @@ def make_synthetic_bag(
                                 fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
     cam = SyntheticD415(intrinsics=small, noise=noise, seed=0)
     scene = default_scene()
-    n = round(duration_s * rate_hz)
-    with BagRecorder(path) as rec:
-        for j in range(n):
-            t = t0_s + j / rate_hz
-            f = cam.render(scene, t=t)
-            stamp = 1_000_000_000 + round(j * 1e9 / rate_hz)
-            msg = arrays_to_pointcloud2(
-                f.xyz, f.rgb, frame_id=frame_id, stamp=sec_to_stamp(stamp * 1e-9)
-            )
-            rec.write_all(
-                [
-                    BagMessage(
-                        CLOUD_TOPIC, "sensor_msgs/msg/PointCloud2", stamp, serialize_message(msg)
-                    )
-                ]
-            )
-        return dict(rec.counts)
+    frames = ((f.xyz, f.rgb) for f in (cam.render(scene, t=float(t))
+              for t in synthetic_times(duration_s, rate_hz, t0_s, bounce)))  # fmt: skip
+    return _write_clouds(path, frames, rate_hz, frame_id)
+
+
+def make_five_people_bag(
+    path: str | Path, pcd: str | Path, *, frames: int = 8, rate_hz: float = 30.0,
+    decimation: int = 2, frame_id: str = "camera_depth_optical_frame",
+) -> dict[str, int]:  # fmt: skip
+    """The five_people PCD frame, every ``decimation``-th pixel, ``frames`` times at ``rate_hz``."""
+    from hrc_perception.files import read_pcd
+
+    cloud = read_pcd(pcd, frame=frame_id)
+    k = decimation
+    xyz = np.ascontiguousarray(cloud.xyz[::k, ::k])
+    rgb = None if cloud.rgb is None else np.ascontiguousarray(cloud.rgb[::k, ::k])
+    return _write_clouds(path, ((xyz, rgb) for _ in range(frames)), rate_hz, frame_id)

@@ -9,10 +9,9 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-import rclpy
 from hrc_perception.ros.errors import ParameterError
 from hrc_perception.ros.params import Param, declare_params, string_list
-from rclpy.executors import ExternalShutdownException
+from hrc_perception.ros.spin import run_node
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
@@ -37,6 +36,7 @@ class Recorder(Node):
         super().__init__("bag_record", **node_kwargs)
         self.p = declare_params(self, PARAMS)
         self.bag = BagRecorder(self.p["output"])
+        self._closed = False
         self._qos = QoSProfile(depth=self.p["depth"], reliability=ReliabilityPolicy.BEST_EFFORT)
         self._pending = set(self.p["topics"])
         self._discover()
@@ -62,30 +62,17 @@ class Recorder(Node):
         return write
 
     def close(self) -> dict[str, int]:
-        """Finish the bag; returns the message count per topic."""
-        self.bag.close()
+        """Finish the bag (once; later calls only count); returns the messages per topic."""
+        if not self._closed:
+            self._closed = True
+            self.bag.close()
+            print(f"bag_record: wrote {dict(self.bag.counts)}", file=sys.stderr)
         return dict(self.bag.counts)
 
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``ros2 run hrc_sim bag_record --ros-args -p output:=... -p topics:=[...]``)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = Recorder()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (BagError, ParameterError) as exc:
-        print(f"bag_record: {exc}", file=sys.stderr)
-        return 1
-    finally:
-        if node is not None:
-            counts = node.close()
-            print(f"bag_record: wrote {counts}", file=sys.stderr)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(Recorder, args, fatal=(BagError, ParameterError), fatal_code=1)
 
 
 if __name__ == "__main__":

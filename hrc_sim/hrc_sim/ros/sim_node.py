@@ -13,12 +13,11 @@ import sys
 from typing import Any
 
 import numpy as np
-import rclpy
 from hrc_avoidance.ros.conversions import joint_command_to_msg, joint_state_to_arrays
 from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
 from hrc_perception.ros.errors import MessageError, ParameterError
 from hrc_perception.ros.params import Param, declare_params, in_range
-from rclpy.executors import ExternalShutdownException
+from hrc_perception.ros.spin import run_node
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2
@@ -103,21 +102,7 @@ class SimNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console entry point (``ros2 run hrc_sim sim_node``)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as exc:
-        print(f"sim_node: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(SimNode, args, fatal=(ParameterError,), fatal_code=2)
 
 
 if __name__ == "__main__":

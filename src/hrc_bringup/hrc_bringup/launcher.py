@@ -1,4 +1,8 @@
-"""Start an hrc node graph from a YAML file without ros2cli/launch: one process per node.
+"""Start an hrc node graph from a YAML file without ros2cli/launch.
+
+Two modes: ``process`` (one process per node) and ``single`` (all nodes in one process on one
+executor, :mod:`hrc_bringup.single_process`). :data:`DEFAULT_MODE` is the faster one by
+``hrc bench graph`` (see src/hrc_bringup/README.md for the numbers).
 
 Config::
 
@@ -18,6 +22,7 @@ a grace period. A node that exits non-zero ends the graph with exit code 1.
 
 from __future__ import annotations
 
+import json
 import signal
 import subprocess
 import sys
@@ -31,7 +36,10 @@ import yaml
 
 from hrc_bringup.ros_env import clean_stale_shm, ros_env
 
-__all__ = ["GraphConfigError", "NodeSpec", "load_graph", "run_graph"]
+__all__ = ["DEFAULT_MODE", "MODES", "GraphConfigError", "NodeSpec", "load_graph", "run_graph"]
+
+MODES = ("process", "single")
+DEFAULT_MODE = "single"
 
 
 class GraphConfigError(ValueError):
@@ -87,24 +95,56 @@ def load_graph(
     return specs, dom
 
 
+def _params_file(spec: NodeSpec, params_dir: Path) -> str | None:
+    if not spec.params:
+        return None
+    f = params_dir / f"{spec.name}.yaml"
+    f.write_text(yaml.safe_dump({"/**": {"ros__parameters": spec.params}}))
+    return str(f)
+
+
 def node_command(spec: NodeSpec, params_dir: Path) -> list[str]:
     """The command line of one node process."""
     cmd = [sys.executable, "-m", spec.module, "--ros-args"]
-    if spec.params:
-        f = params_dir / f"{spec.name}.yaml"
-        f.write_text(yaml.safe_dump({"/**": {"ros__parameters": spec.params}}))
-        cmd += ["--params-file", str(f)]
+    f = _params_file(spec, params_dir)
+    if f:
+        cmd += ["--params-file", f]
     for a, b in spec.remap.items():
         cmd += ["-r", f"{a}:={b}"]
     return cmd
 
 
+def single_process_command(specs: list[NodeSpec], params_dir: Path) -> list[str]:
+    """The command line of the one process that runs every node (``single`` mode)."""
+    graph = [{"name": s.name, "module": s.module, "params_file": _params_file(s, params_dir),
+              "remap": s.remap, "on_exit": s.on_exit} for s in specs]  # fmt: skip
+    f = params_dir / "graph.json"
+    f.write_text(json.dumps(graph, indent=1))
+    return [sys.executable, "-m", "hrc_bringup.single_process", str(f)]
+
+
 def run_graph(
     specs: list[NodeSpec], *, domain_id: int | None = None, timeout_s: float | None = None,
-    grace_s: float = 5.0, log=print,
+    grace_s: float = 5.0, log=print, mode: str | None = None,
+    env_extra: dict[str, str] | None = None, on_start=None,
 ) -> int:  # fmt: skip
-    """Run the graph until a node ends it, Ctrl-C, or ``timeout_s``; returns the exit code."""
+    """Run the graph until a node ends it, Ctrl-C, or ``timeout_s``; returns the exit code.
+
+    Args:
+        specs: the nodes.
+        domain_id: ROS_DOMAIN_ID (default: the environment's).
+        timeout_s: stop the graph after this long (None: run until a node ends it).
+        grace_s: how long nodes get to exit after Ctrl-C before SIGTERM.
+        log: where launcher messages go.
+        mode: ``process`` or ``single`` (default :data:`DEFAULT_MODE`).
+        env_extra: extra environment variables for the node processes.
+        on_start: called with ``{label: pid}`` once every process runs (benchmarks).
+    """
+    mode = mode or DEFAULT_MODE
+    if mode not in MODES:
+        raise GraphConfigError("<run_graph>", "mode", f"must be one of {MODES}, got {mode!r}")
     env = ros_env(domain_id)
+    env.update(env_extra or {})
     clean_stale_shm()
     procs: dict[str, subprocess.Popen[bytes]] = {}
     code, stop = 0, False
@@ -117,11 +157,23 @@ def run_graph(
     signal.signal(signal.SIGINT, on_sigint)
     try:
         with tempfile.TemporaryDirectory(prefix="hrc-launch-") as tmp:
-            for s in specs:
-                # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
-                # hrc_kinematics would shadow the installed package as a namespace package.
-                procs[s.name] = subprocess.Popen(node_command(s, Path(tmp)), env=env, cwd=tmp)
-                log(f"[launch] started {s.name} (pid {procs[s.name].pid})")
+            # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
+            # hrc_kinematics would shadow the installed package as a namespace package.
+            if mode == "single":
+                single = NodeSpec("graph", "hrc_bringup.single_process")
+                procs["graph"] = subprocess.Popen(
+                    single_process_command(specs, Path(tmp)), env=env, cwd=tmp
+                )
+                log(
+                    f"[launch] started {len(specs)} nodes in one process (pid {procs['graph'].pid})"
+                )
+                specs = [single]
+            else:
+                for s in specs:
+                    procs[s.name] = subprocess.Popen(node_command(s, Path(tmp)), env=env, cwd=tmp)
+                    log(f"[launch] started {s.name} (pid {procs[s.name].pid})")
+            if on_start is not None:
+                on_start({name: p.pid for name, p in procs.items()})
             t_end = None if timeout_s is None else time.monotonic() + timeout_s
             while not stop:
                 for s in specs:

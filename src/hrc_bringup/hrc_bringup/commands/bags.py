@@ -1,4 +1,4 @@
-"""``hrc bags make``: regenerate the shipped bags in bags/ (synthetic D415 person reaching)."""
+"""``hrc bags make``: regenerate the shipped bags in bags/ (synthetic reach, real five_people)."""
 
 from __future__ import annotations
 
@@ -8,26 +8,43 @@ from pathlib import Path
 
 GROUP = "bags"
 
+FIVE_PEOPLE_PCD = Path("test/data/rgbd/pcl_five_people.pcd")
+
 
 def _make(args: argparse.Namespace) -> int:
-    from hrc_sim.ros.make_bags import make_synthetic_bag
+    from hrc_sim.ros.make_bags import make_five_people_bag, make_synthetic_bag
 
-    out = Path(args.out) / "synthetic_reach"
-    if out.exists():
-        if not args.force:
-            print(f"{out} exists (use --force to replace it)")
+    jobs = {
+        "synthetic_reach": lambda out: make_synthetic_bag(out, duration_s=args.duration),
+        "five_people": lambda out: make_five_people_bag(out, args.pcd),
+    }
+    for name in args.only or list(jobs):
+        out = Path(args.out) / name
+        if out.exists():
+            if not args.force:
+                print(f"{out} exists (use --force to replace it)")
+                return 1
+            shutil.rmtree(out)
+        if name == "five_people" and not Path(args.pcd).is_file():
+            print(f"error: {args.pcd} not found (the PCL five_people capture; see bags/README.md)")
             return 1
-        shutil.rmtree(out)
-    counts = make_synthetic_bag(out, duration_s=args.duration)
-    size = sum(f.stat().st_size for f in out.iterdir()) / 1e6
-    print(f"wrote {out}: {counts}, {size:.1f} MB")
+        counts = jobs[name](out)
+        size = sum(f.stat().st_size for f in out.iterdir()) / 1e6
+        print(f"wrote {out}: {counts}, {size:.1f} MB")
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``hrc bags make``."""
-    p = sub.add_parser("make", help="regenerate bags/synthetic_reach (MCAP, zstd)")
+    p = sub.add_parser("make", help="regenerate bags/synthetic_reach and bags/five_people (MCAP)")
     p.add_argument("--out", default="bags", help="output folder (default bags/)")
-    p.add_argument("--duration", type=float, default=2.4, help="seconds at 30 Hz")
+    p.add_argument("--only", nargs="+", choices=("synthetic_reach", "five_people"), default=None)
+    p.add_argument(
+        "--duration",
+        type=float,
+        default=1.6,
+        help="seconds of the synthetic reach before it plays back (30 Hz)",
+    )
+    p.add_argument("--pcd", default=str(FIVE_PEOPLE_PCD), help="five_people PCD file")
     p.add_argument("--force", action="store_true", help="replace existing bags")
     p.set_defaults(func=_make)

@@ -8,14 +8,12 @@ import time
 from importlib import resources
 from pathlib import Path
 
-import numpy as np
 import yaml
 
-TOPICS = ["/hrc/status", "/hrc/joint_command", "/joint_states", "/hrc/human_model"]
 
-
-def _graph(bag: Path, controller: str, out: Path) -> list:
+def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
     from hrc_bringup.launcher import NodeSpec, load_graph
+    from hrc_bringup.run_report import RUN_TOPICS
 
     cfg_dir = Path(str(resources.files("hrc_bringup") / "config"))
     text = (Path(str(resources.files("hrc_bringup") / "graphs" / "demo.yaml"))).read_text()
@@ -26,52 +24,37 @@ def _graph(bag: Path, controller: str, out: Path) -> list:
             n["params"]["controller"] = controller
     specs, _ = load_graph(data, "demo.yaml")
     rec = NodeSpec("bag_record", "hrc_sim.ros.recorder",
-                   {"output": str(out), "topics": TOPICS}, on_exit="ignore")  # fmt: skip
+                   {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore")  # fmt: skip
     return [rec, *specs]
-
-
-def summarize(bag: Path) -> dict[str, float]:
-    """Goal reached, min separation, command rate and model age from a recorded run."""
-    from hrc_sim.ros.bags import read_bag
-    from rclpy.serialization import deserialize_message
-
-    from hrc_interfaces.msg import AvoidanceStatus
-
-    st = [(m.t_ns * 1e-9, deserialize_message(m.data, AvoidanceStatus))
-          for m in read_bag(bag, ["/hrc/status"])]  # fmt: skip
-    cmd_t = np.array([m.t_ns * 1e-9 for m in read_bag(bag, ["/hrc/joint_command"])])
-    dist = np.array([s.min_distance for _, s in st if np.isfinite(s.min_distance)])
-    ages = np.array([s.model_age for _, s in st if np.isfinite(s.model_age)])
-    dt = np.diff(cmd_t)
-    return {
-        "goal_reached": float(any(s.goal_reached for _, s in st)),
-        "min_separation_m": float(dist.min()) if dist.size else float("nan"),
-        "command_rate_hz": float(1.0 / np.median(dt)) if dt.size else 0.0,
-        "command_period_p99_s": float(np.percentile(dt, 99)) if dt.size else float("nan"),
-        "model_age_median_s": float(np.median(ages)) if ages.size else float("nan"),
-        "model_age_p99_s": float(np.percentile(ages, 99)) if ages.size else float("nan"),
-        "stopping_ticks": float(sum(s.mode in ("stopping", "stopped") for _, s in st)),
-        "commands": float(cmd_t.size),
-    }
 
 
 def _run(args: argparse.Namespace) -> int:
     from hrc_bringup.launcher import run_graph
+    from hrc_bringup.run_report import load_run, plot_run, summarize_run
 
     controller = args.controller or os.environ.get("CONTROLLER", "clikfr")
     out = Path(args.out) / time.strftime(f"demo-{controller}-%Y%m%d-%H%M%S")
     out.parent.mkdir(parents=True, exist_ok=True)
     print(f"[demo] {controller}: {args.bag} → perception → avoidance → sim, recording to {out}")
-    code = run_graph(
-        _graph(Path(args.bag).resolve(), controller, out.resolve()), timeout_s=args.seconds
-    )
+    t0 = time.monotonic()
+    code = run_graph(_graph(Path(args.bag).resolve(), controller, out.resolve(), args.mode),
+                     timeout_s=args.seconds, mode=args.mode)  # fmt: skip
     if code != 0:
         print("[demo] a node died: see the log above")
         return code
-    s = summarize(out)
+    rows = load_run(out)
+    s = summarize_run(rows)
+    plots = plot_run(rows, out)
+    print(f"[demo] run took {time.monotonic() - t0:.1f} s; summary (s, m, Hz):")
     for k, v in s.items():
-        print(f"[demo] {k:<22} {v:.4g}")
-    return 0 if s["goal_reached"] and s["min_separation_m"] >= 0 else 1
+        print(f"[demo]   {k:<28} {v:.4g}")
+    print(f"[demo] recorded {out}; plots {', '.join(str(p) for p in plots)}")
+    rate_ok = abs(s["command_rate_hz"] - 30.0) <= 3.0
+    ok = s["goal_reached"] == 1.0 and s["min_separation_m"] >= 0 and rate_ok
+    print(f"[demo] {'PASS' if ok else 'FAIL'}: goal reached {bool(s['goal_reached'])}, "
+          f"min separation {s['min_separation_m']:.3f} m >= 0, "
+          f"commands {s['command_rate_hz']:.1f} Hz (30 ± 3)")  # fmt: skip
+    return 0 if ok else 1
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -79,6 +62,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the replay → perception → avoidance → sim demo")
     p.add_argument("--bag", default="bags/synthetic_reach", help="camera bag to replay (looped)")
     p.add_argument("--controller", default=None, help="clikfr (default) or nmpc; env CONTROLLER")
-    p.add_argument("--seconds", type=float, default=12.0, help="run time (s)")
+    p.add_argument(
+        "--seconds",
+        type=float,
+        default=20.0,
+        help="longest run time (s); the run ends 1 s after the goal is reached",
+    )
+    p.add_argument("--mode", choices=("process", "single"), default=None,
+                   help="launch mode (default: the launcher's default)")  # fmt: skip
     p.add_argument("--out", default="out", help="folder for the recorded run")
     p.set_defaults(func=_run)

@@ -1,4 +1,4 @@
-"""``hrc launch CONFIG``: start a node graph from YAML (one process per node, SHM Fast DDS)."""
+"""``hrc launch CONFIG``: start a node graph from YAML (one process, or one per node; SHM Fast DDS)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"error: {exc}")
         return 2
     return run_graph(specs, domain_id=args.domain_id if args.domain_id is not None else dom,
-                     timeout_s=args.timeout)  # fmt: skip
+                     timeout_s=args.timeout, mode=args.mode)  # fmt: skip
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,4 +23,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("config", help="graph YAML (nodes: module, params, remap, on_exit)")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
     p.add_argument("--timeout", type=float, default=None, help="stop after this many seconds")
+    p.add_argument("--mode", choices=("process", "single"), default=None,
+                   help="one process per node, or all nodes in one (default: single)")  # fmt: skip
     p.set_defaults(func=_run)

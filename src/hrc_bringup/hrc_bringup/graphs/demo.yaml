@@ -1,4 +1,4 @@
-# make demo: bag replay -> perception -> avoidance (CLIKFR) -> simulated Elfin 5, one process each.
+# make demo: bag replay -> perception -> avoidance (CLIKFR) -> simulated Elfin 5.
 # The tool moves across the table (y from -0.4 to +0.4 m at x = 0.35 m, z = 0.3 m, pointing down)
 # while the person in the bag reaches to (0.40, 0, 0.22) m: into the path.
 nodes:
@@ -15,6 +15,7 @@ nodes:
       controller: clikfr
       poses: [0.35, 0.4, 0.3, 3.141592653589793, 0.0, 1.5707963267948966]
       duration: 4.0
+      exit_after_goal: 1.0
   - name: sim_node
     module: hrc_sim.ros.sim_node
     params: {q0: [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]}

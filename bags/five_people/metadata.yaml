@@ -1,0 +1,30 @@
+rosbag2_bagfile_information:
+  compression_format: ''
+  compression_mode: ''
+  custom_data: null
+  duration:
+    nanoseconds: 233333333
+  files:
+  - duration:
+      nanoseconds: 233333333
+    message_count: 8
+    path: five_people.mcap
+    starting_time:
+      nanoseconds_since_epoch: 1000000000
+  message_count: 8
+  relative_file_paths:
+  - five_people.mcap
+  ros_distro: rosbags
+  starting_time:
+    nanoseconds_since_epoch: 1000000000
+  storage_identifier: mcap
+  topics_with_message_count:
+  - message_count: 8
+    topic_metadata:
+      name: /camera/camera/depth/color/points
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/PointCloud2
+      type_description_hash: 
+        RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5
+  version: 9

@@ -1,0 +1,83 @@
+"""How every hrc node process spins: one executor (events executor if this rclpy has it).
+
+``HRC_EXECUTOR`` picks it: ``events`` (default; ``rclpy.experimental.EventsExecutor``, C++
+event queue) or ``single`` (``SingleThreadedExecutor``). Never a multi-threaded one: two cores
+are shared by the whole graph and the GIL serializes the callbacks anyway.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+__all__ = ["EXECUTORS", "make_executor", "run_node", "spin_until_done"]
+
+EXECUTORS = ("events", "single")
+
+
+def make_executor(kind: str | None = None, context: Context | None = None) -> Executor:
+    """The executor ``kind`` (default: ``$HRC_EXECUTOR`` or ``events``)."""
+    kind = kind or os.environ.get("HRC_EXECUTOR", "events")
+    if kind not in EXECUTORS:
+        raise ValueError(f"HRC_EXECUTOR must be one of {EXECUTORS}, got {kind!r}")
+    if kind == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:  # older rclpy
+            return SingleThreadedExecutor(context=context)
+        return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
+
+
+def spin_until_done(
+    nodes: Sequence[Node], executor: Executor, *, until: Sequence[Node] = (), poll_s: float = 0.1
+) -> None:
+    """Spin ``nodes`` until the context shuts down or a node of ``until`` sets ``done``."""
+    for n in nodes:
+        executor.add_node(n)
+    context = nodes[0].context
+    while context.ok() and not any(getattr(n, "done", False) for n in until):
+        executor.spin_once(timeout_sec=poll_s)
+
+
+def run_node(
+    factory: Callable[[], Node],
+    args: list[str] | None,
+    *,
+    fatal: tuple[type[BaseException], ...] = (),
+    fatal_code: int = 2,
+) -> int:
+    """The console-script body of a node (Jazzy pattern: init, spin, destroy, try_shutdown).
+
+    Spins until Ctrl-C, an external shutdown, or the node sets ``done``; a node with a
+    ``close()`` method (the recorder) is closed before it is destroyed.
+
+    Returns:
+        0, or ``fatal_code`` when building the node raised one of ``fatal`` (printed).
+    """
+    rclpy.init(args=args)
+    node = executor = None
+    try:
+        node = factory()
+        executor = make_executor()
+        spin_until_done([node], executor, until=[node])
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except fatal as exc:
+        print(f"{node.get_name() if node else factory.__name__}: {exc}", file=sys.stderr)
+        return fatal_code
+    finally:
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        if node is not None:
+            if hasattr(node, "close"):
+                node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

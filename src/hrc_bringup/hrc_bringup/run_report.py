@@ -1,0 +1,170 @@
+"""Summary, latency breakdown and plots of a recorded graph run (the MCAP bag of ``hrc demo``).
+
+Latency components, all on the ROS (system) clock, per camera frame:
+
+* ``transport``: camera stamp (= the replay's publish time, restamped) → perception callback;
+* ``perception``: the perception callback (decode, pipeline, message build);
+* ``model_transport``: perception done → the avoidance node has the model
+  (``model_latency − transport − perception``: publish, DDS, the avoidance executor's wait);
+* ``tick_wait``: model receipt → the control step that first used it (``model_age − model_latency``);
+* ``camera_to_command``: camera stamp → the first command computed from it, as received by the
+  recorder (a subscriber like the arm).
+
+``model_age`` of every status (what ``max_model_age`` is compared with) is the age of the model
+in use at that step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["RUN_TOPICS", "load_run", "plot_run", "summarize_run"]
+
+RUN_TOPICS = ["/hrc/status", "/hrc/joint_command", "/joint_states", "/hrc/human_model"]
+
+
+def _sec(stamp: Any) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def load_run(bag: str | Path) -> dict[str, Any]:
+    """Deserialize the recorded topics of a run into plain arrays."""
+    from hrc_sim.ros.bags import read_bag
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+
+    from hrc_interfaces.msg import AvoidanceStatus, HumanModel
+
+    types = {"/hrc/status": AvoidanceStatus, "/hrc/human_model": HumanModel,
+             "/hrc/joint_command": JointState, "/joint_states": JointState}  # fmt: skip
+    rows: dict[str, list[tuple[float, Any]]] = {t: [] for t in types}
+    for m in read_bag(bag):
+        if m.topic in types:
+            rows[m.topic].append((m.t_ns * 1e-9, deserialize_message(m.data, types[m.topic])))
+    return rows
+
+
+def _pct(a: Sequence[float] | np.ndarray, q: float) -> float:
+    a = np.asarray(a, float)
+    a = a[np.isfinite(a)]
+    return float(np.percentile(a, q)) if a.size else float("nan")
+
+
+def summarize_run(rows: dict[str, Any]) -> dict[str, float]:
+    """Goal reached, min separation, rates and the latency components (median/p99, s)."""
+    st = rows["/hrc/status"]
+    cmd_rx = {(_sec(c.header.stamp)): t for t, c in rows["/hrc/joint_command"]}
+    models = {_sec(m.header.stamp): dict(zip(m.timing_names, m.timing_values, strict=True))
+              for _, m in rows["/hrc/human_model"]}  # fmt: skip
+    first: dict[float, Any] = {}
+    for _, s in st:
+        ms = _sec(s.model_stamp)
+        if ms > 0 and ms not in first:
+            first[ms] = s
+    comp: dict[str, list[float]] = {k: [] for k in (
+        "transport", "perception", "model_transport", "tick_wait", "camera_to_command")}  # fmt: skip
+    for ms, s in first.items():
+        tm = models.get(ms)
+        if tm is not None and "transport" in tm:
+            comp["transport"].append(tm["transport"])
+            comp["perception"].append(tm["node_total"])
+            comp["model_transport"].append(s.model_latency - tm["transport"] - tm["node_total"])
+        comp["tick_wait"].append(s.model_age - s.model_latency)
+        rx = cmd_rx.get(_sec(s.header.stamp))
+        if rx is not None:
+            comp["camera_to_command"].append(rx - ms)
+    cmd_t = np.array(sorted(cmd_rx.values()))
+    dt = np.diff(cmd_t)
+    dist = np.array([s.min_distance for _, s in st])
+    ages = np.array([s.model_age for _, s in st])
+    go = next((i for i, (_, s) in enumerate(st) if s.mode not in ("stopping", "stopped")), len(st))
+    running = [s for _, s in st[go:]]
+    solve = np.array([s.solve_time for _, s in st if s.mode not in ("stopping", "stopped")])
+    model_t = np.array([t for t, _ in rows["/hrc/human_model"]])
+    out: dict[str, float] = {
+        "goal_reached": float(any(s.goal_reached for _, s in st)),
+        "min_separation_m": float(np.nanmin(dist[np.isfinite(dist)])) if np.isfinite(dist).any()
+        else float("nan"),
+        "command_rate_hz": float(1.0 / np.median(dt)) if dt.size else 0.0,
+        "command_mean_rate_hz": float(dt.size / (cmd_t[-1] - cmd_t[0])) if dt.size else 0.0,
+        "command_period_p99_s": _pct(dt, 99),
+        "model_rate_hz": float((model_t.size - 1) / (model_t[-1] - model_t[0]))
+        if model_t.size > 1 else 0.0,
+        "model_age_median_s": _pct(ages, 50),
+        "model_age_p99_s": _pct(ages, 99),
+        # Braking steps after the first fresh model (before it the arm waits, stopped).
+        "stale_model_stops": float(sum(s.mode in ("stopping", "stopped") for s in running)),
+        "commands": float(cmd_t.size),
+        "solve_time_median_s": _pct(solve, 50),
+        "solve_time_p99_s": _pct(solve, 99),
+    }  # fmt: skip
+    for k, v in comp.items():
+        out[f"{k}_median_s"] = _pct(v, 50)
+        out[f"{k}_p99_s"] = _pct(v, 99)
+    return out
+
+
+def plot_run(rows: dict[str, Any], out_dir: str | Path, robot: str = "elfin5") -> list[Path]:
+    """Write distance-vs-time and joints-vs-limits PNGs (matplotlib Agg) into ``out_dir``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hrc_kinematics import load_robot
+
+    out_dir = Path(out_dir)
+    st = rows["/hrc/status"]
+    t0 = st[0][0] if st else 0.0
+    t = np.array([x for x, _ in st]) - t0
+    d = np.array([s.min_distance for _, s in st])
+    age = np.array([s.model_age for _, s in st])
+    stop = np.array([s.mode in ("stopping", "stopped") for _, s in st])
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    a1.plot(t, d, lw=1.2, label="min separation arm ↔ human model")
+    a1.axhline(0.0, color="r", lw=0.8, ls="--", label="contact")
+    if stop.any():
+        a1.fill_between(t, 0, 1, where=stop, color="orange", alpha=0.25,
+                        transform=a1.get_xaxis_transform(), label="stopping / stopped")  # fmt: skip
+    a1.set_ylabel("distance (m)")
+    a1.legend(loc="upper right", fontsize=8)
+    a1.set_title("Separation and model age per control step")
+    a2.plot(t, np.where(np.isfinite(age), age, np.nan) * 1e3, lw=1.0, label="model age")
+    a2.set_ylabel("model age (ms)")
+    a2.set_xlabel("time (s)")
+    a2.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    p1 = out_dir / "distance.png"
+    fig.savefig(p1, dpi=110)
+    plt.close(fig)
+
+    rob = load_robot(robot)
+    js = rows["/joint_states"]
+    tj = np.array([x for x, _ in js]) - t0
+    names = list(rob.joint_names)
+    q = np.array([[dict(zip(m.name, m.position, strict=True))[n] for n in names] for _, m in js])
+    cmd = rows["/hrc/joint_command"]
+    tc = np.array([x for x, _ in cmd]) - t0
+    qc = np.array([list(m.position) for _, m in cmd])
+    fig, axs = plt.subplots(3, 2, figsize=(9, 7), sharex=True)
+    for k, ax in enumerate(axs.flat):
+        if q.size:
+            ax.plot(tj, q[:, k], lw=1.2, label="joint state")
+        if qc.size:
+            ax.plot(tc, qc[:, k], lw=0.8, ls=":", label="command")
+        for lim in (rob.limits.lower[k], rob.limits.upper[k]):
+            ax.axhline(lim, color="r", lw=0.8, ls="--")
+        ax.set_title(f"{names[k]} (limits ±{rob.limits.upper[k]:.2f} rad)", fontsize=9)
+        ax.set_ylabel("rad")
+    axs.flat[0].legend(fontsize=7)
+    for ax in axs[-1]:
+        ax.set_xlabel("time (s)")
+    fig.tight_layout()
+    p2 = out_dir / "joints.png"
+    fig.savefig(p2, dpi=110)
+    plt.close(fig)
+    return [p1, p2]
