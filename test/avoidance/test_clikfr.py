@@ -243,3 +243,82 @@ def test_compiled_solver_matches_the_numpy_reference(seed):
         fast = solve_weighted_dls(A, b, w, one, 1e-3, lo=box[0], hi=box[1], compiled=True)
         np.testing.assert_allclose(fast.dq, ref.dq, atol=1e-9)
         np.testing.assert_array_equal(fast.active, ref.active)
+
+
+class _WobbleReference:
+    """A reference that is not a straight line (so the controller samples it every step)."""
+
+    def __init__(self, T0):
+        self._T0 = T0
+        self.duration = 2.0
+        self.goal = T0
+
+    def sample(self, t):
+        from hrc_kinematics.trajectory import PoseSample
+
+        T = self._T0.copy()
+        T[:3, 3] += 0.05 * np.array([np.sin(t), np.cos(2 * t) - 1.0, 0.3 * t])
+        return PoseSample(
+            pose=T, twist=np.array([0.05 * np.cos(t), -0.1 * np.sin(2 * t), 0.015, 0, 0, 0])
+        )
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_fused_kernel_equals_the_numpy_reference_at_random_states(elfin, seed):
+    from hrc_avoidance.clikfr.params import THESIS_PRESET
+
+    rng = np.random.default_rng(seed)
+    lim = elfin.limits
+    q = rng.uniform(lim.lower * 0.9, lim.upper * 0.9)
+    if seed % 4 == 3:
+        q[2] = lim.upper[2] - 0.05  # joint-limit rows active
+    T0 = elfin.fk(q)
+    T1 = T0.copy()
+    T1[:3, 3] += rng.uniform(-0.3, 0.3, 3)
+    T1[:3, :3] = T1[:3, :3] @ elfin.fk(rng.uniform(-0.3, 0.3, 6))[:3, :3]
+    ref = _WobbleReference(T0) if seed % 5 == 4 else LinePoseReference(T0, T1, 2.0)
+    k = int(rng.integers(0, 9))
+    human = HumanModel(
+        centers=T0[:3, 3] + rng.uniform(-0.3, 0.3, (k, 3)),
+        radii=np.full(k, 0.05),
+        velocities=rng.uniform(-0.3, 0.3, (k, 3)),
+        planes=(Plane(rng.normal(size=3), 0.3),) if seed % 2 else (),
+        stamp=0.01,
+    )
+    params = (
+        CLIKFRParams(),
+        CLIKFRParams(limit_mode="scale", obstacle_velocity="thesis", delay_compensation=False),
+        CLIKFRParams.from_mapping(THESIS_PRESET),
+        CLIKFRParams(obstacle_velocity="ignore", row_form="equality", functional_redundancy=False),
+    )[seed % 4]
+    ctrls = [
+        CLIKFR(
+            elfin, params, period=1 / 30, delay_samples=2, max_spheres=8, max_planes=1, backend=b
+        )
+        for b in ("numba", "numpy")
+    ]
+    assert [c.backend for c in ctrls] == ["numba", "numpy"]
+    dq0 = rng.uniform(-0.3, 0.3, 6)
+    runs = []
+    for c in ctrls:
+        c.reset(ArmState(q=q, dq=dq0, t=0.5))
+        cmds = [c.step(ArmState(q=q, dq=dq0, t=0.5 + i / 30), human, ref) for i in range(4)]
+        runs.append((cmds, c.A.copy(), c.b.copy(), c.w.copy()))
+    (fast, *fast_rows), (slow, *slow_rows) = runs
+    for a, b in zip(fast, slow, strict=True):
+        np.testing.assert_allclose(a.q, b.q, atol=1e-9)
+        np.testing.assert_allclose(a.dq, b.dq, atol=1e-7)
+        assert a.mode is b.mode
+        assert a.min_distance == pytest.approx(b.min_distance, abs=1e-12)
+        assert a.closest_link == b.closest_link
+        assert a.info["passes"] == b.info["passes"]
+        assert a.info["active_rows"] == b.info["active_rows"]
+    for x, y in zip(fast_rows, slow_rows, strict=True):
+        np.testing.assert_allclose(x, y, atol=1e-9)
+
+
+def test_zero_damping_runs_the_numpy_path(planar):
+    ctrl = CLIKFR(planar, CLIKFRParams(damping=0.0), period=1 / 30)
+    assert ctrl.backend == "numpy"
+    with pytest.raises(InvalidParameter, match="backend"):
+        CLIKFR(planar, CLIKFRParams(), backend="fortran")

@@ -43,8 +43,14 @@ class CLIKFR:
     4. Integrate ``q = q_e + q̇·T`` (Euler) and clip per joint (4.57–4.59, with a braking
        bound at the position limits).
 
+    ``backend="numba"`` (default) runs steps 1–4 in one compiled call
+    (:mod:`~hrc_avoidance.clikfr._step_kernel`, ~20 µs on elfin5 with 8 spheres + a plane);
+    ``"numpy"`` is the reference implementation (the row classes, the numpy solve), also used
+    for λ = 0. Both give the same numbers (tested at random states).
+
     Attributes:
         name: "clikfr".
+        backend: "numba" or "numpy" (what actually runs).
         period: T (s).
         delay_samples: τ_d the controller compensates (the arm's delay).
         params: the parameters.
@@ -62,6 +68,7 @@ class CLIKFR:
         max_spheres: int = 16,
         max_planes: int = 2,
         joint_limits: Any = None,
+        backend: str = "numba",
     ) -> None:
         if not (np.isfinite(period) and period > 0):
             raise InvalidParameter("period", period, "must be > 0 s")
@@ -137,6 +144,10 @@ class CLIKFR:
         self.row_names = tuple(nm for blk in blocks for nm in blk.names)
         self._q_cmd = np.zeros(n)
         self._dq_cmd = np.zeros(n)
+        if backend not in ("numba", "numpy"):
+            raise InvalidParameter("backend", backend, "must be 'numba' or 'numpy'")
+        self.fused = backend == "numba" and self._fused_setup(robot)
+        self.backend = "numba" if self.fused else "numpy"
 
     def reset(self, state: ArmState) -> None:
         """Start from the measured state at rest (clears the command memory)."""
@@ -178,6 +189,179 @@ class CLIKFR:
             twist_des=ref.twist,
         )
 
+    def _fused_setup(self, robot: Any) -> bool:
+        """Pack what the compiled step needs once; False when it cannot run (numpy path)."""
+        from hrc_avoidance.clikfr import _step_kernel as sk
+
+        p = self.params
+        needed = ("_mats", "_axes", "_cap_frames", "_cap_offsets")
+        if p.damping <= 0.0 or not all(hasattr(robot, a) for a in needed):
+            return False  # λ = 0: the normal matrix may be singular (Cholesky does not apply)
+        self._sk = sk
+        self._rob = (
+            *(np.ascontiguousarray(getattr(robot, a)) for a in needed),
+            np.ascontiguousarray(robot.capsule_radii, dtype=np.float64),
+            np.ascontiguousarray(self._cap_links, dtype=np.int64),
+        )
+        self._lim = np.ascontiguousarray(
+            np.stack([self._lower, self._upper, self._vmax, self._amax])
+        )
+        fp = np.zeros(sk.F_SIZE)
+        fp[sk.F_DAMPING] = p.damping
+        fp[sk.F_GAIN_POS] = p.gain_position
+        fp[sk.F_GAIN_ORI] = p.gain_orientation
+        fp[sk.F_FEEDFORWARD] = float(p.feedforward)
+        fp[sk.F_SPH_CENTER] = p.sphere_center_distance_m
+        fp[sk.F_SPH_CLEAR] = p.sphere_clearance_m
+        fp[sk.F_SPH_GAIN] = p.sphere_gain
+        fp[sk.F_SPH_ALPHA] = p.sphere_alpha
+        fp[sk.F_MARGIN] = p.activation_margin_m
+        fp[sk.F_HORIZON] = p.activation_horizon_s
+        fp[sk.F_WEIGHT] = p.safety_weight
+        fp[sk.F_PL_CENTER] = p.plane_center_distance_m
+        fp[sk.F_PL_CLEAR] = p.plane_clearance_m
+        fp[sk.F_PL_GAIN] = p.plane_gain
+        fp[sk.F_PL_ALPHA] = p.plane_alpha
+        fp[sk.F_J_MARGIN] = p.joint_margin_rad
+        fp[sk.F_J_GAIN] = p.joint_gain
+        fp[sk.F_J_STOP] = p.joint_stop_rad
+        fp[sk.F_SWITCH] = p.switch_threshold
+        fp[sk.F_DROPPED_W] = p.dropped_orientation_weight
+        fp[sk.F_FR] = float(p.functional_redundancy)
+        fp[sk.F_PERIOD] = self.period
+        fp[sk.F_TOL] = 1e-9
+        self._fp = fp
+        ip = np.zeros(sk.I_SIZE, dtype=np.int64)
+        ip[sk.I_VEL_TERM] = ("correct", "thesis", "ignore").index(p.obstacle_velocity.value)
+        ip[sk.I_LIMIT_MODE] = ("box", "scale", "clip").index(p.limit_mode)
+        ip[sk.I_MAX_PASSES] = p.max_passes
+        self._ip = ip
+        n = robot.n
+        self._k_max = self.sphere_rows.k
+        self._p_max = self.plane_rows.n_planes
+        self._dist = np.full(self.sphere_rows.size + self.plane_rows.size, np.inf)
+        self._active = np.zeros(self.A.shape[0], dtype=np.bool_)
+        self._fixed = np.zeros(n, dtype=np.bool_)
+        self._out = np.zeros((2, n))
+        self._info = np.zeros(sk.INFO_SIZE)
+        self._planes_buf = np.zeros((max(self._p_max, 1), 4))
+        self._planes_src: tuple[Any, ...] | None = None
+        self._refp = np.zeros(24)
+        self._ref_src: Reference | None = None
+        self._no_spheres = (np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)))
+        return True
+
+    def _use_reference(self, reference: Reference) -> None:
+        """Compile a line reference into ``refp`` (mode 1) if it samples like one, else mode 0.
+
+        A reference with ``start``, ``goal`` and ``duration`` (LinePoseReference) is packed
+        once and checked against its own ``sample`` at five times; any mismatch (another
+        timing law) means ``sample`` is called every step instead.
+        """
+        from hrc_kinematics.trajectory import DEFAULT_BLEND_FRACTION
+        from hrc_kinematics.transforms import so3_log
+
+        sk = self._sk
+        self._ref_src = reference
+        self._ip[sk.I_REF_MODE] = 0
+        try:
+            T0 = np.asarray(reference.start, dtype=float)  # type: ignore[attr-defined]
+            T1 = np.asarray(reference.goal, dtype=float)
+            dur = float(reference.duration)
+        except (AttributeError, TypeError, ValueError):
+            return
+        if T0.shape != (4, 4) or T1.shape != (4, 4) or not dur > 0:
+            return
+        refp = np.zeros(24)
+        refp[:16] = T0.ravel()
+        refp[16:19] = T1[:3, 3] - T0[:3, 3]
+        refp[19:22] = so3_log(T0[:3, :3].T @ T1[:3, :3])
+        refp[22] = dur
+        refp[23] = float(getattr(reference, "_blend", DEFAULT_BLEND_FRACTION))
+        pose, twist = np.empty((4, 4)), np.empty(6)
+        for t in (0.0, 0.13 * dur, 0.5 * dur, 0.91 * dur, 1.2 * dur):
+            sk.reference_sample_kernel(refp, t, pose, twist)
+            smp = reference.sample(t)
+            if not (np.allclose(pose, smp.pose, atol=1e-12) and np.allclose(twist, smp.twist)):
+                return
+        self._refp[:] = refp
+        self._ip[sk.I_REF_MODE] = 1
+
+    def _step_fused(
+        self,
+        q_e: np.ndarray,
+        dq_prev: np.ndarray,
+        t_eval: float,
+        obstacles: HumanModel,
+        reference: Reference,
+    ) -> Command:
+        sk = self._sk
+        fp, ip = self._fp, self._ip
+        if reference is not self._ref_src:
+            self._use_reference(reference)
+        if ip[sk.I_REF_MODE] == 1:
+            fp[sk.F_T_REF] = t_eval
+        else:
+            smp = reference.sample(t_eval)
+            self._refp[:16] = smp.pose.ravel()
+            self._refp[16:22] = smp.twist
+        planes = obstacles.planes
+        if planes is not self._planes_src:
+            self._planes_src = planes
+            n_pl = min(len(planes), self._p_max)
+            for i in range(n_pl):
+                self._planes_buf[i, :3] = planes[i].normal
+                self._planes_buf[i, 3] = planes[i].offset
+            ip[sk.I_N_PLANES] = n_pl
+        if obstacles.n_spheres:
+            c, r, v = obstacles.centers, obstacles.radii, obstacles.velocities
+            fp[sk.F_DT_PRED] = t_eval - obstacles.stamp
+        else:
+            c, r, v = self._no_spheres
+        out, info = self._out, self._info
+        sk.step_kernel(
+            q_e,
+            dq_prev,
+            self._lim,
+            *self._rob,
+            c,
+            r,
+            v,
+            self._planes_buf,
+            self._refp,
+            fp,
+            ip,
+            self._k_max,
+            self._p_max,
+            self.A,
+            self.b,
+            self.w,
+            self.act,
+            self.one_sided,
+            self._dist,
+            self._active,
+            self._fixed,
+            out,
+            info,
+        )
+        self._q_cmd = out[0].copy()
+        self._dq_cmd = out[1].copy()
+        drop = info[sk.INFO_DROP] > 0.5
+        cap = int(info[sk.INFO_MIN_CAPSULE])
+        return Command(
+            q=self._q_cmd.copy(),
+            dq=self._dq_cmd.copy(),
+            mode=Mode.POSITION_ONLY if drop else Mode.FULL_POSE,
+            min_distance=float(info[sk.INFO_MIN_DIST]),
+            closest_link=self._cap_names[cap] if cap >= 0 else "",
+            active=(),
+            info={
+                "weight_sum": float(info[sk.INFO_WEIGHT_SUM]),
+                "passes": int(info[sk.INFO_PASSES]),
+                "active_rows": int(info[sk.INFO_ACTIVE]),
+            },
+        )
+
     # Public API.
 
     def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
@@ -187,8 +371,23 @@ class CLIKFR:
             q_e, dq_prev = self._q_cmd, self._dq_cmd
             t_eval = state.t + self.delay_samples * T
         else:
-            q_e, dq_prev = np.asarray(state.q, dtype=float), np.asarray(state.dq, dtype=float)
+            q_e = np.ascontiguousarray(state.q, dtype=np.float64)
+            dq_prev = np.ascontiguousarray(state.dq, dtype=np.float64)
             t_eval = state.t
+        if self.fused:
+            return self._step_fused(q_e, dq_prev, t_eval, obstacles, reference)
+        return self._step_numpy(q_e, dq_prev, t_eval, obstacles, reference)
+
+    def _step_numpy(
+        self,
+        q_e: np.ndarray,
+        dq_prev: np.ndarray,
+        t_eval: float,
+        obstacles: HumanModel,
+        reference: Reference,
+    ) -> Command:
+        """The reference implementation: row classes + numpy solve + numpy limits."""
+        p, T = self.params, self.period
         ctx = self._context(q_e, t_eval, obstacles, reference, dq_prev)
         A, b, w, act = self.A, self.b, self.w, self.act
         for blk, sl in zip(self._blocks[1:], self._slices[1:], strict=True):
@@ -203,10 +402,20 @@ class CLIKFR:
             lo = np.maximum(dq_prev - step, -self._vmax)
             hi = np.minimum(dq_prev + step, self._vmax)
             sol = solve_weighted_dls(
-                A, b, w, self.one_sided, p.damping, lo=lo, hi=hi, max_passes=p.max_passes
+                A,
+                b,
+                w,
+                self.one_sided,
+                p.damping,
+                lo=lo,
+                hi=hi,
+                max_passes=p.max_passes,
+                compiled=False,
             )
         else:
-            sol = solve_weighted_dls(A, b, w, self.one_sided, p.damping, max_passes=p.max_passes)
+            sol = solve_weighted_dls(
+                A, b, w, self.one_sided, p.damping, max_passes=p.max_passes, compiled=False
+            )
         dq = sol.dq
         if p.limit_mode == "scale":
             dq = scale_velocity_change(dq, dq_prev, self._vmax, self._amax, T)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import itertools
+from collections.abc import Iterator
 
 GROUP = "bench"
 
@@ -33,35 +35,69 @@ def _bench(args: argparse.Namespace) -> int:
         velocities=rng.uniform(-0.2, 0.2, (8, 3)),
         planes=(Plane(np.array([0.0, 1.0, 0.0]), 0.9),),
     )
-    ctrl = CLIKFR(
-        robot, CLIKFRParams(), period=1 / 30, delay_samples=2, max_spheres=8, max_planes=1
-    )
-    state = ArmState(q=q, dq=np.zeros(6), t=0.0)
-    ctrl.reset(state)
-    cmd = ctrl.step(state, human, ref)
-    active = int((ctrl.w[6:] > 1e-3).sum())
-
-    def step() -> None:
-        ctrl.step(state, human, ref)
-
-    rows = [
-        time_calls(
-            step,
-            args.n,
-            "clikfr_step_elfin5_8spheres_plane_joints",
-            warmup=50,
-            rows=int(ctrl.A.shape[0]),
-            active_safety_rows=active,
-            mode=str(cmd.mode),
-            goal_median_s=50e-6,
-            thesis_matlab_s=0.026,
+    # The same HumanModel every step (steady state), and a fresh one every step as from
+    # perception (new objects, so the controller's plane packing cache misses).
+    fresh = [
+        HumanModel(
+            centers=human.centers + 0.001 * i,
+            radii=human.radii,
+            velocities=human.velocities,
+            planes=(Plane(np.array([0.0, 1.0, 0.0]), 0.9),),
+            stamp=0.0,
         )
+        for i in range(64)
     ]
+    state = ArmState(q=q, dq=np.zeros(6), t=0.0)
+    rows = []
+    for backend, models, n in (
+        ("numba", None, args.n),
+        ("numba", fresh, args.n),
+        ("numpy", None, max(200, args.n // 10)),
+    ):
+        ctrl = CLIKFR(
+            robot,
+            CLIKFRParams(),
+            period=1 / 30,
+            delay_samples=2,
+            max_spheres=8,
+            max_planes=1,
+            backend=backend,
+        )
+        ctrl.reset(state)
+        cmd = ctrl.step(state, human, ref)
+        active = int((ctrl.w[6:] > 1e-3).sum())
+
+        feed = itertools.cycle(models or [human])
+
+        def step(ctrl: CLIKFR = ctrl, feed: Iterator[HumanModel] = feed) -> None:
+            ctrl.step(state, next(feed), ref)
+
+        label = "fused_kernel" if backend == "numba" else "numpy_reference"
+        if models is not None:
+            label += "_fresh_model_each_step"
+        rows.append(
+            time_calls(
+                step,
+                n,
+                f"clikfr_step_elfin5_8spheres_plane_joints_{label}",
+                warmup=50,
+                backend=ctrl.backend,
+                rows=int(ctrl.A.shape[0]),
+                active_safety_rows=active,
+                mode=str(cmd.mode),
+                goal_median_s=50e-6,
+                thesis_matlab_s=0.026,
+            )
+        )
+    ratio = rows[2]["median_s"] / rows[0]["median_s"]
+    for r in rows:
+        r["numpy_over_fused_median"] = ratio
     print_table(rows)
     r = rows[0]
     print(
-        f"rows {r['rows']} (active safety rows {active}); goal ≤ 50 µs median: "
-        f"{'met' if r['median_s'] <= 50e-6 else 'NOT met'}; thesis MATLAB 26 ms/step"
+        f"rows {r['rows']} (active safety rows {r['active_safety_rows']}); goal ≤ 50 µs "
+        f"median: {'met' if r['median_s'] <= 50e-6 else 'NOT met'}; numpy reference "
+        f"{ratio:.1f}× slower; thesis MATLAB 26 ms/step"
     )
     write_report(rows, args.json, bench="clikfr")
     return 0
