@@ -62,10 +62,18 @@ class PerceptionConfig:
         min_skin_thickness_m: a skin blob whose RMS distance to its own best plane is below this
             is a flat surface (poster, desk), not a limb.
         min_person_voxels: a person cluster has at least this many voxels.
-        max_person_voxels: a bigger cluster is a wall or a cluttered desk: voxels count surface
-            area (at 20 mm, 2500 voxels = 1 m², a whole body seen from the front), independent of
-            the distance to the camera.
+        max_person_voxels: a bigger cluster is people touching each other, or a wall or a
+            cluttered desk: voxels count surface area (at 20 mm, 2500 voxels = 1 m², a whole
+            body seen from the front), independent of the distance to the camera. It is split
+            (``split_*``), never dropped for its size alone: a part with person evidence (seed,
+            torso plane at most ``max_torso_width_m`` wide) is reported even if still bigger.
         max_people: keep at most this many person clusters (largest first).
+        split_smooth_m / split_min_separation_m / split_saddle_ratio: a cluster bigger than
+            ``max_person_voxels`` (people touching) is split at the peaks of its top-view
+            voxel-count map (:func:`hrc_perception.split.split_by_columns`).
+        max_torso_width_m: a part of a split cluster is a person only if its torso plane,
+            extended over the whole cluster, is at most this wide (horizontal 5–95 % spread of
+            its inliers); wider planes are walls, partitions or desk fronts cut by the split.
         require_torso: a person cluster must hold a torso plane (near-vertical, at least
             ``min_plane_inliers`` voxels spanning ``min_plane_extent_m`` both ways); rejects
             skin-coloured objects (globes, bottles, boxes). Turn off when only an arm can enter
@@ -111,6 +119,10 @@ class PerceptionConfig:
     min_person_voxels: int = 40
     max_person_voxels: int = 4000
     max_people: int = 1
+    split_smooth_m: float = 0.10
+    split_min_separation_m: float = 0.20
+    split_saddle_ratio: float = 0.5
+    max_torso_width_m: float = 0.8
     require_torso: bool = True
     segmentation: str = "euclidean"
     rg_k: int = 10
@@ -170,6 +182,7 @@ class PerceptionConfig:
         positive = (
             "voxel_size_m", "max_skin_extent_m", "plane_threshold_m", "min_plane_extent_m",
             "sphere_radius_m", "track_gate_m", "track_meas_noise_m", "track_accel_noise",
+            "split_smooth_m", "split_min_separation_m", "max_torso_width_m",
         )  # fmt: skip
         for name in positive:
             v = getattr(self, name)
@@ -203,6 +216,10 @@ class PerceptionConfig:
         if self.cluster_gap_voxels not in (1, 2):
             raise InvalidConfig(
                 src, "cluster_gap_voxels", f"must be 1 or 2, got {self.cluster_gap_voxels!r}"
+            )
+        if not (0 < self.split_saddle_ratio < 1):
+            raise InvalidConfig(
+                src, "split_saddle_ratio", f"must be in (0, 1), got {self.split_saddle_ratio}"
             )
         if not (0 < self.skin_min_fraction <= 1):
             raise InvalidConfig(

@@ -25,10 +25,11 @@ from numpy.typing import NDArray
 from hrc_perception.cloud import Cloud
 from hrc_perception.config import PerceptionConfig
 from hrc_perception.errors import InvalidCloud
-from hrc_perception.plane import fit_plane_mlesac, orient_toward
+from hrc_perception.plane import PlaneFit, fit_plane_mlesac, orient_toward
 from hrc_perception.segmentation import SkinBlob, region_grow, skin_blobs
 from hrc_perception.skin import skin_mask
 from hrc_perception.spheres import fit_spheres
+from hrc_perception.split import split_by_columns
 from hrc_perception.tracking import SphereTracker
 from hrc_perception.voxels import VoxelGrid, components, dilate_ids, grid_dims, voxel_ids, voxelize
 
@@ -87,6 +88,9 @@ class FrameDebug:
         dropped_voxels: voxels dropped by Algorithm 3.2 as small groups.
         pixel: (N,) flat index of each point in the strided grid (organized input), else -1.
         stride: the pixel stride used.
+        split: voxel counts of the candidate parts cut from over-size clusters.
+        oversize: indices of the people reported from a part bigger than
+            ``max_person_voxels`` (merged people the split could not separate).
     """
 
     points: FloatArray
@@ -102,6 +106,8 @@ class FrameDebug:
     dropped_voxels: int
     pixel: NDArray[np.int64]
     stride: int
+    split: tuple[int, ...] = ()
+    oversize: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -198,6 +204,90 @@ def learn_background(clouds: Sequence[Cloud], cfg: PerceptionConfig) -> Backgrou
     )
 
 
+def _split_oversize(
+    groups: list[NDArray[np.int64]],
+    grid: VoxelGrid,
+    seed_vox: NDArray[np.bool_],
+    mode: Seeding,
+    cfg: PerceptionConfig,
+) -> list[tuple[NDArray[np.int64], NDArray[np.int64] | None]]:
+    """Person candidates, largest first: (voxels, the over-size cluster they were cut from).
+
+    A cluster bigger than ``max_person_voxels`` is split into upright bodies (people touching
+    each other merge into one cluster); with skin seeding only the parts holding a seed stay.
+    Nothing is dropped for its size: a part that is still too big stays a candidate and must
+    show a torso plane (at most ``max_torso_width_m`` wide over the whole cluster) to be
+    reported. (Peeling wide planes off first and re-clustering the rest was tried: on the TUM
+    desk it exposes the objects in front of the partition as torso-like parts, 34 of 40 seeds.)
+    """
+    out: list[tuple[NDArray[np.int64], NDArray[np.int64] | None]] = []
+    for g in groups:
+        if g.size <= cfg.max_person_voxels:
+            if g.size >= cfg.min_person_voxels:
+                out.append((g, None))
+            continue
+        parts = split_by_columns(
+            grid.keys[g], cfg.voxel_size_m, smooth_m=cfg.split_smooth_m,
+            min_separation_m=cfg.split_min_separation_m, saddle_ratio=cfg.split_saddle_ratio,
+        )  # fmt: skip
+        for p in parts:
+            part = g[p]
+            if part.size < cfg.min_person_voxels:
+                continue
+            if mode is Seeding.SKIN and not seed_vox[part].any():
+                continue
+            out.append((part, g))
+    out.sort(key=lambda c: -c[0].size)
+    return out
+
+
+def _torso_plane(
+    P: FloatArray, parent: FloatArray | None, cfg: PerceptionConfig, rng: np.random.Generator
+) -> tuple[PlaneFit | None, bool]:
+    """MLESAC torso plane of a candidate and whether it passes the torso tests.
+
+    MLESAC is random: a plane that narrowly fails (five_people at stride 1, seed 0: the
+    half-occluded blue shirt's plane spans 0.248 m < 0.25 m; 0.29–0.31 m with seeds 1–7) is
+    fitted once more, so a person is dropped only when two independent fits both fail.
+    ``parent``: the over-size cluster the candidate was cut from; its plane must then be at most
+    ``max_torso_width_m`` wide over that whole cluster (else it is a wall the split cut up).
+    """
+    fit = None
+    # Parts of split clusters get more hypotheses: the plane also decides "wall or torso".
+    iterations = cfg.plane_iterations * (1 if parent is None else 4)
+    for _ in range(2):
+        fit = fit_plane_mlesac(
+            P, cfg.plane_threshold_m, iterations, rng, up=_UP,
+            max_tilt_deg=cfg.max_plane_tilt_deg,
+        )  # fmt: skip
+        if (
+            fit is None
+            or int(fit.inliers.sum()) < cfg.min_plane_inliers
+            or float(fit.extent.min()) < cfg.min_plane_extent_m
+        ):
+            continue
+        if parent is not None and (
+            _plane_width(parent, fit.normal, fit.offset, cfg) > cfg.max_torso_width_m
+        ):
+            continue
+        return fit, True
+    return fit, False
+
+
+def _plane_width(
+    points: FloatArray, normal: FloatArray, offset: float, cfg: PerceptionConfig
+) -> float:
+    """Horizontal 5–95 % spread (m) of the plane's inliers among ``points`` (base frame, z up)."""
+    inl = np.abs(points @ normal + offset) <= cfg.plane_threshold_m
+    h = np.cross(_UP, normal)
+    nh = float(np.linalg.norm(h))
+    if nh < 1e-9 or inl.sum() < 2:
+        return 0.0
+    u = points[inl] @ (h / nh)
+    lo, hi = np.percentile(u, [5.0, 95.0])
+    return float(hi - lo)
+
+
 def _resolve_seeding(cloud: Cloud, cfg: PerceptionConfig) -> Seeding:
     if cfg.seeding == "auto":
         return Seeding.SKIN if cloud.has_colour else Seeding.GEOMETRY
@@ -280,6 +370,8 @@ def perceive_frame(
     blobs: list[SkinBlob] = []
     people: list[NDArray[np.int64]] = []
     groups: list[NDArray[np.int64]] = []
+    cands: list[tuple[NDArray[np.int64], NDArray[np.int64] | None]] = []
+    rng = np.random.default_rng(seed)
     if grid.n:
         big = sizes >= max(cfg.min_person_voxels, cfg.min_cluster_voxels)
         if mode is Seeding.SKIN:
@@ -306,34 +398,28 @@ def perceive_frame(
         else:
             cand = np.nonzero(big)[0]
             groups = [np.nonzero(labels == c)[0] for c in cand]
-        groups = [g for g in groups if cfg.min_person_voxels <= g.size <= cfg.max_person_voxels]
-        groups.sort(key=lambda g: -g.size)
+        cands = _split_oversize(groups, grid, seed_vox, mode, cfg)
     t5 = clock()
     tm["seed"] = t5 - t4
-    rng = np.random.default_rng(seed)
     robot = np.zeros(3)
     plane_inl = np.zeros(grid.n, dtype=bool)
     planes: list[Plane] = []
     sphere_sets: list[tuple[FloatArray, FloatArray, FloatArray, int]] = []
+    oversize: list[int] = []
     t_plane = 0.0
-    for g in groups:
+    for g, parent in cands:
         if len(people) >= cfg.max_people:
             break
         ta = clock()
         P = grid.centroids[g]
-        fit = fit_plane_mlesac(
-            P, cfg.plane_threshold_m, cfg.plane_iterations, rng, up=_UP,
-            max_tilt_deg=cfg.max_plane_tilt_deg,
-        )  # fmt: skip
-        torso = (
-            fit is not None
-            and int(fit.inliers.sum()) >= cfg.min_plane_inliers
-            and float(fit.extent.min()) >= cfg.min_plane_extent_m
-        )
-        if not torso and cfg.require_torso:
+        fit, torso = _torso_plane(P, None if parent is None else grid.centroids[parent], cfg, rng)
+        big = g.size > cfg.max_person_voxels
+        if not torso and (cfg.require_torso or big):
             t_plane += clock() - ta
-            continue  # a skin-coloured object on the table, not a person
+            continue  # a skin-coloured object on the table, a wall, not a person
         person[g] = len(people)
+        if big:
+            oversize.append(len(people))
         people.append(g)
         if torso:
             assert fit is not None
@@ -347,10 +433,12 @@ def perceive_frame(
             Q, prio = P, -np.linalg.norm(P - robot, axis=1)
         tb = clock()
         t_plane += tb - ta
+        # Over-size people (merged, not split) get proportionally more spheres.
+        cap = cfg.max_spheres * max(1, -(-g.size // cfg.max_person_voxels))
         sf = fit_spheres(
             Q, prio, cfg.camera_position, radius=cfg.sphere_radius_m,
             min_points=cfg.sphere_min_voxels, limb_radius=cfg.limb_radius_m,
-            margin=cfg.sphere_margin_m, max_spheres=cfg.max_spheres,
+            margin=cfg.sphere_margin_m, max_spheres=cap,
         )  # fmt: skip
         sphere_sets.append((sf.centers, sf.radii, sf.visible_centers, sf.dropped))
         tm["spheres"] = tm.get("spheres", 0.0) + clock() - tb
@@ -374,6 +462,7 @@ def perceive_frame(
     debug = FrameDebug(
         pts, skin_pts, grid, labels, person, plane_inl, seed_vox, tuple(blobs), vis, n_valid,
         dropped, pix if cloud.organized else np.full(pts.shape[0], -1), cfg.pixel_stride,
+        tuple(int(g.size) for g, parent in cands if parent is not None), tuple(oversize),
     )  # fmt: skip
     return FrameResult(model, debug, owner.astype(np.int64))
 

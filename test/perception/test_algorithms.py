@@ -6,6 +6,7 @@ from hrc_perception.plane import fit_plane_mlesac, orient_toward
 from hrc_perception.segmentation import pca_normals, region_grow
 from hrc_perception.skin import rgb_to_ycbcr, skin_mask
 from hrc_perception.spheres import fit_spheres
+from hrc_perception.split import split_by_columns
 from hrc_perception.tracking import SphereTracker
 from hrc_perception.voxels import components, voxelize
 
@@ -142,3 +143,33 @@ def test_region_growing_on_a_plane_stays_on_the_plane():
     assert np.allclose(np.abs(normals[:400, 2]), 1, atol=1e-6) and curv[:400].max() < 1e-9
     region = region_grow(pts, np.array([0]), k=10, angle_deg=10, curvature=0.05, max_link_m=0.05)
     assert region[:400].all() and not region[400:].any()
+
+
+def _sheet(y0, y1, z1, x0=0, depth=2):
+    """Integer voxel cells of an upright sheet (a body seen from one side): x, y, z."""
+    g = np.mgrid[x0 : x0 + depth, y0:y1, 0:z1].reshape(3, -1).T
+    return g.astype(np.int64)
+
+
+def test_two_touching_upright_bodies_split_at_the_dip_between_them():
+    a, b = _sheet(0, 20, 85), _sheet(25, 45, 80)  # 0.4 m wide, 1.6–1.7 m tall, 0.1 m apart
+    arm = _sheet(20, 25, 3) + np.array([0, 0, 45])  # a forearm joins them at 0.9 m
+    keys = np.vstack([a, b, arm])
+    parts = split_by_columns(keys, 0.02)
+    assert len(parts) == 2
+    owner = np.full(keys.shape[0], -1)
+    for i, p in enumerate(parts):
+        owner[p] = i
+    assert len(set(owner[: len(a)])) == 1 and len(set(owner[len(a) : len(a) + len(b)])) == 1
+    assert owner[0] != owner[len(a)]
+
+
+def test_one_body_a_bumpy_torso_or_a_long_wall_is_not_split():
+    legs = np.vstack([_sheet(0, 8, 40), _sheet(12, 20, 40)])  # two legs, 8 cm apart
+    body = np.vstack([legs, _sheet(0, 20, 45) + np.array([0, 0, 40])])  # torso on top
+    assert len(split_by_columns(body, 0.02)) == 1
+    rng = np.random.default_rng(0)
+    wall = _sheet(0, 120, 40)
+    wall = wall[rng.uniform(size=len(wall)) > 0.3]  # 2.4 m long, holes
+    assert len(split_by_columns(wall, 0.02)) == 1
+    assert len(split_by_columns(np.zeros((0, 3), np.int64), 0.02)) == 1

@@ -1,8 +1,8 @@
 import json
 
 import numpy as np
-from conftest import DATA
 from hrc_bringup.cli import main
+from perception_helpers import DATA
 
 
 def test_hrc_perceive_writes_the_model_json_and_a_picture(tmp_path):

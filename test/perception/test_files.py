@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
-from conftest import DATA, FIVE_K, TUM_K
 from hrc_perception.cloud import Cloud, cloud_from_depth
 from hrc_perception.errors import InvalidCloud, PcdFormatError
 from hrc_perception.files import read_pcd, read_rgbd_pngs, write_pcd
+from perception_helpers import DATA, FIVE_K, TUM_K
 
 
 def test_binary_compressed_pcd_keeps_the_organized_grid_and_colour(five_people):

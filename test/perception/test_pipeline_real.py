@@ -12,21 +12,33 @@ def _inside(points, lo, hi):
     return np.all((points[:, None] >= lo[None]) & (points[:, None] <= hi[None]), axis=2)
 
 
+def _people_found(res, lo, hi):
+    """Box index of each found person (each person's voxels must sit in one box)."""
+    d = res.debug
+    found = []
+    for i in range(int(d.person.max()) + 1):
+        in_box = _inside(d.grid.centroids[d.person == i], lo, hi).mean(axis=0)
+        assert in_box.max() > 0.99
+        found.append(int(np.argmax(in_box)))
+    return found
+
+
+@pytest.mark.parametrize("stride", [1, 2])
 @pytest.mark.parametrize("colour", [True, False])
-def test_five_people_are_found_and_no_sphere_lands_off_a_person(five_people, person_boxes, colour):
+def test_five_people_are_found_and_no_sphere_lands_off_a_person(
+    five_people, person_boxes, colour, stride
+):
     cloud = five_people if colour else five_people.without_colour()
-    res = perceive_frame(cloud, load_config("five_people"))
+    res = perceive_frame(cloud, load_config("five_people").replace(pixel_stride=stride))
     m, d = res.model, res.debug
     lo, hi = person_boxes
     assert m.seeding is (Seeding.SKIN if colour else Seeding.GEOMETRY)
     # Each found person's voxels sit in one hand-labelled box, a different box per person.
-    found = []
-    for i in range(len(m.planes)):
-        vox = d.grid.centroids[d.person == i]
-        in_box = _inside(vox, lo, hi).mean(axis=0)
-        assert in_box.max() > 0.99
-        found.append(int(np.argmax(in_box)))
-    assert sorted(found) == [0, 1, 2, 3, 4]  # 5 of 5 people
+    assert sorted(_people_found(res, lo, hi)) == [0, 1, 2, 3, 4]  # 5 of 5 people
+    assert len(m.planes) == 5 and not d.oversize
+    if stride == 1:
+        # White and grey shirts touch: one 6.1k-voxel cluster (> max_person_voxels), split in two.
+        assert len(d.split) == 2 and min(d.split) > 2500
     # Every plane's inliers lie on a person; every sphere's visible centre is inside a box.
     assert _inside(d.grid.centroids[d.plane_inlier], lo, hi).any(axis=1).all()
     assert _inside(d.visible_centers, lo, hi).any(axis=1).all()  # 0 spheres off people
@@ -35,20 +47,37 @@ def test_five_people_are_found_and_no_sphere_lands_off_a_person(five_people, per
     assert all(p.normal[0] < -0.8 for p in m.planes)
 
 
+def test_merged_people_the_split_cannot_separate_are_still_reported(five_people, person_boxes):
+    # One peak per 3 m: the split never cuts, so white + grey stay one over-size cluster.
+    cfg = load_config("five_people").replace(pixel_stride=1, split_min_separation_m=3.0)
+    res = perceive_frame(five_people, cfg)
+    d, lo, hi = res.debug, *person_boxes
+    assert len(d.oversize) == 1 and len(res.model.planes) == 4
+    merged = d.grid.centroids[d.person == d.oversize[0]]
+    assert merged.shape[0] > cfg.max_person_voxels
+    assert _inside(merged, lo[2:4], hi[2:4]).any(axis=1).mean() > 0.99  # white + grey boxes
+    sph = res.person_of_sphere == d.oversize[0]
+    assert sph.sum() > cfg.max_spheres  # more spheres than one person may have
+    assert _inside(d.visible_centers, lo, hi).any(axis=1).all()
+
+
 def test_the_thesis_skin_rule_alone_would_mark_the_empty_desk(tum_desk):
     frac = skin_mask(tum_desk.rgb[tum_desk.valid_mask()]).mean()
     assert frac == pytest.approx(0.246, abs=0.01)  # the data README's 24.6 %
 
 
+@pytest.mark.parametrize("stride", [1, 2])
 @pytest.mark.parametrize("colour", [True, False])
-def test_the_empty_tum_desk_reports_no_human(tum_desk, colour):
+def test_the_empty_tum_desk_reports_no_human(tum_desk, colour, stride):
     cloud = tum_desk if colour else tum_desk.without_colour()
-    res = perceive_frame(cloud, load_config("tum_desk"))
+    res = perceive_frame(cloud, load_config("tum_desk").replace(pixel_stride=stride))
     assert res.model.seeding is Seeding.NONE and res.model.is_empty
     d = res.debug
+    # The partition + desk cluster is over-size and gets split; every part's plane is a
+    # piece of a plane wider than a torso (0.85–1.3 m) or it holds no plane at all.
+    assert d.split
     if colour:
-        # Skin blobs exist and some pass the blob tests; the clusters fail the person tests
-        # (the partition + desk cluster is > max_person_voxels, objects have no torso plane).
+        # Skin blobs exist and some pass the blob tests; the clusters fail the person tests.
         assert any(b.accepted for b in d.blobs)
         assert any("extent" in b.reason for b in d.blobs)
         assert any("flat" in b.reason for b in d.blobs)

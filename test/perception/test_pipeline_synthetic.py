@@ -2,16 +2,16 @@
 
 import numpy as np
 import pytest
-from conftest import (
+from hrc_kinematics.obstacles import Seeding
+from hrc_perception.cloud import Cloud
+from hrc_perception.pipeline import Perception, learn_background, perceive_frame
+from perception_helpers import (
     CELL_MAX,
     CELL_MIN,
     cell_config,
     point_capsule_distance,
     sample_capsule_surface,
 )
-from hrc_kinematics.obstacles import Seeding
-from hrc_perception.cloud import Cloud
-from hrc_perception.pipeline import Perception, learn_background, perceive_frame
 
 camera_mod = pytest.importorskip("hrc_sim.camera")
 FRAME_TIMES = (0.0, 0.8, 1.2, 2.0)  # at rest, mid-reach, late reach, holding at the target
