@@ -16,6 +16,7 @@ import sys
 from collections.abc import Iterator
 from typing import Any
 
+import numpy as np
 from hrc_perception.ros.errors import ParameterError
 from hrc_perception.ros.params import Param, declare_params, in_range, positive, string_list
 from hrc_perception.ros.spin import run_node
@@ -79,6 +80,18 @@ class BagReplay(Node):
         self.lateness_ns: list[int] = []  # publish time − due time of each message
         self._timer = self.create_timer(max(self.p["start_delay"], 0.001), self._tick)
         self.get_logger().info(f"replaying {self.p['bag']}: {', '.join(wanted)}")
+
+    def close(self) -> dict[str, float]:
+        """Log and return how late messages went out (publish time − due time, s)."""
+        late = np.asarray(self.lateness_ns, float) * 1e-9
+        out = {"published": float(self.published), "passes": float(self.passes),
+               "late_median_s": float(np.median(late)) if late.size else float("nan"),
+               "late_p99_s": float(np.percentile(late, 99)) if late.size else float("nan")}  # fmt: skip
+        self.get_logger().info(
+            f"published {self.published} in {self.passes} passes, lateness median "
+            f"{out['late_median_s'] * 1e3:.2f} ms, p99 {out['late_p99_s'] * 1e3:.2f} ms"
+        )
+        return out
 
     def _start_pass(self, now_ns: int) -> None:
         if self.passes >= 1 and self._cache:

@@ -29,8 +29,8 @@ _T0_NS = 1_000_000_000
 
 
 def _write_clouds(path: str | Path, frames: Iterable[tuple[np.ndarray, np.ndarray | None]],
-                  rate_hz: float, frame_id: str) -> dict[str, int]:  # fmt: skip
-    with BagRecorder(path) as rec:
+                  rate_hz: float, frame_id: str, compress: bool = True) -> dict[str, int]:  # fmt: skip
+    with BagRecorder(path, compress=compress) as rec:
         for j, (xyz, rgb) in enumerate(frames):
             stamp = _T0_NS + round(j * 1e9 / rate_hz)
             msg = arrays_to_pointcloud2(xyz, rgb, frame_id=frame_id,
@@ -49,7 +49,7 @@ def synthetic_times(duration_s: float, rate_hz: float, t0_s: float, bounce: bool
 def make_synthetic_bag(
     path: str | Path, *, duration_s: float = 1.6, rate_hz: float = 30.0, decimation: int = 4,
     t0_s: float = 0.3, noise: bool = False, bounce: bool = True,
-    frame_id: str = "camera_color_optical_frame",
+    frame_id: str = "camera_color_optical_frame", compress: bool = True,
 ) -> dict[str, int]:  # fmt: skip
     """Render the default scene (reach from t = 0.5 s, 0.54 s long) into a new MCAP bag."""
     from hrc_sim.camera import SyntheticD415, default_scene
@@ -62,7 +62,7 @@ def make_synthetic_bag(
     scene = default_scene()
     frames = ((f.xyz, f.rgb) for f in (cam.render(scene, t=float(t))
               for t in synthetic_times(duration_s, rate_hz, t0_s, bounce)))  # fmt: skip
-    return _write_clouds(path, frames, rate_hz, frame_id)
+    return _write_clouds(path, frames, rate_hz, frame_id, compress)
 
 
 def make_five_people_bag(

@@ -1,7 +1,8 @@
 """bag_record: write chosen topics to a zstd-compressed MCAP bag (CDR bytes as received).
 
-Subscriptions are raw (no deserialization) and best effort, which matches reliable and
-best-effort publishers alike. A topic's type is taken from the graph once it appears.
+Subscriptions are raw (no deserialization). A topic is subscribed once a publisher of it
+appears, with its type from the graph: reliable when every publisher is reliable (so a busy
+recorder loses nothing), best effort otherwise (which matches any publisher).
 """
 
 from __future__ import annotations
@@ -37,7 +38,6 @@ class Recorder(Node):
         self.p = declare_params(self, PARAMS)
         self.bag = BagRecorder(self.p["output"])
         self._closed = False
-        self._qos = QoSProfile(depth=self.p["depth"], reliability=ReliabilityPolicy.BEST_EFFORT)
         self._pending = set(self.p["topics"])
         self._discover()
         self.create_timer(0.2, self._discover)
@@ -47,13 +47,17 @@ class Recorder(Node):
         if not self._pending:
             return
         for topic, types in self.get_topic_names_and_types():
-            if topic in self._pending and types:
-                msgtype = types[0]
-                self.bag.add_topic(topic, msgtype)
-                self.create_subscription(
-                    message_class(msgtype), topic, self._writer(topic), self._qos, raw=True
-                )
-                self._pending.discard(topic)
+            pubs = self.get_publishers_info_by_topic(topic) if topic in self._pending else []
+            if not (pubs and types):
+                continue
+            reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in pubs)
+            qos = QoSProfile(depth=self.p["depth"], reliability=ReliabilityPolicy.RELIABLE
+                             if reliable else ReliabilityPolicy.BEST_EFFORT)  # fmt: skip
+            self.bag.add_topic(topic, types[0])
+            self.create_subscription(
+                message_class(types[0]), topic, self._writer(topic), qos, raw=True
+            )
+            self._pending.discard(topic)
 
     def _writer(self, topic: str):
         def write(data: bytes) -> None:

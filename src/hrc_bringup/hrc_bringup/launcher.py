@@ -126,7 +126,7 @@ def single_process_command(specs: list[NodeSpec], params_dir: Path) -> list[str]
 def run_graph(
     specs: list[NodeSpec], *, domain_id: int | None = None, timeout_s: float | None = None,
     grace_s: float = 5.0, log=print, mode: str | None = None,
-    env_extra: dict[str, str] | None = None, on_start=None,
+    env_extra: dict[str, str] | None = None, on_start=None, dds_profile: bool = True,
 ) -> int:  # fmt: skip
     """Run the graph until a node ends it, Ctrl-C, or ``timeout_s``; returns the exit code.
 
@@ -139,11 +139,12 @@ def run_graph(
         mode: ``process`` or ``single`` (default :data:`DEFAULT_MODE`).
         env_extra: extra environment variables for the node processes.
         on_start: called with ``{label: pid}`` once every process runs (benchmarks).
+        dds_profile: load the shipped shared-memory Fast DDS profile (False: Fast DDS defaults).
     """
     mode = mode or DEFAULT_MODE
     if mode not in MODES:
         raise GraphConfigError("<run_graph>", "mode", f"must be one of {MODES}, got {mode!r}")
-    env = ros_env(domain_id)
+    env = ros_env(domain_id, profile=dds_profile)
     env.update(env_extra or {})
     clean_stale_shm()
     procs: dict[str, subprocess.Popen[bytes]] = {}
