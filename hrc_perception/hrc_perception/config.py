@@ -99,6 +99,8 @@ class PerceptionConfig:
         track_meas_noise_m: measurement noise σ of a sphere centre (Kalman filter).
         track_accel_noise: white-acceleration spectral density (m/s²)²·s of the Kalman filter.
         background_dilate_voxels: background voxels are grown by this many cells.
+        robot_margin_m: self-filter inflation of the robot's link capsules (m); covers the
+            joint-state latency and the camera calibration error.
     """
 
     extrinsic: FloatArray = field(default_factory=lambda: np.eye(4))
@@ -144,6 +146,7 @@ class PerceptionConfig:
     track_meas_noise_m: float = 0.02
     track_accel_noise: float = 2.0
     background_dilate_voxels: int = 1
+    robot_margin_m: float = 0.03
     source: str = "<defaults>"
 
     def __post_init__(self) -> None:
@@ -190,7 +193,7 @@ class PerceptionConfig:
                 raise InvalidConfig(src, name, f"must be > 0, got {v}")
         non_negative = (
             "min_skin_thickness_m", "plane_tolerance_m", "limb_radius_m", "sphere_margin_m",
-            "rg_curvature",
+            "rg_curvature", "robot_margin_m",
         )  # fmt: skip
         for name in non_negative:
             v = getattr(self, name)

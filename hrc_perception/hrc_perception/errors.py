@@ -4,7 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["EmptyCloud", "InvalidCloud", "InvalidConfig", "PcdFormatError", "PerceptionError"]
+__all__ = [
+    "EmptyCloud",
+    "InvalidCloud",
+    "InvalidConfig",
+    "InvalidRobotBody",
+    "PcdFormatError",
+    "PerceptionError",
+]
 
 
 class PerceptionError(Exception):
@@ -41,6 +48,18 @@ class InvalidCloud(PerceptionError):  # noqa: N818 (style guide naming)
 
 class EmptyCloud(InvalidCloud):
     """A cloud has no valid (finite, non-zero-depth) point at all."""
+
+
+class InvalidRobotBody(PerceptionError):  # noqa: N818 (style guide naming)
+    """Robot capsules for the self-filter have the wrong shape or values.
+
+    Attributes:
+        reason: what is wrong.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(reason)
 
 
 class PcdFormatError(PerceptionError):

@@ -16,6 +16,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numba
 import numpy as np
@@ -24,8 +25,9 @@ from numpy.typing import NDArray
 
 from hrc_perception.cloud import Cloud
 from hrc_perception.config import PerceptionConfig
-from hrc_perception.errors import InvalidCloud
+from hrc_perception.errors import InvalidCloud, InvalidRobotBody
 from hrc_perception.plane import PlaneFit, fit_plane_mlesac, orient_toward
+from hrc_perception.robot_filter import RobotBody, points_off_robot
 from hrc_perception.segmentation import SkinBlob, region_grow, skin_blobs
 from hrc_perception.skin import skin_mask
 from hrc_perception.spheres import fit_spheres
@@ -38,6 +40,7 @@ __all__ = [
     "FrameDebug",
     "FrameResult",
     "Perception",
+    "RobotBody",
     "crop_to_workspace",
     "learn_background",
     "perceive_frame",
@@ -91,6 +94,7 @@ class FrameDebug:
         split: voxel counts of the candidate parts cut from over-size clusters.
         oversize: indices of the people reported from a part bigger than
             ``max_person_voxels`` (merged people the split could not separate).
+        robot_points: workspace points removed by the robot self-filter.
     """
 
     points: FloatArray
@@ -108,6 +112,7 @@ class FrameDebug:
     stride: int
     split: tuple[int, ...] = ()
     oversize: tuple[int, ...] = ()
+    robot_points: int = 0
 
 
 @dataclass(frozen=True)
@@ -178,14 +183,6 @@ def crop_to_workspace(
         else:
             rgb = cloud.rgb[idx]
     return pts, rgb, int(n_valid), idx
-
-
-def _segment_distance(points: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
-    """Distance (N, m) from points to segments a–b."""
-    ab = b - a
-    ap = points[:, None, :] - a[None]
-    t = np.clip(np.einsum("nmi,mi->nm", ap, ab) / np.maximum((ab * ab).sum(1), 1e-12), 0, 1)
-    return np.linalg.norm(ap - t[..., None] * ab[None], axis=2)
 
 
 def learn_background(clouds: Sequence[Cloud], cfg: PerceptionConfig) -> Background:
@@ -303,8 +300,9 @@ def perceive_frame(
     background: Background | None = None,
     robot_segments: FloatArray | None = None,
     robot_radii: FloatArray | None = None,
-    robot_margin_m: float = 0.03,
+    robot_margin_m: float | None = None,
     seed: int = 0,
+    robot: RobotBody | None = None,
 ) -> FrameResult:
     """Run stages 1–6 on one cloud (pure: same inputs, same output).
 
@@ -312,25 +310,36 @@ def perceive_frame(
         cloud: the camera cloud.
         cfg: parameters.
         background: voxels to ignore (from :func:`learn_background`).
-        robot_segments: (m, 2, 3) robot capsule end points in the base frame (self-filter).
-        robot_radii: (m,) capsule radii; points within radius + ``robot_margin_m`` are removed.
-        robot_margin_m: extra self-filter margin (m).
+        robot_segments: (m, 2, 3) robot capsule end points in the base frame (self-filter;
+            older form of ``robot``).
+        robot_radii: (m,) capsule radii; points within radius + margin are removed.
+        robot_margin_m: self-filter margin (m) for ``robot_segments``; default
+            ``cfg.robot_margin_m``.
         seed: seed of the MLESAC sampler.
+        robot: the robot's inflated link capsules (:class:`RobotBody`, e.g.
+            ``RobotBody.from_state(robot.state(q))``); its points are removed before anything.
 
     Returns:
         The model (ids 0..k-1, zero velocities) and the debug data.
+
+    Raises:
+        InvalidCloud: bad cloud or a background from another grid.
+        InvalidRobotBody: bad robot capsules.
     """
     clock = time.perf_counter
     tm: dict[str, float] = {}
     t0 = clock()
     mode = _resolve_seeding(cloud, cfg)
     pts, rgb, n_valid, pix = crop_to_workspace(cloud, cfg)
-    if robot_segments is not None and pts.shape[0]:
-        seg = np.asarray(robot_segments, dtype=float).reshape(-1, 2, 3)
-        rad = np.asarray(robot_radii, dtype=float).reshape(-1)
-        if rad.shape[0] != seg.shape[0]:
-            raise InvalidCloud(f"robot_radii {rad.shape} does not match segments {seg.shape}")
-        far = np.all(_segment_distance(pts, seg[:, 0], seg[:, 1]) > rad + robot_margin_m, axis=1)
+    if robot is None and robot_segments is not None:
+        if robot_radii is None:
+            raise InvalidRobotBody("robot_segments given without robot_radii")
+        margin = cfg.robot_margin_m if robot_margin_m is None else robot_margin_m
+        robot = RobotBody.from_arrays(robot_segments, robot_radii, margin)
+    n_robot = 0
+    if robot is not None and pts.shape[0]:
+        far = points_off_robot(pts, robot)
+        n_robot = int(pts.shape[0] - far.sum())
         pts, pix = pts[far], pix[far]
         rgb = None if rgb is None else rgb[far]
     t1 = clock()
@@ -463,6 +472,7 @@ def perceive_frame(
         pts, skin_pts, grid, labels, person, plane_inl, seed_vox, tuple(blobs), vis, n_valid,
         dropped, pix if cloud.organized else np.full(pts.shape[0], -1), cfg.pixel_stride,
         tuple(int(g.size) for g, parent in cands if parent is not None), tuple(oversize),
+        n_robot,
     )  # fmt: skip
     return FrameResult(model, debug, owner.astype(np.int64))
 
@@ -484,6 +494,7 @@ class Perception:
             config.track_accel_noise,
         )  # fmt: skip
         self.last: FrameResult | None = None
+        self.robot: RobotBody | None = None
         self._frame = 0
 
     def reset(self) -> None:
@@ -491,17 +502,37 @@ class Perception:
         self.tracker.reset()
         self.last = None
 
+    def set_robot(self, body: RobotBody | None) -> None:
+        """Use these robot capsules in the self-filter of every later frame (None: no filter)."""
+        self.robot = body
+
+    def set_robot_state(self, state: Any, stamp: float | None = None) -> RobotBody:
+        """Self-filter with the capsules of ``hrc_kinematics`` ``robot.state(q)`` (latest q).
+
+        The capsules are inflated by ``config.robot_margin_m``; returns the body now in use.
+        """
+        body = RobotBody.from_state(state, self.config.robot_margin_m, stamp)
+        self.robot = body
+        return body
+
     def process(
         self,
         cloud: Cloud,
         *,
         robot_segments: FloatArray | None = None,
         robot_radii: FloatArray | None = None,
+        robot: RobotBody | None = None,
     ) -> HumanModel:
-        """One frame → the tracked human model (base frame, m, m/s); stamp from the cloud."""
+        """One frame → the tracked human model (base frame, m, m/s); stamp from the cloud.
+
+        The self-filter uses ``robot`` (or ``robot_segments`` / ``robot_radii``) when given,
+        else the body from the last :meth:`set_robot` / :meth:`set_robot_state`.
+        """
+        if robot is None and robot_segments is None:
+            robot = self.robot
         res = perceive_frame(
             cloud, self.config, background=self.background, robot_segments=robot_segments,
-            robot_radii=robot_radii, seed=self._frame,
+            robot_radii=robot_radii, seed=self._frame, robot=robot,
         )  # fmt: skip
         self._frame += 1
         t0 = time.perf_counter()
