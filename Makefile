@@ -35,7 +35,9 @@ $(VENV)/.stamp-reqs: requirements.lock | $(VENV)/bin/python
 	@touch $@
 
 $(VENV)/.stamp-pkgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs $(PKG_FILES)
-	$(PIP) install -q --no-deps --no-build-isolation $(foreach p,$(PKGS),-e $(p))
+	# compat mode: path entries (.pth) instead of an import hook, so running from the repo root
+	# (where hrc_kinematics/ etc. are plain folders) still imports the real packages.
+	$(PIP) install -q --no-deps --no-build-isolation --config-settings editable_mode=compat $(foreach p,$(PKGS),-e $(p))
 	@touch $@
 
 # ROS messages (src/hrc_interfaces, ament_cmake + rosidl): built with cmake from the pinned
