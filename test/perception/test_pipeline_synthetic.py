@@ -37,8 +37,18 @@ def _in_box(p):
 
 
 def test_arm_capsules_are_enclosed_by_the_spheres_and_the_plane(camera, frames):
+    """Forearms and hands: >= 95 % inside spheres. Upper arms: inside a sphere OR behind.
+
+    What is guaranteed for an upper arm: every sampled surface point is inside some sphere or
+    at least ``sphere_margin_m`` (10 mm) on the far side of the published torso plane, which the
+    controllers keep the robot in front of. Spheres alone cover only 20–70 % of an upper arm
+    hanging beside the torso (the camera sees its outer side; the inner side and the shoulder
+    lie in or behind the torso plane); fitting spheres also to the voxels up to 5 cm behind the
+    plane doubles the spheres (9–13 → 15–27) and still covers only 80–93 %.
+    """
     cfg = cell_config(camera)
     rng = np.random.default_rng(0)
+    upper_sphere_only = []
     for fr in frames:
         m = perceive_frame(_cloud(fr), cfg).model
         assert m.seeding is Seeding.SKIN and len(m.planes) == 1
@@ -48,12 +58,13 @@ def test_arm_capsules_are_enclosed_by_the_spheres_and_the_plane(camera, frames):
             P = sample_capsule_surface(cap.a, cap.b, cap.radius, 600, rng)
             P = P[_in_box(P)]
             in_sphere = (np.linalg.norm(P[:, None] - m.centers[None], axis=2) <= m.radii).any(1)
-            behind = m.planes[0].signed_distance(P) <= 0
+            behind = m.planes[0].signed_distance(P) <= -cfg.sphere_margin_m
             if "upper_arm" in cap.name:
-                # Upper arms hang beside the torso: the plane's half-space covers what spheres don't.
-                assert (in_sphere | behind).mean() >= 0.95, (fr.stamp, cap.name)
+                assert (in_sphere | behind).mean() >= 0.99, (fr.stamp, cap.name)  # measured 1.0
+                upper_sphere_only.append(in_sphere.mean())
             else:
                 assert in_sphere.mean() >= 0.95, (fr.stamp, cap.name, in_sphere.mean())
+    assert min(upper_sphere_only) < 0.95  # why the plane clause is needed (measured 0.20)
 
 
 def test_no_sphere_is_far_from_the_person(camera, frames):
