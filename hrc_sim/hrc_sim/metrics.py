@@ -56,7 +56,12 @@ def count_limit_violations(
 
 @dataclass(frozen=True)
 class RunMetrics:
-    """The numbers of one run (SI units; the JSON keys of ``hrc scenario run --json``)."""
+    """The numbers of one run (SI units; the JSON keys of ``hrc scenario run --json``).
+
+    ``min_distance_m`` is sampled at the control instants; at high obstacle speed use
+    :func:`hrc_sim.runner.between_samples_min_distance` as well (a sphere moves 100 mm per
+    sample at 3 m/s).
+    """
 
     scenario: str
     robot: str
@@ -79,6 +84,7 @@ class RunMetrics:
     clamp_events: int
     position_only_fraction: float
     min_distance_time_s: float
+    fallbacks: int = 0  # controller fallbacks (Command.fallbacks: NMPC failed/late solves)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping (floats, ints, bools, None)."""

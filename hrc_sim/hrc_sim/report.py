@@ -8,7 +8,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["COLUMNS", "format_row", "write_html"]
+import numpy as np
+
+__all__ = ["COLUMNS", "format_row", "highest_safe_speed", "sweep_table", "write_html"]
 
 #: (title, metrics key, formatter) of the table, ours next to the thesis's number.
 COLUMNS: tuple[tuple[str, str, str], ...] = (
@@ -51,6 +53,99 @@ def format_row(m: dict[str, Any]) -> dict[str, str]:
     return out
 
 
+def highest_safe_speed(runs: Sequence[dict[str, Any]]) -> float | None:
+    """Highest speed up to which every slower run kept min separation ≥ 0 (None: not even the first).
+
+    A run counts as safe when its separation at the samples and, when measured, between the
+    samples (``min_distance_between_samples_m``) are both ≥ 0.
+    """
+    best = None
+    for r in sorted(runs, key=lambda r: r["speed_mm_s"] or 0.0):
+        d = min(r["min_distance_m"], r.get("min_distance_between_samples_m", np.inf))
+        if d < 0.0:
+            break
+        best = r["speed_mm_s"]
+    return best
+
+
+def sweep_table(
+    rows: Sequence[dict[str, Any]], scenario: str, controllers: Sequence[str]
+) -> dict[str, Any]:
+    """The runs of ``scenario`` as one speed sweep, ``controllers`` side by side (JSON-ready).
+
+    Returns ``{"scenario", "delay_samples", "controllers", "rows": [{"speed_mm_s", <ctrl>:
+    {min_distance_mm, min_distance_between_samples_mm, reached, normalized_time, fallbacks,
+    step_p50_ms, limit_violations}}], "highest_safe": {ctrl: speed or None}}``.
+    """
+    runs = [r for r in rows if r["scenario"] == scenario and r["controller"] in controllers]
+    speeds = sorted({r["speed_mm_s"] or 0.0 for r in runs})
+    delays = sorted({r["delay_samples"] for r in runs})
+    out_rows = []
+    for v in speeds:
+        row: dict[str, Any] = {"speed_mm_s": v}
+        for r in runs:
+            if (r["speed_mm_s"] or 0.0) != v:
+                continue
+            between = r.get("min_distance_between_samples_m", r["min_distance_m"])
+            row[r["controller"]] = {
+                "min_distance_mm": r["min_distance_m"] * 1e3,
+                "min_distance_between_samples_mm": between * 1e3,
+                "reached": r["reached"],
+                "normalized_time": r["normalized_time"],
+                "fallbacks": r.get("fallbacks", 0),
+                "step_p50_ms": r["step_time_p50_s"] * 1e3,
+                "limit_violations": r["limit_violations"],
+            }
+        out_rows.append(row)
+    present = [c for c in controllers if any(r["controller"] == c for r in runs)]
+    return {
+        "scenario": scenario,
+        "delay_samples": delays[0] if len(delays) == 1 else delays,
+        "controllers": present,
+        "rows": out_rows,
+        "highest_safe": {
+            c: highest_safe_speed([r for r in runs if r["controller"] == c]) for c in present
+        },
+    }
+
+
+def _sweep_html(sweep: dict[str, Any]) -> list[str]:
+    ctrls = sweep["controllers"]
+    lines = [
+        f"<h2>Speed sweep: {html.escape(sweep['scenario'])}, τd = "
+        f"{html.escape(str(sweep['delay_samples']))}</h2>",
+        "<p>Per controller: min separation in mm at the control samples (between samples, "
+        "joints and spheres interpolated) / normalized time / fallbacks. Red: separation "
+        "&lt; 0.</p>",
+        "<table><tr><th>speed (mm/s)</th>"
+        + "".join(f"<th>{html.escape(c)}</th>" for c in ctrls)
+        + "</tr>",
+    ]
+    for row in sweep["rows"]:
+        cells = []
+        for c in ctrls:
+            r = row.get(c)
+            if r is None:
+                cells.append("<td>—</td>")
+                continue
+            d = min(r["min_distance_mm"], r["min_distance_between_samples_mm"])
+            nt = "not reached" if r["normalized_time"] is None else f"{r['normalized_time']:.2f}"
+            cls = " class='badcell'" if d < 0 else ""
+            cells.append(
+                f"<td{cls}>{r['min_distance_mm']:.1f} ({r['min_distance_between_samples_mm']:.1f})"
+                f" / {nt} / {r['fallbacks']}</td>"
+            )
+        lines.append(f"<tr><td>{row['speed_mm_s']:.0f}</td>" + "".join(cells) + "</tr>")
+    best = [
+        "—" if sweep["highest_safe"][c] is None else f"{sweep['highest_safe'][c]:.0f}"
+        for c in ctrls
+    ]
+    lines.append(
+        "<tr><th>highest safe</th>" + "".join(f"<th>{b}</th>" for b in best) + "</tr></table>"
+    )
+    return lines
+
+
 def write_html(
     rows: Sequence[dict[str, Any]],
     path: str | Path,
@@ -58,8 +153,9 @@ def write_html(
     title: str = "hrc bench thesis",
     plots: dict[int, list[Path]] | None = None,
     meta: dict[str, Any] | None = None,
+    sweep: dict[str, Any] | None = None,
 ) -> Path:
-    """Write the table (one line per run: ours / thesis) and the plots of selected rows."""
+    """Write the table (one line per run: ours / thesis), the speed sweep and the plots."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     head = [
@@ -69,20 +165,26 @@ def write_html(
         "speed (mm/s)",
         "τd",
         "violations",
+        "fallbacks",
         *(c[0] for c in COLUMNS),
     ]
     lines = [
         f"<html><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
         "<style>body{font-family:sans-serif;font-size:13px} table{border-collapse:collapse}"
         " td,th{border:1px solid #ccc;padding:2px 6px} tr.bad td{background:#fdd}"
+        " td.badcell{background:#fdd}"
         " img{max-width:48%;margin:2px}</style></head><body>",
         f"<h1>{html.escape(title)}</h1><p>Each cell: <b>ours / thesis</b> (thesis Table 5.5 and "
         "the speed table; — = not reported). Red rows: min distance &lt; 0.</p>",
     ]
     if meta:
+        shown = {k: v for k, v in meta.items() if k != "headon_sweep"}
         lines.append(
-            "<pre>" + html.escape("\n".join(f"{k}: {v}" for k, v in meta.items())) + "</pre>"
+            "<pre>" + html.escape("\n".join(f"{k}: {v}" for k, v in shown.items())) + "</pre>"
         )
+    if sweep and sweep.get("rows"):
+        lines.extend(_sweep_html(sweep))
+        lines.append("<h2>All runs</h2>")
     lines.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>")
     for i, m in enumerate(rows):
         cells = [
@@ -92,6 +194,7 @@ def write_html(
             _fmt(m.get("speed_mm_s"), 0),
             str(m["delay_samples"]),
             str(m["limit_violations"]),
+            str(m.get("fallbacks", 0)),
             *format_row(m).values(),
         ]
         cls = " class='bad'" if (m.get("min_distance_m") or 0) < 0 else ""

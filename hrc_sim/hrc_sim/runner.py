@@ -26,9 +26,11 @@ from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached, su
 from hrc_sim.scenarios import Scenario
 
 __all__ = [
+    "CONTROLLER_ORDER",
     "RunResult",
     "arm_limits",
     "bench_plan",
+    "between_samples_min_distance",
     "run_scenario",
     "start_configuration",
     "sweep_points",
@@ -139,6 +141,7 @@ def run_scenario(
 
     record("start")
     reached_at: float | None = None
+    fallbacks = 0
     clock = time.perf_counter
     k = 0
     for k in range(n_steps):
@@ -146,6 +149,7 @@ def run_scenario(
         t0 = clock()
         cmd = ctrl.step(state, obs, reference)
         step_times[k] = clock() - t0
+        fallbacks = max(fallbacks, int(cmd.fallbacks))  # a count since reset
         state = arm.step(cmd.q)
         record(str(cmd.mode.value if isinstance(cmd.mode, Mode) else cmd.mode))
         e = pose_error(goal, robot.fk(state.q))
@@ -187,6 +191,7 @@ def run_scenario(
         if mode_arr
         else 0.0,
         min_distance_time_s=float(ts[i_min]),
+        fallbacks=fallbacks,
     )
     return RunResult(
         metrics=metrics,
@@ -211,24 +216,49 @@ def sweep_points(scenario: Scenario) -> list[tuple[float | None, int]]:
     return [(v, d) for d in delays for v in speeds]
 
 
+def between_samples_min_distance(result: RunResult, substeps: int = 10) -> float:
+    """Min separation (m) also between the control samples (joints and spheres interpolated).
+
+    ``RunMetrics.min_distance_m`` is taken at the samples only; at 1–3 m/s a sphere moves
+    33–100 mm per sample and could pass through a capsule unseen. The actual joints move
+    linearly between samples at the commanded velocity (position commands, 3.20), and the
+    scripted spheres move linearly, so ``substeps`` points per sample are enough.
+    """
+    sc, robot = result.scenario, result.robot
+    best = float(np.min(result.distance))
+    fractions = np.linspace(0.0, 1.0, substeps + 1)[1:-1]
+    for k in range(len(result.t) - 1):
+        for s in fractions:
+            q = (1 - s) * result.q[k] + s * result.q[k + 1]
+            t = (1 - s) * result.t[k] + s * result.t[k + 1]
+            st = robot.state(q)
+            best = min(
+                best, surface_distance(st.capsule_segments, st.capsule_radii, sc.obstacles_at(t))
+            )
+    return best
+
+
+#: Order of controllers in ``hrc bench thesis`` (baseline, thesis, ours, NMPC).
+CONTROLLER_ORDER = ("none", "clikfr_thesis", "clikfr", "nmpc")
+
+
 def bench_plan(
     names: list[str], controllers: dict[str, tuple[str, ...]] | None = None
 ) -> list[tuple[Scenario, str]]:
     """Every (scenario at one sweep point, controller) run of ``hrc bench thesis``.
 
-    ``controllers`` maps a scenario name to its controllers; by default the thesis-faithful
-    ``clikfr_thesis`` and our ``clikfr`` everywhere, plus ``none`` on the head-on scenario.
+    ``controllers`` maps a scenario name to its controllers; by default each scenario runs
+    the controllers its file names under ``controller:`` (in :data:`CONTROLLER_ORDER`),
+    or ``clikfr_thesis`` and ``clikfr`` when it names none.
     """
     from hrc_sim.scenarios import load_scenario
 
+    rank = {c: i for i, c in enumerate(CONTROLLER_ORDER)}
     plan = []
     for name in names:
         scn = load_scenario(name)
-        ctrls = (controllers or {}).get(name) or (
-            ("none", "clikfr_thesis", "clikfr")
-            if "headon" in name
-            else ("clikfr_thesis", "clikfr")
-        )
+        named = tuple(sorted(scn.controllers, key=lambda c: (rank.get(c, len(rank)), c)))
+        ctrls = (controllers or {}).get(name) or named or ("clikfr_thesis", "clikfr")
         for speed, delay in sweep_points(scn):
             variant = scn.with_overrides(speed_mm_s=speed, delay_samples=delay)
             plan.extend((variant, c) for c in ctrls)

@@ -167,3 +167,84 @@ def test_clikfr_keeps_clear_of_the_headon_sphere_at_300_mm_s_with_delay_2():
     m = run_scenario(s, "clikfr").metrics
     assert m.min_distance_m > 0.0
     assert m.reached and m.limit_violations == 0
+
+
+def test_bench_plan_runs_each_scenario_with_the_controllers_its_file_names():
+    from hrc_sim.runner import bench_plan
+
+    plan = bench_plan(["elfin5_dynamic_sphere_nmpc", "planar3_static_sphere"])
+    assert [c for _, c in plan] == ["clikfr", "nmpc", "clikfr_thesis", "clikfr"]
+    headon = bench_plan(["elfin5_dynamic_headon"])
+    speeds = sorted({s.speed_mm_s for s, _ in headon})
+    assert speeds[0] == 20 and speeds[-1] == 3000
+    assert {c for _, c in headon} == {"none", "clikfr_thesis", "clikfr", "nmpc"}
+    assert {s.delay_samples for s, _ in headon} == {2}
+
+
+def test_run_metrics_count_the_controllers_fallbacks():
+    from hrc_avoidance.controllers import make_controller
+    from hrc_sim.runner import arm_limits
+
+    from hrc_kinematics import load_robot
+
+    s = load_scenario("planar3_dynamic_sphere_nmpc")
+    robot = load_robot(s.robot)
+    params = {**s.controllers["nmpc"], "codegen": False, "time_budget_s": 1e-9}
+    params["joint_limits"] = arm_limits(robot, s)
+    ctrl = make_controller("nmpc", robot, params, period=s.period_s, delay_samples=0)
+    m = run_scenario(s, ctrl, max_time_s=0.3, robot=robot).metrics
+    assert m.fallbacks == m.steps == 10  # every solve over its (impossible) budget
+    assert m.to_dict()["fallbacks"] == 10 and m.limit_violations == 0
+    assert run_scenario(s, "clikfr", max_time_s=0.3).metrics.fallbacks == 0
+
+
+def test_between_samples_distance_is_never_above_the_sampled_minimum():
+    from hrc_sim.runner import between_samples_min_distance
+
+    s = load_scenario("elfin5_dynamic_headon").with_overrides(speed_mm_s=2000)
+    run = run_scenario(s, "none", max_time_s=1.5)
+    between = between_samples_min_distance(run, substeps=4)
+    assert between <= run.metrics.min_distance_m
+    assert between >= run.metrics.min_distance_m - 0.2  # one sample moves the sphere 67 mm
+
+
+def test_sweep_table_puts_controllers_side_by_side_and_finds_the_highest_safe_speed(tmp_path):
+    from hrc_sim.report import sweep_table, write_html
+
+    def row(ctrl, v, d, between=None, fb=0):
+        r = {
+            "scenario": "s",
+            "controller": ctrl,
+            "speed_mm_s": v,
+            "delay_samples": 2,
+            "min_distance_m": d,
+            "reached": True,
+            "normalized_time": 1.0,
+            "fallbacks": fb,
+            "step_time_p50_s": 1e-5,
+            "limit_violations": 0,
+        }
+        if between is not None:
+            r["min_distance_between_samples_m"] = between
+        return r
+
+    rows = [
+        row("a", 20, 0.01),
+        row("a", 60, 0.02),
+        row("a", 100, -0.01),
+        row("a", 200, 0.01),  # safe again, but 100 mm/s was not
+        row("b", 20, -0.05),
+        row("b", 60, 0.03),
+        row("c", 20, 0.01, between=-0.001),  # only the between-samples minimum fails
+        row("x", 20, 0.5, fb=3),  # not asked for
+    ]
+    sw = sweep_table(rows, "s", ["a", "b", "c", "d"])
+    assert sw["controllers"] == ["a", "b", "c"]
+    assert sw["highest_safe"] == {"a": 60, "b": None, "c": None}
+    assert [r["speed_mm_s"] for r in sw["rows"]] == [20, 60, 100, 200]
+    assert "b" not in sw["rows"][2] and sw["rows"][0]["c"]["min_distance_between_samples_mm"] == -1
+    json.dumps(sw)
+    for r in rows:
+        r.update(robot="r", compute_time_s=0.1, position_error_m=0.0, orientation_error_rad=0.0)
+    page = write_html(rows, tmp_path / "r.html", sweep=sw).read_text()
+    assert "Speed sweep" in page and page.count("class='badcell'") == 3

@@ -15,6 +15,8 @@ notes: >
   Goal tolerance 1 mm / 0.1 rad instead of the thesis's 0.1 mm: dodging can flip the wrist,
   and on the flipped branch the goal needs joint 4 at 180 deg while the real limit is
   179.9 deg (3.14 rad), which leaves 0.36 mm / 1.1 deg that no joint motion can remove.
+  hrc bench thesis runs the sweep with none / clikfr_thesis / clikfr / nmpc and tabulates
+  none, clikfr and nmpc side by side (issue 3 and 4 speed goals: 300 and 1000 mm/s).
 robot: elfin5
 period_s: 0.0333
 delay_samples: 2
@@ -31,8 +33,10 @@ obstacles:
   spheres:
     - {name: obstacle, center_mm: [600, 100, 350], radius_mm: 50, direction: [-600, -788.7, 0]}
 controller:
-  clikfr: {}
+  none: {}
   clikfr_thesis: {}
+  clikfr: {}
+  nmpc: {}
 sweep:
-  speed_mm_s: [20, 60, 100, 150, 200, 250, 300, 400, 500]
+  speed_mm_s: [20, 60, 100, 150, 200, 300, 500, 750, 1000, 1500, 2000, 2500, 3000]
   delay_samples: [2]

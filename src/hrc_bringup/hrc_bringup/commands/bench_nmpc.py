@@ -109,7 +109,7 @@ def _time_horizon(
 
 def _run(scenario: Any, controller: str) -> dict[str, Any]:
     from hrc_avoidance.controllers import make_controller
-    from hrc_sim.runner import arm_limits, run_scenario
+    from hrc_sim.runner import arm_limits, between_samples_min_distance, run_scenario
 
     from hrc_kinematics import load_robot
 
@@ -123,29 +123,8 @@ def _run(scenario: Any, controller: str) -> dict[str, Any]:
     m = res.metrics.to_dict()
     m["controller"] = controller
     m["fallbacks"] = int(getattr(ctrl, "fallbacks", 0))
-    m["min_distance_substep_m"] = _substep_min_distance(res, SUBSTEPS)
+    m["min_distance_substep_m"] = between_samples_min_distance(res, SUBSTEPS)
     return m
-
-
-def _substep_min_distance(res: Any, substeps: int) -> float:
-    """Min separation also *between* samples (joints and spheres linearly interpolated).
-
-    The runner measures at the control samples; at 1–3 m/s a sphere moves 33–100 mm per
-    sample, so a sample-only minimum could miss a pass-through.
-    """
-    from hrc_sim.metrics import surface_distance
-
-    sc, robot = res.scenario, res.robot
-    best = float(np.min(res.distance))
-    for k in range(len(res.t) - 1):
-        for s in np.linspace(0.0, 1.0, substeps + 1)[1:-1]:
-            q = (1 - s) * res.q[k] + s * res.q[k + 1]
-            t = (1 - s) * res.t[k] + s * res.t[k + 1]
-            st = robot.state(q)
-            best = min(
-                best, surface_distance(st.capsule_segments, st.capsule_radii, sc.obstacles_at(t))
-            )
-    return best
 
 
 def _sweep(

@@ -58,7 +58,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "name", nargs="?", default=None, help="shipped scenario name (see `hrc scenario list`)"
     )
     p.add_argument("--file", help="a scenario YAML file anywhere")
-    p.add_argument("--controller", default="clikfr", help="clikfr | clikfr_thesis | none (| nmpc)")
+    p.add_argument("--controller", default="clikfr", help="clikfr | clikfr_thesis | none | nmpc")
     p.add_argument("--speed", type=float, default=None, help="obstacle speed (mm/s)")
     p.add_argument("--delay", type=int, default=None, help="arm delay τd (periods)")
     p.add_argument("--max-time", type=float, default=None, help="time-out (s)")
