@@ -143,7 +143,7 @@ class PerceptionConfig:
     max_spheres: int = 40
     track_gate_m: float = 0.08
     track_max_missed: int = 3
-    track_meas_noise_m: float = 0.02
+    track_meas_noise_m: float = 0.03
     track_accel_noise: float = 2.0
     background_dilate_voxels: int = 1
     robot_margin_m: float = 0.03

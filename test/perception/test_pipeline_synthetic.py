@@ -135,7 +135,26 @@ def test_tracked_hand_velocity_is_within_20_percent_of_the_scripted_speed(camera
         ids.append(int(m.ids[i]))
     assert len(errs) >= 3
     assert np.median(errs) <= 0.20, np.round(errs, 2)
+    # Worst frames over the reach (measured p90 0.16 / 0.11 / 0.17, max 0.35 / 0.18 / 0.20).
+    assert np.percentile(errs, 90) <= 0.25, np.round(errs, 2)
     assert len(set(ids)) <= max(2, len(ids) // 3)  # the hand sphere keeps its id
+
+
+def test_a_standing_person_reads_near_zero_velocity_without_drift(camera):
+    scene = camera_mod.default_scene(camera_mod.reaching_person(start_s=100.0))  # never moves
+    perc = Perception(cell_config(camera))
+    speeds, vels = [], []
+    for k in range(45):
+        fr = camera.render(scene, t=k / 30)
+        m = perc.process(_cloud(fr))
+        if k >= 10:
+            speeds.append(np.linalg.norm(m.velocities, axis=1))
+            vels.append(m.velocities)
+    sp, v = np.concatenate(speeds), np.concatenate(vels)
+    # Re-fitted spheres jitter by ~1 cm a frame: noise, not drift (measured over 50 frames:
+    # median 0.037, p90 0.10, p99 0.18, max 0.32 m/s; mean vector below 1 cm/s).
+    assert np.median(sp) <= 0.06 and np.percentile(sp, 90) <= 0.15, np.percentile(sp, [50, 90])
+    assert np.linalg.norm(v.mean(axis=0)) <= 0.02
 
 
 def test_thesis_region_growing_at_10_degrees_loses_most_of_the_person(camera, frames):
