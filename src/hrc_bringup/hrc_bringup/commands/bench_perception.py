@@ -30,12 +30,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _synthetic(intr_name: str, n: int) -> tuple[list[Any], Any]:
+# Elfin 5 pose with the tool at the reaching hand (as in test/perception/test_robot_filter.py).
+_Q_AT_HAND = np.array([-0.095, 1.326, 2.959, 0.0, 0.239, 0.0])
+
+
+def _synthetic(intr_name: str, n: int, robot_state: Any = None) -> tuple[list[Any], Any]:
     from hrc_perception.cloud import Cloud
-    from hrc_sim.camera import CameraIntrinsics, SyntheticD415, default_scene
+    from hrc_sim.camera import CameraIntrinsics, Scene, SyntheticD415, default_scene
 
     cam = SyntheticD415(intrinsics=getattr(CameraIntrinsics, intr_name)(), seed=0)
     scene = default_scene(distractor=True)
+    if robot_state is not None:
+        caps = tuple(
+            (a, b, float(r))
+            for (a, b), r in zip(
+                robot_state.capsule_segments, robot_state.capsule_radii, strict=True
+            )
+        )
+        scene = Scene(
+            table_height_m=scene.table_height_m, objects=scene.objects, person=scene.person,
+            robot_capsules=caps,
+        )  # fmt: skip
     times = np.linspace(0.3, 1.8, n)
     clouds = []
     for t in times:
@@ -44,12 +59,16 @@ def _synthetic(intr_name: str, n: int) -> tuple[list[Any], Any]:
     return clouds, cam.T_base_camera
 
 
-def _run_frames(clouds: list[Any], cfg: Any, repeat: int, name: str) -> list[dict[str, Any]]:
+def _run_frames(
+    clouds: list[Any], cfg: Any, repeat: int, name: str, robot_state: Any = None
+) -> list[dict[str, Any]]:
     from hrc_perception.pipeline import Perception
 
     samples: dict[str, list[float]] = {s: [] for s in STAGES}
     pts, vox, sph = [], [], []
     perc = Perception(cfg)
+    if robot_state is not None:
+        perc.set_robot_state(robot_state)
     for _ in range(2):  # warm-up (numba, caches)
         perc.process(clouds[0])
     for r in range(repeat):
@@ -107,6 +126,14 @@ def run(args: argparse.Namespace) -> int:
                 results += rows
             else:
                 results.append(tot)
+    from hrc_kinematics.robot import load_robot
+
+    state = load_robot("elfin5").state(_Q_AT_HAND)
+    clouds, T = _synthetic("d415_640x480", args.frames, robot_state=state)
+    base = PerceptionConfig(extrinsic=T, workspace_min=_CELL_MIN, workspace_max=_CELL_MAX)
+    results += _run_frames(
+        clouds, base, args.repeat, "synthetic_640x480_robot_selffilter/stride2", state
+    )
     data = Path(__file__).resolve().parents[4] / "test" / "data" / "rgbd" / "pcl_five_people.pcd"
     if data.exists():
         cloud = read_pcd(data)
