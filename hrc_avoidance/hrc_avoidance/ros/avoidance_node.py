@@ -1,9 +1,16 @@
 """avoidance_node: a 30 Hz loop — joint states + human model + task → guarded joint commands.
 
-Safety at the ROS boundary: a human model older than ``max_model_age`` (or none yet), or
-joint states older than ``joint_state_timeout``, makes the node brake at the acceleration
-limits to a stop (mode ``stopping`` then ``stopped``); it resumes when both are fresh again,
-with the reference clock paused while stopped. Every command is clamped to the limits.
+Safety at the ROS boundary: a human model that would be older than ``max_model_age`` before
+the next step (or none yet), or joint states older than ``joint_state_timeout``, makes the
+node brake at the acceleration limits to a stop (mode ``stopping`` then ``stopped``); it
+resumes when both are fresh again, with the reference clock paused while stopped. Every
+command is clamped to the limits.
+
+The model age is checked one period ahead (``age + T <= max_model_age``) because a command
+is executed over the period after its step: checking ``age`` alone let a model go up to T
+past ``max_model_age`` before braking began, and the stop came 190-225 ms after the last
+camera frame under load (the dropout test needs <= max_model_age + 100 ms). In normal
+operation the age is 10-30 ms (hrc bench graph), far below 0.1 s − T.
 """
 
 from __future__ import annotations
@@ -60,7 +67,8 @@ PARAMS = (
     Param("duration", 4.0, "Reference duration (s) of each move.", positive),
     Param("tolerance_position", 0.005, "Goal reached below this tool position error (m).", positive),
     Param("tolerance_orientation", 0.05, "… and this orientation error (rad).", positive),
-    Param("max_model_age", 0.1, "Brake when the human model is older than this (s).", positive),
+    Param("max_model_age", 0.1, "Brake when the human model would be older than this (s) "
+          "before the next step.", positive),
     Param("joint_state_timeout", 0.1, "Brake when joint states are older than this (s).", positive),
     Param("sync_to_model", True, "Run the control step right after a new human model arrives "
           "(single periods 0.7–1.2 T, the mean rate follows the camera; exactly 1/rate_hz "
@@ -72,7 +80,7 @@ PARAMS = (
 
 
 # sync_to_model: a new model triggers the step once SYNC_MIN·T has passed since the last one;
-# without a model the timer steps at SYNC_MAX·T. Measured (hrc demo, 2 loaded cores): model
+# the first step without a new model comes SYNC_MAX·T after the last, later ones T. Measured (hrc demo, 2 loaded cores): model
 # arrivals jitter ±4 ms (perception compute), so a [0.9, 1.1]·T window made 1 model in 4 wait
 # up to a period; [0.7, 1.2]·T lets arrivals lead the step.
 SYNC_MIN, SYNC_MAX = 0.7, 1.2
@@ -97,6 +105,7 @@ class AvoidanceNode(Node):
         self.model, self.js, self.js_rx = None, None, -np.inf
         self.model_latency, self.model_rx, self.last_tick = np.inf, -np.inf, -np.inf
         self.model_stamp = None
+        self.dropped = {"/joint_states": 0, "/hrc/human_model": 0, "/hrc/goal": 0}
         self.q_cmd = self.v_cmd = None
         self.reference, self.t_ref, self.goal_index, self.goal_reached = None, 0.0, 0, False
         self.running, self.done, self.mode, self.t_goal = False, False, None, np.inf
@@ -125,7 +134,8 @@ class AvoidanceNode(Node):
         try:
             self.js = joint_state_to_arrays(msg, self.names)
         except MessageError as exc:
-            self.get_logger().warning(f"dropped: {exc}", throttle_duration_sec=1.0)
+            self.dropped["/joint_states"] += 1
+            self.get_logger().warning(f"dropped joint state: {exc}", throttle_duration_sec=1.0)
             return
         self.js_rx = self._now()
         if self.q_cmd is None:  # first state: commands start from where the arm is
@@ -140,7 +150,8 @@ class AvoidanceNode(Node):
                     f"frame {model.frame!r} is not the base {self.robot.base_frame!r}"
                 )
         except MessageError as exc:
-            self.get_logger().warning(f"dropped: {exc}", throttle_duration_sec=1.0)
+            self.dropped["/hrc/human_model"] += 1
+            self.get_logger().warning(f"dropped human model: {exc}", throttle_duration_sec=1.0)
             return
         self.model, self.model_stamp = model, msg.header.stamp
         self.model_rx = self._now()
@@ -156,6 +167,7 @@ class AvoidanceNode(Node):
         try:
             T_goal = pose_from_msg(msg, self.robot.base_frame)
         except MessageError as exc:
+            self.dropped["/hrc/goal"] += 1
             self.get_logger().warning(f"dropped goal: {exc}")
             return
         if self.q_cmd is not None:
@@ -169,14 +181,15 @@ class AvoidanceNode(Node):
         if self.p["sync_to_model"]:
             # Watchdog for the next step: 1.2 T while models come (the next one triggers the
             # step), T when they have stopped (braking keeps the nominal rate).
-            models_flowing = now - self.model_rx < 2.0 * self.T
+            models_flowing = now - self.model_rx < 1.5 * self.T  # only one step late
             period = SYNC_MAX * self.T if models_flowing else self.T
             if self.timer.timer_period_ns != round(period * 1e9):
                 self.timer.timer_period_ns = round(period * 1e9)
             self.timer.reset()
         age = now - self.model.stamp if self.model is not None else np.inf
         fresh = (
-            age <= self.p["max_model_age"] and now - self.js_rx <= self.p["joint_state_timeout"]
+            age + self.T <= self.p["max_model_age"]
+            and now - self.js_rx <= self.p["joint_state_timeout"]
         )
         if fresh:
             state = ArmState(q=self.js[0], dq=self.js[1], t=self.t_ref)

@@ -48,7 +48,7 @@ class PerceptionNode(Node):
         except PerceptionError as exc:
             raise ParameterError(self.get_name(), [f"config: {exc}"]) from None
         self.perception = Perception(cfg)
-        self.frames = 0
+        self.frames = self.dropped = 0
         qos = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
                          durability=qos_profile_sensor_data.durability)  # fmt: skip
         self.create_subscription(
@@ -66,6 +66,7 @@ class PerceptionNode(Node):
             cloud = cloud_from_msg(msg)
             model = self.perception.process(cloud)
         except (MessageError, PerceptionError) as exc:
+            self.dropped += 1
             self.get_logger().warning(f"dropped frame: {exc}", throttle_duration_sec=1.0)
             return
         out = human_model_to_msg(model)

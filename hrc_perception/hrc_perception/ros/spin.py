@@ -43,7 +43,12 @@ def spin_until_done(
         executor.add_node(n)
     context = nodes[0].context
     while context.ok() and not any(getattr(n, "done", False) for n in until):
-        executor.spin_once(timeout_sec=poll_s)
+        try:
+            executor.spin_once(timeout_sec=poll_s)
+        except Exception:
+            if context.ok():
+                raise
+            return  # Ctrl-C shut the context down under a running callback: not a failure
 
 
 def run_node(

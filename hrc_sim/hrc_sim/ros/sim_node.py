@@ -56,7 +56,7 @@ class SimNode(Node):
         self.arm = DelayedArm(q0, ArmLimits.from_robot(self.robot), period=self.T,
                               delay=self.p["delay_samples"])  # fmt: skip
         self.q_target = q0.copy()
-        self.commands = 0
+        self.commands = self.dropped = 0
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self.pub_js = self.create_publisher(JointState, "/joint_states", qos)
         self.create_subscription(JointState, "/hrc/joint_command", self._on_command, qos)
@@ -69,7 +69,8 @@ class SimNode(Node):
         try:
             self.q_target, _ = joint_state_to_arrays(msg, self.names, need_velocity=True)
         except MessageError as exc:
-            self.get_logger().warning(f"dropped: {exc}", throttle_duration_sec=1.0)
+            self.dropped += 1
+            self.get_logger().warning(f"dropped command: {exc}", throttle_duration_sec=1.0)
             return
         self.commands += 1
 

@@ -103,6 +103,7 @@ class _CpuSampler:
         self._t0: dict[str, float] = {}
         self.result: dict[str, float] = {}
         self._w0 = 0.0
+        self.machine = float("nan")
 
     def _cpu(self, pid: int) -> float:
         import psutil
@@ -114,13 +115,20 @@ class _CpuSampler:
             return float("nan")
 
     def start(self) -> None:
+        import psutil
+
         self._w0 = time.monotonic()
         self._t0 = {k: self._cpu(p) for k, p in self.pids.items()}
+        psutil.cpu_percent()  # starts the machine-wide measurement
 
     def stop(self) -> None:
+        import psutil
+
         wall = time.monotonic() - self._w0
         self.result = {k: 100.0 * (self._cpu(p) - self._t0[k]) / wall
                        for k, p in self.pids.items()}  # fmt: skip
+        # Whole machine, % of one core (2 cores = 200 %): what else was running shows here.
+        self.machine = psutil.cpu_percent() * (psutil.cpu_count() or 1)
 
 
 def _drops(stamps: np.ndarray, period: float) -> int:
@@ -185,5 +193,6 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
                 perception_median_s=float(np.nanmedian(tm["node_total"])),
                 perception_p99_s=float(np.nanpercentile(tm["node_total"], 99)),
                 cpu_percent=cpu.result, cpu_total_percent=float(sum(cpu.result.values())),
+                machine_cpu_percent=cpu.machine,
                 window_s=t_hi - t_lo)  # fmt: skip
     return row

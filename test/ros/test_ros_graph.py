@@ -1,0 +1,218 @@
+"""End to end: the shipped bag → perception → avoidance → simulated Elfin, real rclpy nodes.
+
+All nodes run in this process on one executor (as ``hrc launch --mode single`` runs them), on
+the test's own ROS domain. Tolerances are the spec's (30 Hz ± 10 %, stop within 100 ms of
+max_model_age, separation ≥ 0); timeouts are generous for a loaded two-core machine.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hrc_avoidance.ros.avoidance_node import AvoidanceNode
+from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp, stamp_to_sec
+from hrc_perception.ros.perception_node import PerceptionNode
+from hrc_perception.ros.spin import make_executor
+from hrc_sim.ros.bag_replay import BagReplay
+from hrc_sim.ros.sim_node import SimNode
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState, PointCloud2, PointField
+
+from hrc_interfaces.msg import AvoidanceStatus
+from hrc_interfaces.msg import HumanModel as HumanModelMsg
+
+pytestmark = pytest.mark.ros
+
+BAG = Path(__file__).resolve().parents[2] / "bags" / "synthetic_reach"
+CONFIG = Path(str(resources.files("hrc_bringup") / "config" / "perception_synthetic.yaml"))
+# The demo task: the tool crosses the table (y -0.4 → +0.4 m) where the person reaches in.
+GOAL = [0.35, 0.4, 0.3, math.pi, 0.0, math.pi / 2]
+Q0 = [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]
+NAMES = [f"elfin_joint{i}" for i in range(1, 7)]
+T = 1 / 30
+
+
+def _params(**kw: object) -> list[Parameter]:
+    return [Parameter(k, value=v) for k, v in kw.items()]
+
+
+class Probe(Node):
+    """Records what the graph publishes (receive time on the ROS clock, message)."""
+
+    def __init__(self, context) -> None:
+        super().__init__("probe", context=context)
+        rel = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        self.status: list[tuple[float, AvoidanceStatus]] = []
+        self.commands: list[tuple[float, JointState]] = []
+        self.models: list[tuple[float, HumanModelMsg]] = []
+        self.joint_states: list[tuple[float, JointState]] = []
+        for topic, typ, sink in (("/hrc/status", AvoidanceStatus, self.status),
+                                 ("/hrc/joint_command", JointState, self.commands),
+                                 ("/hrc/human_model", HumanModelMsg, self.models),
+                                 ("/joint_states", JointState, self.joint_states)):  # fmt: skip
+            self.create_subscription(typ, topic, self._keep(sink), rel)
+        self.pub_cloud = self.create_publisher(
+            PointCloud2, "/camera/camera/depth/color/points", QoSProfile(depth=2)
+        )
+        self.pub_js = self.create_publisher(JointState, "/joint_states", QoSProfile(depth=5))
+        self.pub_cmd = self.create_publisher(JointState, "/hrc/joint_command", QoSProfile(depth=5))
+
+    def _keep(self, sink: list) -> Callable:
+        return lambda m: sink.append((self.get_clock().now().nanoseconds * 1e-9, m))
+
+
+class Graph:
+    """replay → perception → avoidance → sim (+ probe) on one events executor."""
+
+    def __init__(self, context, **avoidance: object) -> None:
+        self.replay = BagReplay(context=context, parameter_overrides=_params(
+            bag=str(BAG), loop=True, start_delay=0.2))  # fmt: skip
+        self.perception = PerceptionNode(
+            context=context, parameter_overrides=_params(config=str(CONFIG), markers=False)
+        )
+        self.avoidance = AvoidanceNode(context=context, parameter_overrides=_params(
+            poses=GOAL, duration=4.0, **avoidance))  # fmt: skip
+        self.sim = SimNode(context=context, parameter_overrides=_params(q0=Q0))
+        self.probe = Probe(context)
+        self.nodes = [self.replay, self.perception, self.avoidance, self.sim, self.probe]
+        self.ex = make_executor(context=context)
+        for n in self.nodes:
+            self.ex.add_node(n)
+
+    def spin_until(self, done: Callable[[], bool], timeout_s: float) -> bool:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self.ex.spin_once(timeout_sec=0.02)
+            if done():
+                return True
+        return False
+
+    def spin_for(self, seconds: float) -> None:
+        self.spin_until(lambda: False, seconds)
+
+    def close(self) -> None:
+        self.ex.shutdown(timeout_sec=1.0)
+        for n in self.nodes:
+            n.destroy_node()
+
+
+@pytest.fixture
+def graph(ros_context):
+    g = Graph(ros_context)
+    yield g
+    g.close()
+
+
+def _running(status: list) -> list:
+    """Statuses from the first control step on a fresh model."""
+    i = next((k for k, (_, s) in enumerate(status) if s.mode not in ("stopping", "stopped")), None)
+    return [] if i is None else status[i:]
+
+
+def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(graph):
+    assert graph.spin_until(lambda: any(s.goal_reached for _, s in graph.probe.status), 40.0), (
+        f"no goal in 40 s; modes {[s.mode for _, s in graph.probe.status][-20:]}"
+    )
+    run = _running(graph.probe.status)
+    d = np.array([s.min_distance for _, s in run])
+    assert np.isfinite(d).sum() > 30  # the person was seen on most steps
+    assert np.nanmin(d) >= 0.0
+    t = np.array([t for t, _ in graph.probe.commands if t >= run[0][0]])
+    rate = (t.size - 1) / (t[-1] - t[0])
+    assert 27.0 <= rate <= 33.0
+    assert 27.0 <= 1.0 / np.median(np.diff(t)) <= 33.0
+    # Every command within the joint limits, velocity within the Elfin's 1.57 rad/s.
+    v = np.array([m.velocity for _, m in graph.probe.commands])
+    assert np.abs(v).max() <= 1.57 + 1e-9
+    assert all(graph.probe.models), "the human model never arrived"
+
+
+def test_a_perception_dropout_stops_the_arm_within_100_ms_of_max_model_age_and_it_resumes(graph):
+    g, p = graph, graph.probe
+    # Moving on fresh models for a while (the move takes 4 s).
+    assert g.spin_until(lambda: len(_running(p.status)) > 30, 30.0), "never started moving"
+    moving = [m for _, m in p.commands[-5:]]
+    assert max(np.abs(m.velocity).max() for m in moving) > 0.02
+    g.ex.remove_node(g.perception)  # perception stops: no more human models
+    n_before = len(p.status)
+    assert g.spin_until(lambda: any(s.mode == "stopped" for _, s in p.status[n_before:]), 5.0), (
+        "the arm did not stop"
+    )
+    last_model = max(stamp_to_sec(m.header.stamp) for _, m in p.models)
+    stopped = next(s for _, s in p.status[n_before:] if s.mode == "stopped")
+    max_age = g.avoidance.get_parameter("max_model_age").value
+    t_stop = stamp_to_sec(stopped.header.stamp)
+    assert t_stop - last_model <= max_age + 0.1, f"stopped {t_stop - last_model:.3f} s after"
+    # Braking at the acceleration limit, never a jump: the stop command has zero velocity.
+    cmd = {stamp_to_sec(m.header.stamp): m for _, m in p.commands}
+    assert np.abs(cmd[t_stop].velocity).max() == 0.0
+    g.spin_for(0.3)
+    assert all(s.mode == "stopped" for _, s in p.status[-5:])
+    g.ex.add_node(g.perception)  # perception back: the arm moves on
+    n_back = len(p.status)
+    assert g.spin_until(
+        lambda: any(s.mode in ("full_pose", "position_only") for _, s in p.status[n_back:]), 10.0
+    ), "the arm did not resume"
+    assert g.spin_until(lambda: any(s.goal_reached for _, s in p.status), 30.0)
+
+
+def _bad_clouds() -> list[PointCloud2]:
+    xyz = np.full((12, 16, 3), np.nan, np.float32)
+    nan_cloud = arrays_to_pointcloud2(xyz, frame_id="camera_color_optical_frame",
+                                      stamp=sec_to_stamp(time.time()))  # fmt: skip
+    no_z = arrays_to_pointcloud2(np.ones((12, 16, 3), np.float32), frame_id="cam",
+                                 stamp=sec_to_stamp(time.time()))  # fmt: skip
+    no_z.fields = [f for f in no_z.fields if f.name != "z"]
+    short = PointCloud2(height=4, width=4, point_step=16, row_step=64, data=b"\x00" * 10,
+                        fields=[PointField(name=c, offset=4 * i, datatype=7, count=1)
+                                for i, c in enumerate("xyz")])  # fmt: skip
+    return [nan_cloud, no_z, short]
+
+
+def _bad_joint_states() -> list[JointState]:
+    ok = dict(name=NAMES, position=[0.0] * 6, velocity=[0.0] * 6)
+    return [
+        JointState(**{**ok, "name": [f"j{i}" for i in range(6)]}),  # wrong names
+        JointState(**{**ok, "position": [0.0] * 5}),  # wrong length
+        JointState(**{**ok, "position": [0.0, math.nan, 0, 0, 0, 0]}),  # NaN
+        JointState(**{**ok, "velocity": [math.inf] + [0.0] * 5}),
+    ]
+
+
+def test_malformed_clouds_and_joint_states_are_dropped_and_the_nodes_keep_publishing(graph, capfd):
+    g, p = graph, graph.probe
+    assert g.spin_until(lambda: len(_running(p.status)) > 10, 30.0), "never started"
+    counts = (len(p.models), len(p.commands), len(p.joint_states) + 2 * 4)
+    # The nodes keep only the newest message per topic (depth 1): one bad message at a time.
+    for _ in range(2):
+        for c in _bad_clouds():
+            p.pub_cloud.publish(c)
+            g.spin_for(0.05)
+        for js in _bad_joint_states():
+            p.pub_js.publish(js)
+            p.pub_cmd.publish(js)
+            g.spin_for(0.05)
+    g.spin_for(0.3)
+    assert g.perception.dropped >= 2
+    assert g.avoidance.dropped["/joint_states"] >= 4
+    assert g.sim.dropped >= 4
+    err = capfd.readouterr().err  # logged (rcutils, stderr), throttled to one per second
+    assert "dropped frame: sensor_msgs/PointCloud2" in err
+    assert "dropped joint state: sensor_msgs/JointState" in err
+    assert "dropped command: sensor_msgs/JointState" in err
+    # Still alive: new models, commands and joint states after the bad messages.
+    g.spin_for(0.5)
+    assert len(p.models) > counts[0] + 5
+    assert len(p.commands) > counts[1] + 10
+    assert len(p.joint_states) > counts[2] + 10
+    assert g.spin_until(lambda: any(s.goal_reached for _, s in p.status), 30.0)
+    sim_js = [m for _, m in p.joint_states if m.header.stamp.sec > 0]  # the sim's, not ours
+    assert np.isfinite(np.array([m.position for m in sim_js])).all()

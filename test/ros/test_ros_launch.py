@@ -1,0 +1,53 @@
+"""hrc launch: both launch modes run a real graph to its end; a node that fails ends it with 1."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hrc_bringup.launcher import NodeSpec, run_graph
+from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
+from hrc_sim.ros.bags import BagMessage, BagRecorder, read_bag
+from rclpy.serialization import serialize_message
+
+pytestmark = pytest.mark.ros
+
+TOPIC = "/camera/camera/depth/color/points"
+
+
+@pytest.fixture
+def bag(tmp_path):
+    with BagRecorder(tmp_path / "in") as rec:
+        rec.write_all(
+            BagMessage(TOPIC, "sensor_msgs/msg/PointCloud2", 10**9 + i * 33_333_333,
+                       serialize_message(arrays_to_pointcloud2(
+                           np.full((8, 8, 3), float(i), np.float32), frame_id="cam",
+                           stamp=sec_to_stamp(1.0 + i / 30))))
+            for i in range(20)
+        )  # fmt: skip
+    return tmp_path / "in"
+
+
+@pytest.mark.parametrize("mode", ["single", "process"])
+def test_a_graph_runs_until_the_replay_ends_and_the_recorder_keeps_what_it_saw(
+    mode, bag, tmp_path, domain_id
+):
+    specs = [
+        NodeSpec("bag_record", "hrc_sim.ros.recorder",
+                 {"output": str(tmp_path / "out"), "topics": [TOPIC]}, on_exit="ignore"),
+        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": str(bag), "start_delay": 2.0}),
+    ]  # fmt: skip
+    lines: list[str] = []
+    assert run_graph(specs, domain_id=domain_id, timeout_s=60, mode=mode, log=lines.append) == 0
+    assert any("finished" in line for line in lines)
+    assert 10 <= len(list(read_bag(tmp_path / "out"))) <= 20
+
+
+@pytest.mark.parametrize("mode", ["single", "process"])
+def test_a_node_with_a_bad_parameter_ends_the_graph_with_exit_code_1(mode, domain_id):
+    specs = [
+        NodeSpec("sim_node", "hrc_sim.ros.sim_node", {"q0": [0.0, 0.0]}),
+        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": "/nonexistent"}),
+    ]
+    lines: list[str] = []
+    assert run_graph(specs, domain_id=domain_id, timeout_s=60, mode=mode, log=lines.append) == 1
+    assert any("died" in line for line in lines)
