@@ -322,3 +322,18 @@ def test_zero_damping_runs_the_numpy_path(planar):
     assert ctrl.backend == "numpy"
     with pytest.raises(InvalidParameter, match="backend"):
         CLIKFR(planar, CLIKFRParams(), backend="fortran")
+
+
+def test_pose_feedback_is_capped_so_a_far_reference_cannot_outweigh_the_safety_rows(planar):
+    q0 = np.radians([150.0, -120.0, 60.0])
+    T0 = planar.fk(q0)
+    far = T0.copy()
+    far[:3, 3] += [0.3, 0.0, 0.0]  # 0.3 m behind: K·e = 2.4 m/s uncapped
+    hold = LinePoseReference(far, far, 1.0)
+    state = ArmState(q=q0, dq=np.zeros(3), t=0.0)
+    for cap, expect in ((0.25, 0.25), (0.0, 8.0 * 0.3)):
+        for backend in ("numba", "numpy"):
+            ctrl = CLIKFR(planar, CLIKFRParams(feedback_speed_m_s=cap), backend=backend)
+            ctrl.reset(state)
+            ctrl.step(state, HumanModel(), hold)
+            assert np.linalg.norm(ctrl.b[:3]) == pytest.approx(expect, rel=1e-6)

@@ -248,3 +248,8 @@ def test_sweep_table_puts_controllers_side_by_side_and_finds_the_highest_safe_sp
         r.update(robot="r", compute_time_s=0.1, position_error_m=0.0, orientation_error_rad=0.0)
     page = write_html(rows, tmp_path / "r.html", sweep=sw).read_text()
     assert "Speed sweep" in page and page.count("class='badcell'") == 3
+
+
+def test_clikfr_passes_under_the_static_forearm_and_reaches_the_goal():
+    m = run_scenario(load_scenario("elfin5_static_arm"), "clikfr").metrics
+    assert m.reached and m.min_distance_m > 0.02 and m.limit_violations == 0

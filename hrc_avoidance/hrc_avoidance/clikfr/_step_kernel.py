@@ -65,7 +65,9 @@ F_PERIOD = 21
 F_TOL = 22
 F_T_REF = 23  # reference sample time (s)
 F_DT_PRED = 24  # obstacle prediction offset t_eval − stamp (s)
-F_SIZE = 25
+F_FB_SPEED = 25  # cap on ‖K_p e_p‖ (0 = none)
+F_FB_RATE = 26  # cap on ‖K_o e_o‖ (0 = none)
+F_SIZE = 27
 # ip indices
 I_VEL_TERM = 0  # 0 correct, 1 thesis, 2 ignore
 I_LIMIT_MODE = 1  # 0 box, 1 scale, 2 clip
@@ -392,11 +394,17 @@ def step_kernel(
             A[3 + i, c] = jac[3 + i, c]
         b[i] = fp[F_GAIN_POS] * (pose[i, 3] - tool[i, 3])
         b[3 + i] = fp[F_GAIN_ORI] * eo[i]
-        if ff:
-            b[i] += twist[i]
-            b[3 + i] += twist[3 + i]
         w[i] = 1.0
         w[3 + i] = fp[F_DROPPED_W] if drop else 1.0
+    for blk in range(2):
+        cap = fp[F_FB_SPEED] if blk == 0 else fp[F_FB_RATE]
+        size = math.sqrt(b[3 * blk] ** 2 + b[3 * blk + 1] ** 2 + b[3 * blk + 2] ** 2)
+        if cap > 0.0 and size > cap:
+            for i in range(3 * blk, 3 * blk + 3):
+                b[i] *= cap / size
+    if ff:
+        for i in range(6):
+            b[i] += twist[i]
     # Solve (4.50) inside this period's velocity/acceleration box (limit_mode box).
     mode = ip[I_LIMIT_MODE]
     lo = np.empty(n)

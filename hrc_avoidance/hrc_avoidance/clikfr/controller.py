@@ -90,7 +90,11 @@ class CLIKFR:
         self._cap_names = tuple(c.name for c in caps)
         one_sided = p.row_form is RowForm.INEQUALITY
         self.pose_rows = PoseTaskRows(
-            p.gain_position, p.gain_orientation, p.feedforward, p.dropped_orientation_weight
+            p.gain_position,
+            p.gain_orientation,
+            p.feedforward,
+            p.dropped_orientation_weight,
+            (p.feedback_speed_m_s, p.feedback_rate_rad_s),
         )
         self.sphere_rows = SphereRows(
             max_spheres,
@@ -230,6 +234,8 @@ class CLIKFR:
         fp[sk.F_FR] = float(p.functional_redundancy)
         fp[sk.F_PERIOD] = self.period
         fp[sk.F_TOL] = 1e-9
+        fp[sk.F_FB_SPEED] = p.feedback_speed_m_s
+        fp[sk.F_FB_RATE] = p.feedback_rate_rad_s
         self._fp = fp
         ip = np.zeros(sk.I_SIZE, dtype=np.int64)
         ip[sk.I_VEL_TERM] = ("correct", "thesis", "ignore").index(p.obstacle_velocity.value)

@@ -41,10 +41,21 @@ class CLIKFRParams:
             1 for a discrete loop (the thesis's K = 10³ /s gives K·T = 33: unstable).
         gain_orientation: K for the orientation error (1/s).
         feedforward: add the reference twist ẋ_d (4.41).
+        feedback_speed_m_s: cap on ‖K_p e_p‖ (m/s), direction kept; 0 = no cap (thesis).
+            Once the arm is held back by an obstacle the reference runs on and ``K e``
+            grows without bound (0.4 m × 8/s = 3.2 m/s on the static-arm run), which
+            out-weighs the safety rows in the least squares (penetration) and drives the
+            arm into whatever blocks it.
+        feedback_rate_rad_s: the same cap on ‖K_o e_o‖ (rad/s); 0 = no cap.
         sphere_center_distance_m: thesis d_s, the desired centre-line-to-centre distance.
         sphere_clearance_m: desired surface gap; the row keeps
             ``max(d_s, r_capsule + r_sphere + clearance)`` between centre line and centre.
-        sphere_gain: K_es (1/s), rate at which the row restores the distance.
+        sphere_gain: K_es (1/s), rate at which the row restores the distance; far away the
+            row allows approach at ``K_es·(δ − d_s)``, so a small K_es brakes earlier. 1/s
+            (thesis K_es = 1, read as the rate of the unit-normal row) measured better than
+            2.5/s on every CLIKFR scenario: head-on τd = 2 min separation 29–252 mm instead of
+            22–172 mm over 20–1500 mm/s, and the static arm reaches its goal (9 of 10
+            perturbed set-ups) where 2.5/s hooks the wrist under the forearm (2 of 10).
         sphere_alpha: α of the sigmoid weight 4.27 (dimensionless; thesis d_s/2.5 = 40).
         activation_margin_m: the sigmoid is centred at ``d_s + margin + horizon·v_close``
             instead of ``d_s`` (thesis: margin 0, horizon 0).
@@ -80,9 +91,11 @@ class CLIKFRParams:
     gain_position: float = 8.0
     gain_orientation: float = 8.0
     feedforward: bool = True
+    feedback_speed_m_s: float = 0.25
+    feedback_rate_rad_s: float = 1.0
     sphere_center_distance_m: float = 0.0
     sphere_clearance_m: float = 0.03
-    sphere_gain: float = 2.5
+    sphere_gain: float = 1.0
     sphere_alpha: float = 40.0
     activation_margin_m: float = 0.05
     activation_horizon_s: float = 0.5
@@ -106,6 +119,8 @@ class CLIKFRParams:
     def __post_init__(self) -> None:
         nonneg = (
             "damping",
+            "feedback_speed_m_s",
+            "feedback_rate_rad_s",
             "sphere_center_distance_m",
             "sphere_clearance_m",
             "activation_margin_m",
@@ -187,6 +202,8 @@ class CLIKFRParams:
 #: gains are ours: the thesis's K = 10³/10⁴ is unstable at T = 33 ms.
 THESIS_PRESET: dict[str, Any] = {
     "damping": 1e-4,
+    "feedback_speed_m_s": 0.0,
+    "feedback_rate_rad_s": 0.0,
     "sphere_center_distance_m": 0.10,
     "sphere_clearance_m": 0.0,
     "sphere_gain": 0.01,

@@ -15,6 +15,19 @@ notes: >
   Table 5.4: T_s = 33.3 ms, 100 reference steps (3.33 s), lambda = 100, d_s = 100 mm, d_p =
   60 mm, K_es = 1, e_t = 0.1 (0.1 mm / 0.1 rad, see hrc_sim.metrics.goal_reached), r1 = 40 /
   50 / 50 mm, r2 = 50 mm. The SI reading of K and lambda is explained in CLIKFRParams.
+  Why clikfr used to stall here (0.43 m short, -0.7 mm): at t = 1.2-2 s the hand sphere
+  meets the robot forearm, and the local solve tilted the wrist toward the human side
+  (wrist 100 mm beyond the tool) instead of the base side; the robot forearm then lay under
+  the human forearm, and reaching the goal needs the wrist to travel back along the human
+  forearm to the hand first, which the goal attraction never asks for: a topological local
+  minimum of a velocity-level method (no local term knows the way around). Meanwhile the
+  reference ran on, K*e grew to 3.2 m/s and out-weighed the sphere rows (penetration).
+  Fixes (CLIKFRParams): the feedback K*e is capped (0.25 m/s, 1 rad/s), and K_es = 1/s
+  (thesis) instead of 2.5/s brakes the approach earlier, so the wrist tilts to the free
+  base side (150 mm) and passes under the hand. Measured on elfin5: reached at normalized
+  time 1.86, min 63.5 mm (was: not reached, -0.7 mm); with the sphere centres shifted by up
+  to 30 mm, 9 of 10 set-ups reach (was 0 of 10; 2.5/s with the cap: 2 of 10). No guarantee:
+  the side is still chosen locally.
 robot: elfin5
 period_s: 0.0333
 delay_samples: 0

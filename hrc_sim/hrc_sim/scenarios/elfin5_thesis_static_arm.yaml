@@ -14,6 +14,9 @@ notes: >
   Table 5.4: T_s = 33.3 ms, 100 reference steps (3.33 s), lambda = 100, d_s = 100 mm, d_p =
   60 mm, K_es = 1, e_t = 0.1 (0.1 mm / 0.1 rad, see hrc_sim.metrics.goal_reached), r1 = 40 /
   50 / 50 mm, r2 = 50 mm. The SI reading of K and lambda is explained in CLIKFRParams.
+  clikfr used to stall here too (0.29 m short, 15.8 mm; clikfr_thesis -45.7 mm): the same
+  local minimum as in elfin5_static_arm (see its notes). With the capped feedback and
+  K_es = 1/s it reaches at normalized time 1.82 with min 50.8 mm.
 robot: elfin5_thesis
 period_s: 0.0333
 delay_samples: 0

@@ -22,6 +22,7 @@ class PoseTaskRows(Rows):
     Attributes:
         gain_position, gain_orientation: K (1/s); ``K·T < 1`` keeps the discrete loop stable.
         feedforward: include ẋ_d.
+        feedback_limits: caps on ‖K_p e_p‖ (m/s) and ‖K_o e_o‖ (rad/s), 0 = none.
     """
 
     size = 6
@@ -34,8 +35,10 @@ class PoseTaskRows(Rows):
         gain_orientation: float,
         feedforward: bool = True,
         dropped_orientation_weight: float = 0.0,
+        feedback_limits: tuple[float, float] = (0.0, 0.0),
     ) -> None:
         self.gain = np.array([gain_position] * 3 + [gain_orientation] * 3)
+        self.feedback_limits = feedback_limits
         self.feedforward = feedforward
         self.dropped_orientation_weight = dropped_orientation_weight
 
@@ -46,6 +49,10 @@ class PoseTaskRows(Rows):
         A[:] = ctx.kin.jacobian
         e = pose_error(ctx.pose_des, ctx.kin.tool)
         b[:] = self.gain * e
+        for blk, cap in zip((slice(0, 3), slice(3, 6)), self.feedback_limits, strict=True):
+            size = float(np.linalg.norm(b[blk]))
+            if cap > 0.0 and size > cap:
+                b[blk] *= cap / size
         if self.feedforward:
             b += ctx.twist_des
         w[:3] = 1.0
