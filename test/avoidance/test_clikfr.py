@@ -164,7 +164,7 @@ def test_plane_row_keeps_the_arm_on_the_robot_side(planar):
 
 def test_joint_limit_row_turns_a_joint_back_from_its_limit(planar):
     q0 = np.radians([150.0, -120.0, 60.0])
-    q0[2] = planar.limits.upper[2] - 0.01  # inside d_stop = 0.02 (and the d_q = 0.1 band)
+    q0[2] = planar.limits.upper[2] - 0.003  # inside d_stop = 0.005 (and the d_q = 0.1 band)
     T0 = planar.fk(q0)
     ctrl = CLIKFR(planar, CLIKFRParams(), period=1 / 30)
     state = ArmState(q=q0, dq=np.zeros(3), t=0.0)

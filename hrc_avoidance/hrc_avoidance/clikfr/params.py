@@ -69,7 +69,10 @@ class CLIKFRParams:
         plane_gain: rate (1/s) for the plane row; plane_alpha: α of 4.36.
         joint_margin_rad: d_q of 4.30–4.32; joint_gain: rate (1/s) of the joint rows.
         joint_stop_rad: inside the band, the joint is only pushed back closer than this
-            (thesis: = d_q); see JointLimitRows.
+            (thesis: = d_q); see JointLimitRows. 0.005 rad: with 0.02 rad the avoidance's
+            wrist flip on elfin5_thesis_dynamic at 10–40 mm/s left joint 4 at 178.9° of
+            180° pushed back against the pose task, 0.34 mm from the goal for ever; the
+            position limit itself is kept by the command limits (braking bound).
         switch_threshold: w_t of Algorithm 4.1 step 5: orientation is dropped when the summed
             sphere and plane activations exceed it. Joint-limit rows do not count (thesis: they
             do); counting them locks the arm in position-only mode whenever a wrist joint ends
@@ -108,7 +111,7 @@ class CLIKFRParams:
     plane_alpha: float = 40.0
     joint_margin_rad: float = 0.1
     joint_gain: float = 4.0
-    joint_stop_rad: float = 0.02
+    joint_stop_rad: float = 0.005
     switch_threshold: float = 0.1
     dropped_orientation_weight: float = 0.01
     max_passes: int = 8
@@ -195,11 +198,32 @@ class CLIKFRParams:
 #: CLIKFR as the thesis specifies it (Table 5.4, 4.22–4.27, 4.47–4.53), translated to SI:
 #: d_s = 100 mm centre-to-centre, d_p = 60 mm, α = 40 with the sigmoid centred at d_s,
 #: equality rows, the printed sign of b_f, kinematics and Euler integration from the
-#: measured (delayed) joints, per-joint clipping (4.57–4.59). The thesis's rows are
-#: ``dᵀJ q̇ = K_es·e_s + b_f`` in millimetres next to millimetre position rows: against those
-#: they weigh ‖d‖² ≈ (100 mm)² = 10⁴, and ``K_es·e_s/‖d‖`` is a rate gain of about
-#: 1/100 per second; hence safety_weight 1e4 and sphere_gain 0.01 (plane: 1/60). The pose
-#: gains are ours: the thesis's K = 10³/10⁴ is unstable at T = 33 ms.
+#: measured (delayed) joints, per-joint clipping (4.57–4.59), no feedback cap. The thesis's
+#: rows are ``dᵀJ q̇ = K_es·e_s + b_f`` in millimetres next to millimetre position rows:
+#: against those they weigh ‖d‖² ≈ (100 mm)² = 10⁴, and ``K_es·e_s/‖d‖`` is a rate gain of
+#: about 1/100 per second; hence safety_weight 1e4 and sphere_gain 0.01 (plane: 1/60).
+#: α = d_s/2.5 = 40 is computed with d_s in mm, but it multiplies the unitless
+#: ``‖d‖/d_s − 1``, so α = 40 in SI too (α = 0.1/2.5 = 0.04 would make w ≈ 0.5 at every
+#: distance). λ = 100 mm² next to mm position rows is 1e-4 m². The pose gains are ours: the
+#: thesis's K = 10³/10⁴ is unstable at T = 33 ms (K = 1000/s here: never reaches the goal).
+#:
+#: Reproduction status (elfin5_thesis_dynamic, τd = 0, speeds 10…200 mm/s): NOT reproduced.
+#: Thesis min separation 15.6, 12.2, 6.1, 1.8, −2.6, −6.5, −15.6, −25 mm; this preset
+#: −23.1, −34.1, −21.6, −29.6, −20.6, −7.7, +6.8, +9.0 mm: the trend is inverted. Why: the
+#: forearm (link 4) meets the sphere while the tool cruises at the reference speed
+#: (0.45 m/s); the weighted equality row only dominates inside ‖d‖ ≈ 120 mm (1e4·w > 1),
+#: i.e. 20 mm from the surface, where it freezes the distance rate; the arm cannot brake
+#: from ≈ 0.35 m/s within 20 mm at 250 °/s², and the 0.01/s push-out never undoes the
+#: penetration (still −23 mm at the goal). Fast spheres have moved on toward the start
+#: before the forearm arrives, hence fewer contacts at high speed. Variants measured (none
+#: gives the thesis trend): K = 30/s, K = 1000/s, ρ = 1e6, K_es = 1/s, the derived ċ sign,
+#: box limits, delay compensation. Our ``clikfr`` keeps +48…+127 mm at every speed.
+#: On the real arm (elfin5_dynamic, same set-up turned by 90°, τd = 0) the preset gives
+#: 16.1, 14.8, 14.2, 12.9, 11.2, 9.8, 6.7, 3.6 mm: no collision at low speed and a falling
+#: separation reproduce, 10 mm/s within 0.5 mm, but the fall is ~6× flatter than the
+#: thesis's (no collision up to 200 mm/s) and the normalized time is 0.98, not 4.4–6.6
+#: (the thesis's arm waited for the sphere; ours passes it). With τd = 2 it collides at
+#: every speed but 10 mm/s on elfin5_thesis (−52…−94 mm; the thesis reports only 20 mm/s).
 THESIS_PRESET: dict[str, Any] = {
     "damping": 1e-4,
     "feedback_speed_m_s": 0.0,

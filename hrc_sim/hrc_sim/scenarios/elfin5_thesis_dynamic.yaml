@@ -13,6 +13,12 @@ notes: >
   Table 5.4: T_s = 33.3 ms, 100 reference steps (3.33 s), lambda = 100, d_s = 100 mm, d_p =
   60 mm, K_es = 1, e_t = 0.1 (0.1 mm / 0.1 rad, see hrc_sim.metrics.goal_reached), r1 = 40 /
   50 / 50 mm, r2 = 50 mm. The SI reading of K and lambda is explained in CLIKFRParams.
+  Reproduction (tau_d = 0): clikfr_thesis does NOT reproduce Table 5.5's speed table: it
+  penetrates at low speed (-23 mm at 10 mm/s) and clears at 150-200 mm/s, the inverse of
+  the thesis's trend; see THESIS_PRESET in hrc_avoidance.clikfr.params for the numbers, the
+  mechanism and the variants tried. On the real arm (elfin5_dynamic) the preset keeps
+  16.1 ... 3.6 mm from 10 to 200 mm/s: the thesis's low-speed number and falling trend, but
+  a 6x flatter fall. clikfr (ours) keeps +48 to +127 mm at every speed and both delays.
 robot: elfin5_thesis
 period_s: 0.0333
 delay_samples: 0
