@@ -10,7 +10,8 @@ The model age is checked one period ahead (``age + T <= max_model_age``) because
 is executed over the period after its step: checking ``age`` alone let a model go up to T
 past ``max_model_age`` before braking began, and the stop came 190-225 ms after the last
 camera frame under load (the dropout test needs <= max_model_age + 100 ms). In normal
-operation the age is 10-30 ms (hrc bench graph), far below 0.1 s − T.
+operation the age is 10-30 ms (hrc bench graph), far below 0.1 s − T. Steps follow the
+model's arrival (:mod:`hrc_avoidance.ros.schedule`).
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ from hrc_avoidance.ros.conversions import (
     status_to_msg,
 )  # fmt: skip
 from hrc_avoidance.ros.safety import brake_step, clamp_command
+from hrc_avoidance.ros.schedule import ModelSync, model_is_fresh
 from hrc_interfaces.msg import AvoidanceStatus
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
 from hrc_kinematics import load_robot
@@ -79,13 +81,6 @@ PARAMS = (
 )  # fmt: skip
 
 
-# sync_to_model: a new model triggers the step once SYNC_MIN·T has passed since the last one;
-# the first step without a new model comes SYNC_MAX·T after the last, later ones T. Measured (hrc demo, 2 loaded cores): model
-# arrivals jitter ±4 ms (perception compute), so a [0.9, 1.1]·T window made 1 model in 4 wait
-# up to a period; [0.7, 1.2]·T lets arrivals lead the step.
-SYNC_MIN, SYNC_MAX = 0.7, 1.2
-
-
 class AvoidanceNode(Node):
     """CLIKFR/NMPC avoidance behind the ROS topics of the hrc graph."""
 
@@ -103,7 +98,8 @@ class AvoidanceNode(Node):
                                     delay_samples=int(self.p["delay_samples"]))  # fmt: skip
         self.names = list(self.robot.joint_names)
         self.model, self.js, self.js_rx = None, None, -np.inf
-        self.model_latency, self.model_rx, self.last_tick = np.inf, -np.inf, -np.inf
+        self.model_latency, self.model_rx = np.inf, -np.inf
+        self.sync = ModelSync(self.T, enabled=self.p["sync_to_model"])
         self.model_stamp = None
         self.dropped = {"/joint_states": 0, "/hrc/human_model": 0, "/hrc/goal": 0}
         self.q_cmd = self.v_cmd = None
@@ -156,11 +152,11 @@ class AvoidanceNode(Node):
         self.model, self.model_stamp = model, msg.header.stamp
         self.model_rx = self._now()
         self.model_latency = self.model_rx - model.stamp
-        if self.p["sync_to_model"] and self.model_rx - self.last_tick >= SYNC_MIN * self.T:
-            self._tick()  # a fresh model: act on it now rather than up to a period later
+        if self.sync.on_model(self.model_rx):
+            self._tick()  # act on the new model now rather than up to a period later
 
     def _on_timer(self) -> None:
-        if not self.p["sync_to_model"] or self._now() - self.last_tick >= SYNC_MIN * self.T:
+        if self.sync.on_timer(self._now()):
             self._tick()
 
     def _on_goal(self, msg: PoseStamped) -> None:
@@ -177,19 +173,13 @@ class AvoidanceNode(Node):
         if self.q_cmd is None:
             return  # no joint state yet: nothing to hold
         now = self._now()
-        self.last_tick = now
-        if self.p["sync_to_model"]:
-            # Watchdog for the next step: 1.2 T while models come (the next one triggers the
-            # step), T when they have stopped (braking keeps the nominal rate).
-            models_flowing = now - self.model_rx < 1.5 * self.T  # only one step late
-            period = SYNC_MAX * self.T if models_flowing else self.T
-            if self.timer.timer_period_ns != round(period * 1e9):
-                self.timer.timer_period_ns = round(period * 1e9)
-            self.timer.reset()
+        period_ns = round(self.sync.stepped(now) * 1e9)
+        if self.timer.timer_period_ns != period_ns:
+            self.timer.timer_period_ns = period_ns
+        self.timer.reset()
         age = now - self.model.stamp if self.model is not None else np.inf
-        fresh = (
-            age + self.T <= self.p["max_model_age"]
-            and now - self.js_rx <= self.p["joint_state_timeout"]
+        fresh = model_is_fresh(age, self.T, self.p["max_model_age"]) and (
+            now - self.js_rx <= self.p["joint_state_timeout"]
         )
         if fresh:
             state = ArmState(q=self.js[0], dq=self.js[1], t=self.t_ref)

@@ -119,7 +119,7 @@ class _CpuSampler:
 
         self._w0 = time.monotonic()
         self._t0 = {k: self._cpu(p) for k, p in self.pids.items()}
-        psutil.cpu_percent()  # starts the machine-wide measurement
+        self._m0 = psutil.cpu_times()
 
     def stop(self) -> None:
         import psutil
@@ -128,7 +128,10 @@ class _CpuSampler:
         self.result = {k: 100.0 * (self._cpu(p) - self._t0[k]) / wall
                        for k, p in self.pids.items()}  # fmt: skip
         # Whole machine, % of one core (2 cores = 200 %): what else was running shows here.
-        self.machine = psutil.cpu_percent() * (psutil.cpu_count() or 1)
+        m1 = psutil.cpu_times()
+        busy = sum(getattr(m1, f) - getattr(self._m0, f) for f in ("user", "nice", "system",
+                   "irq", "softirq", "steal") if hasattr(m1, f))  # fmt: skip
+        self.machine = 100.0 * busy / wall
 
 
 def _drops(stamps: np.ndarray, period: float) -> int:
