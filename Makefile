@@ -17,12 +17,18 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 setup: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs
 
-# Debian libraries the wheels need: open3d's wheel links libusb-1.0.
+# Debian packages: open3d's wheel links libusb-1.0; the message package builds with cmake + a C++
+# compiler (also used by NMPC code generation). Installed only when missing.
 $(VENV)/.stamp-sys:
-	@if ! ldconfig -p | grep -q 'libusb-1.0.so.0'; then \
-	  echo ">> installing Debian libusb-1.0-0 (needed by open3d)"; \
+	@missing=""; \
+	ldconfig -p | grep -q 'libusb-1.0.so.0' || missing="$$missing libusb-1.0-0"; \
+	command -v cmake >/dev/null || missing="$$missing cmake"; \
+	command -v g++ >/dev/null || missing="$$missing g++"; \
+	command -v make >/dev/null || missing="$$missing make"; \
+	if [ -n "$$missing" ]; then \
+	  echo ">> installing Debian packages:$$missing"; \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
-	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq libusb-1.0-0 >/dev/null; \
+	  $$SUDO apt-get update -qq && $$SUDO apt-get install -y -qq $$missing >/dev/null; \
 	fi
 	@mkdir -p $(VENV) && touch $@
 
