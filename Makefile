@@ -51,7 +51,7 @@ $(VENV)/.stamp-pkgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs $(PKG_FILES)
 MSG_PKG := src/hrc_interfaces
 MSG_FILES := $(MSG_PKG)/CMakeLists.txt $(MSG_PKG)/package.xml $(wildcard $(MSG_PKG)/msg/*.msg)
 MSG_TOOLS := src/hrc_bringup/scripts/build_interfaces.sh src/hrc_bringup/scripts/venv_wheel_fixups.cmake
-$(VENV)/.stamp-msgs: $(VENV)/.stamp-reqs requirements-msgs.lock $(MSG_FILES) $(MSG_TOOLS)
+$(VENV)/.stamp-msgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs requirements-msgs.lock $(MSG_FILES) $(MSG_TOOLS)
 	$(PIP) install -q -r requirements-msgs.lock
 	bash src/hrc_bringup/scripts/build_interfaces.sh $(VENV) $(MSG_PKG) build/hrc_interfaces
 	@touch $@
@@ -61,6 +61,12 @@ test: setup
 
 demo: setup
 	$(VENV)/bin/hrc demo
+
+# Every benchmark, one JSON each under out/bench/ (long: minutes; not part of `make test`).
+BENCHES := kinematics clikfr nmpc perception camera thesis graph
+bench: setup
+	@mkdir -p out/bench
+	@for b in $(BENCHES); do echo ">> hrc bench $$b"; $(VENV)/bin/hrc bench $$b --json out/bench/$$b.json || exit 1; done
 
 lint: setup
 	$(VENV)/bin/ruff check .
