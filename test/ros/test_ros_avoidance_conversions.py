@@ -113,6 +113,16 @@ def test_status_carries_the_command_diagnostics():
         2,
     )
     assert list(st.active) == ["s1", "p0"] and st.model_age == 0.03 and st.controller == "clikfr"
+    assert st.model_latency == float("inf") and st.model_stamp.sec == 0  # no model yet
+
+
+def test_status_names_the_model_it_used_and_its_latency():
+    cmd = Command(q=np.zeros(6), dq=np.zeros(6))
+    st = status_to_msg(cmd, controller="clikfr", frame="base", stamp=sec_to_stamp(2.0),
+                       model_age=0.03, model_latency=0.012,
+                       model_stamp=sec_to_stamp(1.97))  # fmt: skip
+    assert st.model_latency == 0.012
+    assert (st.model_stamp.sec, st.model_stamp.nanosec) == (1, 970_000_000)
 
 
 def test_capsule_markers_align_cylinders_with_each_segment():

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["GraphCase", "bag_read_rows", "make_full_res_bag", "run_case"]
+__all__ = ["GraphCase", "bag_read_rows", "count_dropped", "make_full_res_bag", "run_case"]
 
 CONFIG_DIR = Path(str(resources.files("hrc_bringup") / "config"))
 # Tool across the table and back (x 0.35 m, z 0.3 m, pointing down): the person reaches into it.
@@ -134,7 +134,7 @@ class _CpuSampler:
         self.machine = 100.0 * busy / wall
 
 
-def _drops(stamps: np.ndarray, period: float) -> int:
+def count_dropped(stamps: np.ndarray, period: float) -> int:
     """Frames missing between consecutive used camera stamps (a 30 Hz camera)."""
     gaps = np.diff(np.sort(stamps))
     return int(np.sum(np.maximum(np.round(gaps / period) - 1, 0)))
@@ -187,7 +187,7 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
                 tm[k].append(d.get(k, np.nan))
     row = stats(lat, f"graph_{case.name}", mode=case.mode, executor=case.executor,
                 dds_profile=case.dds_profile, frames_used=int(used.size),
-                dropped_frames=_drops(used, 1 / 30.0),
+                dropped_frames=count_dropped(used, 1 / 30.0),
                 models_recorded=int(models.size),
                 command_rate_hz=float(1.0 / np.median(np.diff(cmd_t))),
                 command_mean_rate_hz=float((cmd_t.size - 1) / (cmd_t[-1] - cmd_t[0])),
