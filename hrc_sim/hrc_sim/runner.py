@@ -5,17 +5,24 @@ the controller from a :class:`~hrc_sim.scenarios.Scenario` and steps them at the
 period until the goal is reached or ``max_time_s`` runs out. The controller is any
 :class:`~hrc_avoidance.interface.Controller` from :func:`hrc_avoidance.controllers.make_controller`
 (or passed in), called only through ``reset`` and ``step``.
+
+For robustness studies (:mod:`hrc_sim.robustness`) a run can take an ``arm_factory`` (e.g. a
+:class:`~hrc_sim.arm.DelayedArm` with a :class:`~hrc_sim.arm.ServoMismatch`) and an
+``observe`` function giving the obstacles the controller *sees* (e.g. with velocity
+estimation error); the metrics always use the actual joints and the true obstacles.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from hrc_avoidance.controllers import make_controller
 from hrc_avoidance.interface import Controller, Mode
+from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import LinePoseReference, pose_error
 from numpy.typing import NDArray
 
@@ -37,6 +44,11 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+#: ``(q0, limits, period, delay) -> arm``: builds the simulated arm of a run.
+ArmFactory = Callable[[FloatArray, ArmLimits, float, int], DelayedArm]
+#: ``(true obstacles, step index) -> obstacles the controller sees``.
+Observer = Callable[[HumanModel, int], HumanModel]
 
 
 @dataclass(frozen=True)
@@ -104,8 +116,21 @@ def run_scenario(
     *,
     max_time_s: float | None = None,
     robot: Any = None,
+    arm_factory: ArmFactory | None = None,
+    observe: Observer | None = None,
 ) -> RunResult:
-    """Run one scenario closed-loop and measure it (thesis 5.2)."""
+    """Run one scenario closed-loop and measure it (thesis 5.2).
+
+    Args:
+        scenario: the scenario.
+        controller: a registered controller name or a controller object.
+        max_time_s: time-out override (s).
+        robot: the robot model (default: load ``scenario.robot``).
+        arm_factory: builds the arm from ``(q0, limits, period, delay)``; default the
+            nominal :class:`~hrc_sim.arm.DelayedArm` (thesis 3.20–3.23).
+        observe: maps the true obstacles (and the step index) to what the controller gets;
+            default: the truth.
+    """
     robot = robot if robot is not None else load_robot(scenario.robot)
     limits = arm_limits(robot, scenario)
     q0 = start_configuration(robot, scenario, limits)
@@ -118,9 +143,13 @@ def run_scenario(
         ctrl = make_controller(name, robot, params, period=T, delay_samples=delay)
     else:
         ctrl, name = controller, getattr(controller, "name", type(controller).__name__)
-    arm = DelayedArm(q0, limits, period=T, delay=delay)
-    state = arm.state
+    if arm_factory is None:
+        arm = DelayedArm(q0, limits, period=T, delay=delay)
+    else:
+        arm = arm_factory(q0, limits, T, delay)
+    state = arm.state  # measured (what the controller gets)
     ctrl.reset(state)
+    actual = arm.actual_state  # what the metrics use (equal unless readings are noisy)
 
     t_max = scenario.max_time_s if max_time_s is None else max_time_s
     n_steps = int(np.ceil(t_max / T - 1e-9))
@@ -129,11 +158,11 @@ def run_scenario(
     step_times = np.empty(n_steps)
 
     def record(mode: str) -> None:
-        st = robot.state(state.q)
-        obs = scenario.obstacles_at(state.t)
-        ts.append(state.t)
-        qs.append(state.q)
-        dqs.append(state.dq)
+        st = robot.state(actual.q)
+        obs = scenario.obstacles_at(actual.t)
+        ts.append(actual.t)
+        qs.append(actual.q)
+        dqs.append(actual.dq)
         ddqs.append(arm.ddq)
         dist.append(surface_distance(st.capsule_segments, st.capsule_radii, obs))
         modes.append(mode)
@@ -146,25 +175,28 @@ def run_scenario(
     k = 0
     for k in range(n_steps):
         obs = scenario.obstacles_at(state.t)
+        if observe is not None:
+            obs = observe(obs, k)
         t0 = clock()
         cmd = ctrl.step(state, obs, reference)
         step_times[k] = clock() - t0
         fallbacks = max(fallbacks, int(cmd.fallbacks))  # a count since reset
         state = arm.step(cmd.q)
+        actual = arm.actual_state
         record(str(cmd.mode.value if isinstance(cmd.mode, Mode) else cmd.mode))
-        e = pose_error(goal, robot.fk(state.q))
+        e = pose_error(goal, robot.fk(actual.q))
         if goal_reached(
             float(np.linalg.norm(e[:3])),
             float(np.linalg.norm(e[3:])),
             scenario.tolerance_position_m,
             scenario.tolerance_orientation_rad,
         ):
-            reached_at = state.t
+            reached_at = actual.t
             break
     step_times = step_times[: k + 1]
     q_arr, dq_arr, ddq_arr = np.array(qs), np.array(dqs), np.array(ddqs)
     d_arr = np.array(dist)
-    e = pose_error(goal, robot.fk(state.q))
+    e = pose_error(goal, robot.fk(actual.q))
     i_min = int(np.argmin(d_arr)) if d_arr.size else 0
     mode_arr = modes[1:]
     metrics = RunMetrics(
@@ -184,7 +216,7 @@ def run_scenario(
         limit_violations=count_limit_violations(q_arr, dq_arr, ddq_arr, limits),
         reference=scenario.reference_for(scenario.speed_mm_s, delay),
         duration_s=scenario.duration_s,
-        simulated_time_s=float(state.t),
+        simulated_time_s=float(actual.t),
         steps=len(step_times),
         clamp_events=arm.clamp_events,
         position_only_fraction=float(np.mean([m == Mode.POSITION_ONLY.value for m in mode_arr]))
