@@ -45,6 +45,12 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+#: Offline defaults per controller, under the scenario's own parameters (NMPC owner's edit):
+#: the NMPC times its solve budget on this thread's CPU clock, so that other processes
+#: loading the machine do not turn a run's solves into fallbacks (the ROS node keeps the
+#: wall clock, the NMPC's default).
+OFFLINE_PARAMS: dict[str, dict[str, Any]] = {"nmpc": {"budget_clock": "thread"}}
+
 #: ``(q0, limits, period, delay) -> arm``: builds the simulated arm of a run.
 ArmFactory = Callable[[FloatArray, ArmLimits, float, int], DelayedArm]
 #: ``(true obstacles, step index) -> obstacles the controller sees``.
@@ -138,7 +144,7 @@ def run_scenario(
     reference = LinePoseReference(robot.fk(q0), scenario.goal_pose, scenario.duration_s)
     if isinstance(controller, str):
         name = controller
-        params = dict(scenario.controllers.get(name, {}))
+        params = {**OFFLINE_PARAMS.get(name, {}), **scenario.controllers.get(name, {})}
         params["joint_limits"] = limits
         ctrl = make_controller(name, robot, params, period=T, delay_samples=delay)
     else:

@@ -131,9 +131,10 @@ def test_predicted_states_equal_the_delayed_arm_when_nothing_moves(delay: int) -
     np.testing.assert_allclose(np.array(states[delay : delay + len(plan)]), plan, atol=1e-12)
 
 
-def test_forced_qp_failure_falls_back_and_commands_stay_within_limits() -> None:
+@pytest.mark.parametrize("fallback", ["brake", "clikfr"])
+def test_forced_qp_failure_falls_back_and_commands_stay_within_limits(fallback: str) -> None:
     q0, ref = _elfin_task()
-    ctrl = _controller(horizon=9, delay_steps=2)
+    ctrl = _controller(horizon=9, delay_steps=2, fallback=fallback)
     arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=2)
     ctrl.reset(arm.state)
     empty = HumanModel()
@@ -142,41 +143,69 @@ def test_forced_qp_failure_falls_back_and_commands_stay_within_limits() -> None:
     # from now on DAQP gets one active-set iteration: a real solver failure every step
     failing = _controller(horizon=9, delay_steps=2, qp_max_iter=1)
     ctrl.problem._qp = failing.problem._qp
-    lim, modes = ELFIN.limits, []
+    lim, modes, kinds = ELFIN.limits, [], []
     for k in range(30):
         cmd = ctrl.step(arm.state, empty, ref)
         assert not cmd.info["qp_success"] and cmd.info["qp_status"] == "iteration limit"
-        assert cmd.fallbacks == k + 1
+        assert cmd.fallbacks == k + 1 == sum(ctrl.fallback_counts.values())
         modes.append(cmd.mode)
-        if k == 0:
-            assert cmd.info["fallback"].startswith("shifted plan")
+        kinds.append(cmd.info["fallback_kind"])
         x_1, x0 = cmd.info["fixed_states"]
         assert np.all(np.abs(cmd.q - x0) <= lim.velocity * T_S + 1e-12)
         assert np.all(np.abs(cmd.q - 2 * x0 + x_1) <= lim.acceleration * T_S**2 + 1e-12)
         assert np.all(cmd.q >= lim.lower) and np.all(cmd.q <= lim.upper)
         arm.step(cmd.q)
-    assert modes[0] is Mode.FULL_POSE  # first: the shifted previous plan
-    assert Mode.STOPPING in modes and modes[-1] is Mode.STOPPED  # then a controlled stop
-    assert np.allclose(arm.state.dq, 0.0, atol=1e-9)
+    assert kinds[:8] == ["shifted_plan"] * 8  # first: the rest of the last solved plan
+    assert modes[0] is Mode.FULL_POSE
+    if fallback == "brake":  # then a controlled stop
+        assert kinds[8:] == ["brake"] * 22
+        assert Mode.STOPPING in modes and modes[-1] is Mode.STOPPED
+        assert np.allclose(arm.state.dq, 0.0, atol=1e-9)
+    else:  # then CLIKFR steps: the arm keeps following the line
+        assert kinds[8:] == ["clikfr"] * 22 and Mode.STOPPING not in modes
+        err = np.linalg.norm(ELFIN.fk(arm.state.q)[:3, 3] - ref.sample(arm.state.t).pose[:3, 3])
+        assert err < 0.05
     assert arm.clamp_events == 0
 
 
 def test_over_budget_solves_are_discarded_and_counted() -> None:
     q0, ref = _elfin_task()
-    ctrl = _controller(horizon=4, delay_steps=0, time_budget_s=1e-9)
+    ctrl = _controller(horizon=4, delay_steps=0, time_budget_s=1e-9, fallback="brake")
     arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=0)
     ctrl.reset(arm.state)
     for _ in range(5):
         cmd = ctrl.step(arm.state, HumanModel(), ref)
-        assert cmd.info["over_budget"] and cmd.info["fallback"].startswith("brake")
+        assert cmd.info["over_budget"] and cmd.info["fallback"] == "brake (over budget)"
         np.testing.assert_allclose(cmd.q, q0)  # at rest: braking = stay
         arm.step(cmd.q)
-    assert ctrl.fallbacks == 5
+    assert ctrl.fallbacks == 5 == ctrl.fallback_counts["brake"]
 
 
-def test_shifted_plan_is_not_followed_into_a_sphere_that_appeared() -> None:
+@pytest.mark.parametrize("clock", ["wall", "thread"])
+def test_the_budget_is_measured_on_the_chosen_clock(clock: str) -> None:
     q0, ref = _elfin_task()
-    ctrl = _controller(horizon=9, delay_steps=0)
+    ctrl = _controller(horizon=4, budget_clock=clock)
+    st = ArmState(q0, np.zeros(ELFIN.n), 0.0)
+    ctrl.reset(st)
+    cmd = ctrl.step(st, HumanModel(), ref)
+    expected = cmd.info["solve_cpu_s"] if clock == "thread" else cmd.solve_time_s
+    assert cmd.info["budget_clock"] == clock and cmd.info["budget_time_s"] == expected > 0.0
+    assert not cmd.info["over_budget"] and ctrl.fallbacks == 0
+    ctrl.budget_s = 1e-9  # a real overrun of the solver itself counts on either clock
+    assert ctrl.step(st, HumanModel(), ref).info["over_budget"] and ctrl.fallbacks == 1
+
+
+def test_offline_runs_time_the_nmpc_budget_on_the_thread_clock() -> None:
+    from hrc_sim.runner import OFFLINE_PARAMS
+
+    assert NmpcParams().budget_clock == "wall"  # the ROS node's default
+    assert NmpcParams.from_mapping(OFFLINE_PARAMS["nmpc"]).budget_clock == "thread"
+
+
+@pytest.mark.parametrize("fallback", ["brake", "clikfr"])
+def test_shifted_plan_is_not_followed_into_a_sphere_that_appeared(fallback: str) -> None:
+    q0, ref = _elfin_task()
+    ctrl = _controller(horizon=9, delay_steps=0, fallback=fallback)
     arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=0)
     ctrl.reset(arm.state)
     for _ in range(15):
@@ -187,7 +216,8 @@ def test_shifted_plan_is_not_followed_into_a_sphere_that_appeared() -> None:
     blocker = HumanModel(centers=[seg[2, 1]], radii=[0.05])  # on the tool at the plan's end
     ctrl.force_failure = True
     cmd = ctrl.step(arm.state, blocker, ref)
-    assert cmd.info["fallback"].startswith("brake") and cmd.mode is Mode.STOPPING
+    assert cmd.info["fallback"] == f"{fallback} (forced)"
+    assert (cmd.mode is Mode.STOPPING) == (fallback == "brake")
 
 
 def test_plane_rows_keep_every_capsule_on_the_robot_side() -> None:
@@ -284,3 +314,86 @@ def test_only_the_closest_spheres_and_planes_fill_the_fixed_slots() -> None:
     np.testing.assert_allclose(data.centers[0], np.array(near))
     assert data.sphere_active.all() and data.plane_active.all()
     assert data.plane_offsets[0] == pytest.approx(0.1)
+
+
+class _FailingWindow:
+    """The real NMPC, with its solves failing (or overrunning) for steps [k0, k1) of a run."""
+
+    name = "nmpc"
+
+    def __init__(self, ctrl: NmpcController, k0: int, k1: int, how: str) -> None:
+        self.ctrl, self.k0, self.k1, self.how = ctrl, k0, k1, how
+        self.period, self.k, self.budget = ctrl.period, 0, ctrl.budget_s
+
+    def reset(self, state: ArmState) -> None:
+        self.k = 0
+        self.ctrl.reset(state)
+
+    def step(self, state: ArmState, obstacles: HumanModel, reference: object) -> object:
+        inside = self.k0 <= self.k < self.k1
+        if self.how == "failure":
+            self.ctrl.force_failure = inside
+        else:  # every solve of the window takes longer than the budget
+            self.ctrl.budget_s = 1e-9 if inside else self.budget
+        self.k += 1
+        cmd = self.ctrl.step(state, obstacles, reference)  # type: ignore[arg-type]
+        assert cmd.info["fallback"] != "" if inside else cmd.info["fallback"] == ""
+        return cmd
+
+
+@pytest.mark.parametrize(
+    ("speed_mm_s", "k0", "k1", "how"),
+    [
+        (750.0, 22, 32, "failure"),  # the worst 10-step window of a scan at 750 mm/s
+        (1000.0, 16, 1000, "failure"),  # every solve fails from 0.53 s on (the worst start)
+        (1000.0, 16, 26, "overrun"),
+    ],
+)
+def test_failing_solves_during_a_headon_pass_are_caught_by_the_clikfr_fallback(
+    speed_mm_s: float, k0: int, k1: int, how: str
+) -> None:
+    """Shifted plan → brake gave −46 … −79 mm on these windows (see controller doc)."""
+    from hrc_sim.runner import arm_limits, between_samples_min_distance, run_scenario
+    from hrc_sim.scenarios import load_scenario
+
+    sc = load_scenario("elfin5_dynamic_headon").with_overrides(
+        speed_mm_s=speed_mm_s, delay_samples=2
+    )
+    lim = arm_limits(ELFIN, sc)
+    params = dict(codegen=False, joint_limits=lim, budget_clock="thread")
+    ctrl = make_nmpc(ELFIN, params, sc.period_s, sc.delay_samples)
+    res = run_scenario(sc, _FailingWindow(ctrl, k0, k1, how), robot=ELFIN)
+    m = res.metrics
+    counts = ctrl.fallback_counts
+    assert sum(counts.values()) == m.fallbacks == min(k1, m.steps) - k0
+    assert m.limit_violations == 0 and m.clamp_events == 0  # commands within limits
+    d_min = min(m.min_distance_m, between_samples_min_distance(res, 5))
+    assert counts["clikfr"] > 0 and counts["brake"] == 0
+    assert d_min >= 0.0 and m.reached
+
+
+def test_with_every_solve_failing_the_nmpc_commands_what_clikfr_alone_would() -> None:
+    from hrc_avoidance.controllers import make_controller
+
+    q0, ref = _elfin_task()
+    lim = ArmLimits.from_robot(ELFIN)
+    nmpc = _controller(horizon=4, delay_steps=2)
+    nmpc.force_failure = True
+    clik = make_controller("clikfr", ELFIN, {}, period=T_S, delay_samples=2)
+    arms = [DelayedArm(q0, lim, period=T_S, delay=2) for _ in range(2)]
+    nmpc.reset(arms[0].state)
+    clik.reset(arms[1].state)
+    v = np.array([-0.3, 0.0, 0.0])
+    c0 = _sphere_on_path(ref, 1.0) - v * 1.0
+    modes = set()
+    for _ in range(45):
+        t = arms[0].state.t
+        hm = HumanModel(centers=[c0 + v * t], radii=[0.05], velocities=[v], stamp=t)
+        a = nmpc.step(arms[0].state, hm, ref)
+        b = clik.step(arms[1].state, hm, ref)
+        assert a.info["fallback_kind"] == "clikfr"
+        np.testing.assert_allclose(a.q, b.q, atol=1e-9)  # synced memory = CLIKFR's own
+        modes.add(b.mode)
+        for arm, cmd in zip(arms, (a, b), strict=True):
+            arm.step(cmd.q)
+    assert Mode.POSITION_ONLY in modes  # the sphere rows were active on the way

@@ -2,34 +2,56 @@
 
 Per control period: measured state + the τ_d commands already in flight fix the first
 samples (thesis 3.20); the obstacles are predicted at constant velocity; one SQP
-real-time iteration (Gauss-Newton QP, DAQP) improves the shifted previous plan. If the QP
-fails or the solve overruns its budget, the controller follows the shifted previous plan
-(while it still keeps its distance rows), then brakes at the acceleration limit — never
-an unbounded jump. Every command is finally clamped to acceleration, velocity and
-position limits (4.57–4.59).
+real-time iteration (Gauss-Newton QP, DAQP) improves the shifted previous plan.
+
+Fallback chain, when the QP fails or the solve overruns its budget (each kind counted in
+``fallback_counts``):
+
+1. ``shifted_plan``: the rest of the last *solved* plan, if it still keeps its distance
+   rows against the re-predicted obstacles;
+2. ``clikfr``: one step of a CLIKFR controller kept beside the NMPC (same robot, limits,
+   period and delay; ~13 µs), its command memory synced to the NMPC's last two commands
+   first. Braking alone does not avoid an obstacle that keeps coming: on
+   ``elfin5_dynamic_headon`` at 750 mm/s, failing solves near the pass gave −46 … −79 mm
+   with braking and stay ≥ 0 with CLIKFR (``test_nmpc.py``);
+3. ``brake``: decelerate at the acceleration limit (CLIKFR raised or returned non-finite
+   values, or ``fallback="brake"``).
+
+Every command is finally clamped to acceleration, velocity and position limits
+(4.57–4.59): never an unbounded jump.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import deque
 
 import numpy as np
 from hrc_kinematics.geometry import capsule_plane, capsule_sphere
 from hrc_kinematics.obstacles import HumanModel, Plane
+from hrc_kinematics.trajectory import LinePoseReference
 from numpy.typing import NDArray
 
-from hrc_avoidance.interface import ArmState, Command, Mode, Reference
-from hrc_avoidance.nmpc.errors import InvalidNmpcParameter
+from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.errors import AvoidanceError
+from hrc_avoidance.interface import ArmState, Command, Controller, Mode, Reference
+from hrc_avoidance.nmpc.errors import InvalidNmpcParameter, NmpcError
 from hrc_avoidance.nmpc.params import NmpcParams
 from hrc_avoidance.nmpc.problem import DUMMY_DISTANCE_M, NmpcProblem, ProblemData
 from hrc_avoidance.nmpc.symbolic import Chain
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["NmpcController"]
+__all__ = ["FALLBACK_KINDS", "NmpcController"]
 
 ROW_TOLERANCE_M = 1e-3  # a shifted plan violating a distance row by more is not followed
+FALLBACK_KINDS = ("shifted_plan", "clikfr", "brake")  # the chain, in order
+# The clamp keeps commands this much (relative) inside the velocity/acceleration limits, so
+# that an arm re-deriving v = Δq/T never sees a limit exceeded by round-off: at the velocity
+# limit for 2 s the NMPC's and hrc_sim's command histories drifted 1e-12 rad apart (clamped).
+LIMIT_SHRINK = 1.0 - 1e-9
+CLIKFR_SPHERE_SLOTS = 16  # CLIKFR's default sphere rows; the nearest spheres fill them
 
 
 class NmpcController:
@@ -41,6 +63,10 @@ class NmpcController:
         params: the validated :class:`NmpcParams`.
         problem: the NLP, built once.
         fallbacks: fallbacks since the last :meth:`reset`.
+        fallback_counts: the same per kind (:data:`FALLBACK_KINDS`).
+        clikfr: the fallback CLIKFR (None with ``fallback="brake"``).
+        budget_s: solve-time budget (s), from the params; measured on ``budget_clock``.
+        force_failure: test hook, treat every solve as failed (the real fallback path).
     """
 
     name = "nmpc"
@@ -73,12 +99,18 @@ class NmpcController:
         )
         self.n = self.chain.n
         self.fallbacks = 0
+        self.fallback_counts = dict.fromkeys(FALLBACK_KINDS, 0)
+        self.budget_s = self.params.budget_s
+        self._thread_clock = self.params.budget_clock == "thread"
         self._plan: FloatArray = np.zeros((0, self.n))  # future commands not yet sent
         self._slack: FloatArray = np.zeros(0)
-        self._braking = False  # the current plan is a braking plan, not a solution
+        self._plan_solved = False  # the current plan comes from a solve (may be shifted on)
         self._sent: deque[FloatArray] = deque(maxlen=max(self.params.delay_steps, 1))
         self._ready = False  # reset() has run
-        self.force_failure = False  # test hook: treat the next solves as failed (real path)
+        self.force_failure = False
+        self.clikfr: Controller | None = None
+        if self.params.fallback == "clikfr":
+            self.clikfr = self._make_clikfr(lim)
 
     # ------------------------------------------------------------------ Controller door
 
@@ -90,12 +122,15 @@ class NmpcController:
         """
         q = self._check_state(state)
         self.fallbacks = 0
+        self.fallback_counts = dict.fromkeys(FALLBACK_KINDS, 0)
         self._plan = np.zeros((0, self.n))
         self._slack = np.zeros(0)
-        self._braking = False
+        self._plan_solved = False
         self._sent.clear()
         for _ in range(self.params.delay_steps):
             self._sent.append(q.copy())  # commands in flight = hold position
+        if self.clikfr is not None:
+            self.clikfr.reset(state)
         self._ready = True
 
     def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
@@ -109,31 +144,36 @@ class NmpcController:
         p = self.problem.pack(data)
         lbg, ubg = self.problem.row_bounds(data)
         w0 = self._warm_start(x_prev)
-        status, ok, solve_s, iters = "not run", False, 0.0, 0
+        status, ok, solve_s, solve_cpu_s, iters = "not run", False, 0.0, 0.0, 0
         w = w0
         for _ in range(self.params.sqp_iterations):
             res = self.problem.sqp_step(w, p, lbg, ubg)
             solve_s += res.solve_time_s
+            solve_cpu_s += res.cpu_time_s
             iters += max(res.iterations, 0)
             status, ok = res.status, res.success
             if not ok:
                 break
             w = res.w
-        over_budget = solve_s > self.params.budget_s
+        budget_time_s = solve_cpu_s if self._thread_clock else solve_s
+        over_budget = budget_time_s > self.budget_s
         mode = Mode.FULL_POSE
-        fallback = ""
+        fallback, kind = "", ""
+        fallback_s = 0.0
         if ok and not over_budget and not self.force_failure:
             plan, slack = self.problem.unpack_w(w)
             self._plan, self._slack = plan.copy(), slack.copy()
-            self._braking = False
+            self._plan_solved = True
         else:
+            t_fb = time.perf_counter()
             self.fallbacks += 1
             why = "forced" if self.force_failure else ("over budget" if ok else status)
-            plan, fallback = self._fallback_plan(x_prev, p, data)
-            fallback = f"{fallback} ({why})"
+            plan, kind, mode = self._fallback(state, x_prev, p, data, obstacles, reference)
+            self.fallback_counts[kind] += 1
+            fallback = f"{kind} ({why})"
             self._plan, self._slack = plan, np.zeros(len(plan))
-            self._braking = fallback.startswith("brake")
-            mode = Mode.STOPPING if self._braking else Mode.FULL_POSE
+            self._plan_solved = kind == "shifted_plan"
+            fallback_s = time.perf_counter() - t_fb
         plan_now = self._plan.copy()
         max_slack = float(np.max(self._slack, initial=0.0))
         u = self._clamp(self._plan[0], x_prev)
@@ -150,7 +190,13 @@ class NmpcController:
             "qp_success": ok,
             "qp_iterations": iters,
             "over_budget": over_budget,
-            "fallback": fallback,
+            "budget_clock": self.params.budget_clock,
+            "budget_time_s": budget_time_s,  # the solve time compared with budget_s
+            "solve_cpu_s": solve_cpu_s,
+            "fallback": fallback,  # "kind (why)" or ""
+            "fallback_kind": kind,
+            "fallback_counts": dict(self.fallback_counts),
+            "fallback_time_s": fallback_s,
             "max_slack_m": max_slack,
             "plan": plan_now,  # predicted actual positions at samples k+τ_d+1 … (rad)
             "fixed_states": x_prev,  # x_{−1}, x_0 fixed by the past (rad)
@@ -239,12 +285,14 @@ class NmpcController:
         return tuple(planes[i] for i in sorted(np.argsort(d)[:P]))
 
     def _warm_start(self, x_prev: FloatArray) -> FloatArray:
-        """Shifted previous plan, extended at constant velocity (clipped), or hold position."""
+        """Shifted previous plan, extended at constant velocity (clipped); none: from x_0.
+
+        Without a plan (after reset: at rest, i.e. hold; after a CLIKFR fallback step) the
+        extension starts from the fixed states at their current velocity.
+        """
         N = self.problem.N
         plan = list(self._plan)
         last, prev = (plan[-1], plan[-2]) if len(plan) >= 2 else (x_prev[1], x_prev[0])
-        if not plan:
-            prev = last  # no plan yet: hold position
         while len(plan) < N:
             nxt = np.clip(last + (last - prev), self.lower, self.upper)
             plan.append(nxt)
@@ -255,17 +303,120 @@ class NmpcController:
 
     # ------------------------------------------------------------------ failure handling
 
-    def _fallback_plan(
-        self, x_prev: FloatArray, p: FloatArray, data: ProblemData
-    ) -> tuple[FloatArray, str]:
-        """Shifted previous plan if it still keeps its distance rows, else a braking plan."""
-        if len(self._plan) and not self._braking:
+    def _fallback(
+        self,
+        state: ArmState,
+        x_prev: FloatArray,
+        p: FloatArray,
+        data: ProblemData,
+        obstacles: HumanModel,
+        reference: Reference,
+    ) -> tuple[FloatArray, str, Mode]:
+        """(plan, kind, mode) of the fallback chain (module doc).
+
+        Each candidate is predicted over the horizon against the re-predicted obstacles and
+        scored by its worst distance row (≈ m beyond the margin): the rest of the last
+        solved plan with its constant-velocity extension (an RTI plan has no terminal
+        condition, its tail may head into the obstacle), a CLIKFR rollout (N steps × ~13 µs,
+        clamped), a braking plan. The first candidate in that order whose rows hold is
+        taken; if none holds, the one with the best score (the earlier on a tie): a shifted
+        plan slightly inside the margin beats a CLIKFR escape that comes too late, and
+        braking beats both in front of an obstacle that does not move.
+        """
+        N = self.problem.N
+        candidates: list[tuple[str, FloatArray, Mode, FloatArray]] = []  # kind, sent, mode, w
+        if len(self._plan) and self._plan_solved:
             w = self._warm_start(x_prev)
-            w[self.problem.N * self.n :] = 0.0
-            rows = self.problem.distance_rows(w, p, data)[: len(self._plan)]
-            if np.all(rows >= -ROW_TOLERANCE_M):
-                return self._plan.copy(), "shifted plan"
-        return self._braking_plan(x_prev), "brake"
+            w[N * self.n :] = 0.0
+            candidates.append(("shifted_plan", self._plan.copy(), Mode.FULL_POSE, w))
+        if self.clikfr is not None:
+            out = self._clikfr_rollout(state, x_prev, obstacles, reference, N)
+            if out is not None:
+                plan, mode = out
+                candidates.append(("clikfr", plan[:1], mode, self.problem.pack_w(plan)))
+        brake = self._braking_plan(x_prev)
+        candidates.append(("brake", brake, Mode.STOPPING, self.problem.pack_w(brake)))
+        best, best_score = candidates[-1], -np.inf
+        for cand in candidates:
+            score = float(np.min(self.problem.distance_rows(cand[3], p, data)))
+            if score >= -ROW_TOLERANCE_M:
+                best = cand
+                break
+            if score > best_score:
+                best, best_score = cand, score
+        return best[1], best[0], best[2]
+
+    def _make_clikfr(self, limits: object) -> Controller:
+        """The fallback CLIKFR with the NMPC's limits, period and delay, warmed up once.
+
+        The warm-up step loads the compiled kernel (~20 ms on first use) here, not on the
+        first failing step.
+        """
+        params = {**(self.params.clikfr_params or {}), "joint_limits": limits}
+        ctrl = make_controller(
+            "clikfr",
+            self.robot,
+            params,
+            period=self.period,
+            delay_samples=self.params.delay_steps,
+        )
+        if not (hasattr(ctrl, "_q_cmd") and hasattr(ctrl, "_dq_cmd")):
+            raise NmpcError("the fallback CLIKFR has no command memory (_q_cmd, _dq_cmd) to sync")
+        lo, hi = np.nan_to_num(self.lower, neginf=-1.0), np.nan_to_num(self.upper, posinf=1.0)
+        q = 0.5 * (lo + hi)
+        pose = np.asarray(self.robot.fk(q))  # type: ignore[attr-defined]
+        st = ArmState(q, np.zeros(self.n), 0.0)
+        probe = HumanModel(centers=[pose[:3, 3] + 0.5], radii=[0.05])
+        ctrl.reset(st)
+        ctrl.step(st, probe, LinePoseReference(pose, pose, 1.0))
+        return ctrl
+
+    def _clikfr_rollout(
+        self,
+        state: ArmState,
+        x_prev: FloatArray,
+        obstacles: HumanModel,
+        reference: Reference,
+        steps: int,
+    ) -> tuple[FloatArray, Mode] | None:
+        """(steps, n) clamped CLIKFR commands from the NMPC's history, first mode; None: failed.
+
+        CLIKFR integrates from its last command (``q_e = q_cmd``, ``q̇_prev = q̇_cmd``,
+        obstacles at ``t + τ_d T``: the same fixed state x_0 as the NMPC's, see
+        :meth:`_fixed_states`), so its memory is set to x_0 and (x_0 − x_{−1})/T first, and
+        to each clamped command of the rollout after it. Only the first command is sent;
+        the next fallback step syncs again.
+        """
+        clik = self.clikfr
+        assert clik is not None
+        T = self.period
+        slots = getattr(getattr(clik, "sphere_rows", None), "k", CLIKFR_SPHERE_SLOTS)
+        if obstacles.n_spheres > slots:  # CLIKFR keeps the first spheres: give it the nearest
+            idx = self._closest_spheres(x_prev[1], obstacles, slots)
+            obstacles = dataclasses.replace(
+                obstacles,
+                centers=obstacles.centers[idx],
+                radii=obstacles.radii[idx],
+                velocities=obstacles.velocities[idx],
+                ids=obstacles.ids[idx],
+            )
+        x_1, x0 = x_prev
+        plan, mode = [], Mode.FULL_POSE
+        for j in range(steps):
+            clik._q_cmd = np.array(x0, dtype=np.float64)  # type: ignore[attr-defined]
+            clik._dq_cmd = np.array((x0 - x_1) / T, dtype=np.float64)  # type: ignore[attr-defined]
+            st = ArmState(state.q, state.dq, state.t + j * T)  # CLIKFR reads only t here
+            try:
+                cmd = clik.step(st, obstacles, reference)
+            except (AvoidanceError, ArithmeticError, np.linalg.LinAlgError, ValueError):
+                return None
+            if not np.all(np.isfinite(cmd.q)):
+                return None
+            u = self._clamp(np.asarray(cmd.q, dtype=float), np.array([x_1, x0]))
+            plan.append(u)
+            mode = cmd.mode if j == 0 else mode
+            x_1, x0 = x0, u
+        return np.array(plan), mode
 
     def _braking_plan(self, x_prev: FloatArray) -> FloatArray:
         """Decelerate every joint at its acceleration limit until it stands still."""
@@ -285,13 +436,13 @@ class NmpcController:
         (``v·T + v²/(2a) ≤ distance``, the same rule as hrc_sim's DelayedArm), so that a
         command never needs more than ``a_max`` later to respect 4.57.
         """
-        T = self.period
+        T, a_max = self.period, self.a_max * LIMIT_SHRINK
         x_1, x0 = x_prev
         pred = 2.0 * x0 - x_1
-        u = np.clip(u, pred - self.a_max * T**2, pred + self.a_max * T**2)
+        u = np.clip(u, pred - a_max * T**2, pred + a_max * T**2)
         v_up = np.minimum(self.v_max, _braking_speed(self.upper - x0, self.a_max, T))
         v_lo = np.minimum(self.v_max, _braking_speed(x0 - self.lower, self.a_max, T))
-        u = np.clip(u, x0 - v_lo * T, x0 + v_up * T)
+        u = np.clip(u, x0 - v_lo * LIMIT_SHRINK * T, x0 + v_up * LIMIT_SHRINK * T)
         return np.clip(u, self.lower, self.upper)
 
     # ------------------------------------------------------------------ helpers

@@ -13,6 +13,8 @@ __all__ = ["THESIS_PERIOD_S", "NmpcParams"]
 
 THESIS_PERIOD_S = 1.0 / 30.0  # T_s = 33.3 ms, the D415 frame rate (thesis 5.5.1)
 QP_SOLVERS = ("daqp", "qpoases")
+FALLBACKS = ("clikfr", "brake")
+BUDGET_CLOCKS = ("wall", "thread")
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,17 @@ class NmpcParams:
         qp_max_iter: active-set iteration limit of the QP solver.
         sqp_iterations: Gauss-Newton QPs per control step (1 = real-time iteration).
         time_budget_s: a solve slower than this is discarded (fallback), None = period_s.
+        budget_clock: how the solve is timed against the budget: ``"wall"`` (elapsed time,
+            what a real-time loop needs: the ROS node) or ``"thread"``
+            (``time.thread_time()``, CPU time of the solving thread: offline runs and
+            benches, so that other processes loading the machine do not change a run's
+            outcome while real overruns of the solver itself still count).
+        fallback: second tier of the fallback chain when the solve fails or overruns and the
+            shifted previous plan no longer keeps its distance rows: ``"clikfr"`` (one CLIKFR
+            step, ~13 µs, which keeps avoiding a moving obstacle) or ``"brake"`` (stop at
+            the acceleration limit). Braking is the last tier in both cases.
+        clikfr_params: parameter mapping of the fallback CLIKFR (``CLIKFRParams``
+            fields; None = CLIKFR defaults).
         codegen: compile the QP-data function to C (cached); False = CasADi VM.
         cache_dir: where compiled code is cached (default ``$HRC_CACHE_DIR`` or
             ``~/.cache/hrc/nmpc``).
@@ -64,6 +77,9 @@ class NmpcParams:
     qp_max_iter: int = 1000
     sqp_iterations: int = 1
     time_budget_s: float | None = None
+    budget_clock: str = "wall"
+    fallback: str = "clikfr"
+    clikfr_params: dict[str, Any] | None = None
     codegen: bool = True
     cache_dir: str | None = None
 
@@ -92,6 +108,13 @@ class NmpcParams:
             v = getattr(self, name)
             need(name, _finite(v) and v >= 0.0, "finite and ≥ 0")
         need("qp_solver", self.qp_solver in QP_SOLVERS, f"one of {QP_SOLVERS}")
+        need("budget_clock", self.budget_clock in BUDGET_CLOCKS, f"one of {BUDGET_CLOCKS}")
+        need("fallback", self.fallback in FALLBACKS, f"one of {FALLBACKS}")
+        need(
+            "clikfr_params",
+            self.clikfr_params is None or isinstance(self.clikfr_params, dict),
+            "a mapping of CLIKFRParams fields or None",
+        )
         if self.time_budget_s is not None:
             need("time_budget_s", _finite(self.time_budget_s) and self.time_budget_s > 0, "> 0")
         if self.pose_weights is not None:

@@ -131,8 +131,9 @@ class QpResult:
     w: FloatArray  # new iterate (decision vector)
     success: bool
     status: str
-    solve_time_s: float
+    solve_time_s: float  # wall clock (perf_counter)
     iterations: int
+    cpu_time_s: float = 0.0  # CPU time of this thread (thread_time), for offline budgets
 
 
 class NmpcProblem:
@@ -291,7 +292,7 @@ class NmpcProblem:
         self, w0: FloatArray, p: FloatArray, lbg: FloatArray, ubg: FloatArray
     ) -> QpResult:
         """One Gauss-Newton QP at ``w0``; returns the full step (no line search: RTI)."""
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         H, g, A, G, _ = self.qp_data(w0, p)
         Gv = np.asarray(G).reshape(-1)
         try:
@@ -320,6 +321,7 @@ class NmpcProblem:
             status=status,
             solve_time_s=time.perf_counter() - t0,
             iterations=iters,
+            cpu_time_s=time.thread_time() - c0,
         )
 
     def rows(self, w: FloatArray, p: FloatArray) -> FloatArray:
