@@ -7,7 +7,11 @@ whole ``step()`` is reported beside it. Goal at N = 9: ≤ 5 ms p50, ≤ 15 ms p
 1.9 s per step in MATLAB).
 
 Sweep: ``elfin5_dynamic_headon`` at τ_d = 2 for increasing sphere speeds, NMPC beside
-CLIKFR (min separation, normalized time, fallbacks), plus the thesis's NMPC rows.
+CLIKFR (min separation at and between samples, normalized time, fallbacks per kind),
+``--repeats`` times (the table keeps the worst run per speed), plus the thesis's NMPC rows.
+The NMPC times its budget on the thread's CPU clock by default here (``--budget-clock``),
+as offline runs do; ``--budget-ms 2`` shows the fallback chain at a deliberately tight
+budget.
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ from hrc_bringup.bench import print_table, stats, write_report
 
 GROUP = "bench"
 
-DEFAULT_SPEEDS_MM_S = (200, 400, 600, 800, 1000, 1200, 1500, 2000, 2500, 3000, 4000)
+DEFAULT_SPEEDS_MM_S = (20, 60, 100, 150, 200, 300, 500, 750, 1000, 1500, 2000, 2500, 3000)
+FALLBACK_KINDS = ("shifted_plan", "clikfr", "brake")
 SUBSTEPS = 10  # interpolation points per sample for the between-sample minimum
 THESIS_ROWS = ("planar3_dynamic_sphere_nmpc", "elfin5_dynamic_sphere_nmpc")
 
@@ -58,17 +63,28 @@ def _timing_world(seed: int) -> tuple[Any, Any, np.ndarray, Any]:
 
 
 def _time_horizon(
-    horizon: int, steps: int, codegen: bool, delay: int, qp_solver: str = "daqp"
+    horizon: int,
+    steps: int,
+    codegen: bool,
+    delay: int,
+    qp_solver: str = "daqp",
+    nmpc_params: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     from hrc_avoidance.nmpc import NmpcController, NmpcParams
     from hrc_sim.arm import ArmLimits, DelayedArm
 
     t_build = time.perf_counter()
     robot, ref, q0, obstacles = _timing_world(0)
-    prm = NmpcParams(horizon=horizon, delay_steps=delay, codegen=codegen, qp_solver=qp_solver)
+    prm = NmpcParams(
+        horizon=horizon,
+        delay_steps=delay,
+        codegen=codegen,
+        qp_solver=qp_solver,
+        **(nmpc_params or {}),
+    )
     ctrl = NmpcController(robot, prm)
     build_s = time.perf_counter() - t_build
-    solve, step_s, d_min, fallbacks, episodes = [], [], np.inf, 0, 0
+    solve, step_s, fb_s, d_min, fallbacks, episodes = [], [], [], np.inf, 0, 0
     while len(solve) < steps:
         robot, ref, q0, obstacles = _timing_world(episodes)
         arm = DelayedArm(q0, ArmLimits.from_robot(robot), period=ctrl.period, delay=delay)
@@ -79,6 +95,8 @@ def _time_horizon(
             cmd = ctrl.step(st, obstacles(st.t), ref)
             step_s.append(time.perf_counter() - t0)
             solve.append(cmd.solve_time_s)
+            if cmd.info["fallback"]:
+                fb_s.append(cmd.info["fallback_time_s"])
             d_min = min(d_min, cmd.min_distance)
             arm.step(cmd.q)
         fallbacks += ctrl.fallbacks
@@ -98,6 +116,8 @@ def _time_horizon(
         step_p99_s=float(np.percentile(step_s, 99)),
         step_max_s=float(np.max(step_s)),
         fallbacks=fallbacks,
+        fallback_p50_s=float(np.median(fb_s)) if fb_s else None,
+        budget_clock=ctrl.params.budget_clock,
         min_distance_m=float(d_min),
         episodes=episodes,
     )
@@ -107,7 +127,9 @@ def _time_horizon(
     return row
 
 
-def _run(scenario: Any, controller: str) -> dict[str, Any]:
+def _run(
+    scenario: Any, controller: str, nmpc_params: dict[str, Any] | None = None
+) -> dict[str, Any]:
     from hrc_avoidance.controllers import make_controller
     from hrc_sim.runner import arm_limits, between_samples_min_distance, run_scenario
 
@@ -116,6 +138,8 @@ def _run(scenario: Any, controller: str) -> dict[str, Any]:
     robot = load_robot(scenario.robot)
     params = dict(scenario.controllers.get(controller, {}))
     params["joint_limits"] = arm_limits(robot, scenario)
+    if controller == "nmpc":
+        params.update(nmpc_params or {})
     ctrl = make_controller(
         controller, robot, params, period=scenario.period_s, delay_samples=scenario.delay_samples
     )
@@ -123,12 +147,19 @@ def _run(scenario: Any, controller: str) -> dict[str, Any]:
     m = res.metrics.to_dict()
     m["controller"] = controller
     m["fallbacks"] = int(getattr(ctrl, "fallbacks", 0))
+    counts = getattr(ctrl, "fallback_counts", {})
+    m["fallback_counts"] = {k: int(counts.get(k, 0)) for k in FALLBACK_KINDS}
     m["min_distance_substep_m"] = between_samples_min_distance(res, SUBSTEPS)
     return m
 
 
 def _sweep(
-    name: str, speeds: list[float], delay: int, controllers: list[str]
+    name: str,
+    speeds: list[float],
+    delay: int,
+    controllers: list[str],
+    nmpc_params: dict[str, Any] | None = None,
+    repeat: int = 0,
 ) -> list[dict[str, Any]]:
     from hrc_sim.scenarios import load_scenario
 
@@ -137,9 +168,10 @@ def _sweep(
     for v in speeds:
         sc = base.with_overrides(speed_mm_s=float(v), delay_samples=delay)
         for c in controllers:
-            m = _run(sc, c)
+            m = _run(sc, c, nmpc_params)
             rows.append(
                 {
+                    "repeat": repeat,
                     "scenario": name,
                     "controller": c,
                     "speed_mm_s": float(v),
@@ -149,6 +181,7 @@ def _sweep(
                     "reached": m["reached"],
                     "normalized_time": m["normalized_time"],
                     "fallbacks": m["fallbacks"],
+                    **{f"fallbacks_{k}": m["fallback_counts"][k] for k in FALLBACK_KINDS},
                     "step_p50_ms": m["step_time_p50_s"] * 1e3,
                     "step_p99_ms": m["step_time_p99_s"] * 1e3,
                     "limit_violations": m["limit_violations"],
@@ -162,9 +195,36 @@ def _fmt(r: dict[str, Any]) -> str:
     nt = "—" if r["normalized_time"] is None else f"{r['normalized_time']:.2f}"
     return (
         f"{r['scenario']:<28} {r['controller']:<7} v={r['speed_mm_s']:6.0f} mm/s  "
-        f"d_min={r['min_distance_mm']:7.1f} mm (between samples {r['min_distance_substep_mm']:7.1f})  t_norm={nt:>5}  fallbacks={r['fallbacks']:3d}  "
+        f"d_min={r['min_distance_mm']:7.1f} mm (between samples "
+        f"{r['min_distance_substep_mm']:7.1f})  t_norm={nt:>5}  fallbacks={r['fallbacks']:3d} "
+        f"({'/'.join(str(r.get(f'fallbacks_{k}', 0)) for k in FALLBACK_KINDS)})  "
         f"step p50={r['step_p50_ms']:.2f} ms p99={r['step_p99_ms']:.2f} ms"
     )
+
+
+def _worst_over_repeats(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (controller, speed): min separations, max normalized time and fallbacks over runs."""
+    out: dict[tuple[str, float], dict[str, Any]] = {}
+    for r in rows:
+        key = (r["controller"], r["speed_mm_s"])
+        if key not in out:
+            out[key] = {**r, "repeats": 1}
+            out[key].pop("repeat", None)
+            continue
+        w = out[key]
+        w["repeats"] += 1
+        for k in ("min_distance_mm", "min_distance_substep_mm"):
+            w[k] = min(w[k], r[k])
+        w["reached"] = w["reached"] and r["reached"]
+        if r["normalized_time"] is None or w["normalized_time"] is None:
+            w["normalized_time"] = None
+        else:
+            w["normalized_time"] = max(w["normalized_time"], r["normalized_time"])
+        for k in ("fallbacks", *(f"fallbacks_{k}" for k in FALLBACK_KINDS)):
+            w[k] = max(w[k], r[k])
+        for k in ("step_p50_ms", "step_p99_ms", "limit_violations"):
+            w[k] = max(w[k], r[k])
+    return list(out.values())
 
 
 def _highest_safe(rows: list[dict[str, Any]], controller: str) -> float | None:
@@ -179,13 +239,15 @@ def _highest_safe(rows: list[dict[str, Any]], controller: str) -> float | None:
     return best
 
 
-def _thesis_rows(names: list[str]) -> list[dict[str, Any]]:
+def _thesis_rows(
+    names: list[str], nmpc_params: dict[str, Any] | None = None
+) -> list[dict[str, Any]]:
     from hrc_sim.scenarios import load_scenario
 
     out = []
     for name in names:
         sc = load_scenario(name)
-        m = _run(sc, "nmpc")
+        m = _run(sc, "nmpc", nmpc_params)
         out.append(
             {
                 "scenario": name,
@@ -213,8 +275,11 @@ def _thesis_rows(names: list[str]) -> list[dict[str, Any]]:
 
 def run(args: argparse.Namespace) -> int:
     """Time the NMPC per horizon, then run the sweep and the thesis rows; write JSON."""
+    nmpc_params: dict[str, Any] = {"budget_clock": args.budget_clock}
+    if args.budget_ms is not None:
+        nmpc_params["time_budget_s"] = args.budget_ms * 1e-3
     rows = [
-        _time_horizon(N, args.steps, not args.no_codegen, args.delay, args.qp_solver)
+        _time_horizon(N, args.steps, not args.no_codegen, args.delay, args.qp_solver, nmpc_params)
         for N in args.horizons
     ]
     print_table(rows)
@@ -224,13 +289,24 @@ def run(args: argparse.Namespace) -> int:
             f"max {r['max_s'] * 1e3:.2f} ms; whole step p50 {r['step_median_s'] * 1e3:.2f} ms; "
             f"fallbacks {r['fallbacks']}; min distance {r['min_distance_m'] * 1e3:.1f} mm"
         )
-    meta: dict[str, Any] = {"benchmark": "nmpc"}
+    meta: dict[str, Any] = {"benchmark": "nmpc", "nmpc_params": nmpc_params}
     if not args.timing_only:
-        sweep = _sweep(args.scenario, args.speeds, args.delay, ["nmpc", "clikfr"])
+        runs: list[dict[str, Any]] = []
+        for i in range(args.repeats):
+            ctrls = args.controllers if i == 0 else [c for c in args.controllers if c == "nmpc"]
+            runs += _sweep(args.scenario, args.speeds, args.delay, ctrls, nmpc_params, i)
+        sweep = _worst_over_repeats(runs)
+        meta["sweep_runs"] = runs
         meta["sweep"] = sweep
-        meta["highest_safe_speed_mm_s"] = {c: _highest_safe(sweep, c) for c in ("nmpc", "clikfr")}
+        meta["highest_safe_speed_mm_s"] = {c: _highest_safe(sweep, c) for c in args.controllers}
+        print(
+            f"worst of {args.repeats} run(s) per speed (NMPC; CLIKFR is deterministic, run once):"
+        )
+        for r in sorted(sweep, key=lambda r: (r["controller"], r["speed_mm_s"])):
+            print(_fmt(r))
         print(f"highest swept speed with min separation ≥ 0: {meta['highest_safe_speed_mm_s']}")
-        meta["thesis_rows"] = _thesis_rows(list(THESIS_ROWS))
+        if not args.no_thesis_rows:
+            meta["thesis_rows"] = _thesis_rows(list(THESIS_ROWS), nmpc_params)
     write_report(rows, args.json, **meta)
     return 0
 
@@ -247,6 +323,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--qp-solver", default="daqp", choices=["daqp", "qpoases"])
     p.add_argument("--no-codegen", action="store_true", help="CasADi VM instead of compiled C")
     p.add_argument("--timing-only", action="store_true", help="skip the sweep and thesis rows")
+    p.add_argument("--no-thesis-rows", action="store_true", help="skip the thesis NMPC rows")
+    p.add_argument("--repeats", type=int, default=1, help="NMPC sweep runs (worst kept)")
+    p.add_argument(
+        "--controllers", nargs="+", default=["nmpc", "clikfr"], choices=["nmpc", "clikfr"]
+    )
+    p.add_argument(
+        "--budget-clock",
+        default="thread",
+        choices=["wall", "thread"],
+        help="NMPC budget clock (default thread: CPU time of the solving thread, as offline)",
+    )
+    p.add_argument(
+        "--budget-ms", type=float, default=None, help="NMPC solve budget (default: the period)"
+    )
     p.add_argument("--scenario", default="elfin5_dynamic_headon", help="sweep scenario")
     p.add_argument(
         "--speeds", type=float, nargs="+", default=list(DEFAULT_SPEEDS_MM_S), help="mm/s"
