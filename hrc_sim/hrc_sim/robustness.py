@@ -20,18 +20,28 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.interface import ArmState, Command, Controller, Reference
 from hrc_kinematics.obstacles import HumanModel
 from numpy.typing import NDArray
 
 from hrc_sim.arm import ArmLimits, DelayedArm, ServoMismatch
 from hrc_sim.errors import SimError
-from hrc_sim.runner import Observer, RunResult, between_samples_min_distance, run_scenario
+from hrc_sim.runner import (
+    Observer,
+    RunResult,
+    arm_limits,
+    between_samples_min_distance,
+    run_scenario,
+)
 from hrc_sim.scenarios import Scenario
 
 __all__ = [
     "CASES",
     "InvalidMismatch",
     "Mismatch",
+    "PaddedController",
+    "build_controller",
     "case_by_name",
     "run_case",
     "sweep",
@@ -39,6 +49,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+#: ``(scenario, robot) -> controller``: builds a fresh controller for one run.
+VariantFactory = Callable[[Scenario, Any], Controller]
 
 
 class InvalidMismatch(SimError, ValueError):  # noqa: N818 (style guide naming)
@@ -163,7 +175,7 @@ def velocity_error_observer(
 
 def run_case(
     scenario: Scenario,
-    controller: str,
+    controller: str | Controller,
     case: Mismatch,
     *,
     seed: int = 0,
@@ -173,8 +185,8 @@ def run_case(
 ) -> RunResult:
     """One closed-loop run of ``scenario`` with ``case`` applied (reproducible by ``seed``).
 
-    ``observe`` (optional) is applied after the velocity error (e.g. a safety margin that
-    a fix prototype adds to what the controller sees).
+    ``observe`` (optional) is applied to what the controller sees after the velocity error
+    (e.g. to test a perception model).
     """
     seeds = np.random.SeedSequence(seed).spawn(2)
     servo = case.servo(int(seeds[0].generate_state(1)[0]))
@@ -259,29 +271,34 @@ def sweep(
     max_time_s: float | None = None,
     substeps: int = 10,
     progress: Callable[[str], None] | None = None,
-    variants: dict[str, tuple[str, Observer | None]] | None = None,
+    variants: dict[str, VariantFactory] | None = None,
 ) -> list[dict[str, Any]]:
     """Every (controller, speed, case) cell: medians over ``seeds`` for random cases.
 
-    Deterministic cases run once (seed 0). ``variants`` maps extra labels to
-    ``(controller, observe)`` (e.g. a fix prototype) run beside ``controllers``.
+    Deterministic cases run once (seed 0). ``variants`` maps extra labels to factories
+    ``(scenario, robot) -> controller`` (e.g. a fix prototype), run beside ``controllers``.
     """
     from hrc_kinematics import load_robot
 
     robot = robot if robot is not None else load_robot(scenario.robot)
-    runs: list[tuple[str, str, Observer | None]] = [(c, c, None) for c in controllers]
-    runs += [(label, c, obs) for label, (c, obs) in (variants or {}).items()]
+    runs: list[tuple[str, str | VariantFactory]] = [(c, c) for c in controllers]
+    runs += list((variants or {}).items())
     rows = []
     for v in speeds_mm_s:
         scn = scenario.with_overrides(speed_mm_s=float(v))
         for case in cases:
-            for label, ctrl, obs in runs:
+            for label, ctrl in runs:
                 if progress is not None:
                     progress(f"{label} v={v:g} {case.name}")
                 used = tuple(seeds) if case.random else (0,)
                 res = [
                     run_case(
-                        scn, ctrl, case, seed=s, robot=robot, max_time_s=max_time_s, observe=obs
+                        scn,
+                        ctrl if isinstance(ctrl, str) else ctrl(scn, robot),
+                        case,
+                        seed=s,
+                        robot=robot,
+                        max_time_s=max_time_s,
                     )
                     for s in used
                 ]
@@ -295,3 +312,68 @@ def sweep(
                 }
                 rows.append(row)
     return rows
+
+
+def build_controller(scenario: Scenario, name: str, robot: Any) -> Controller:
+    """The registered controller ``name`` set up exactly as :func:`run_scenario` does."""
+    params = dict(scenario.controllers.get(name, {}))
+    params["joint_limits"] = arm_limits(robot, scenario)
+    return make_controller(
+        name, robot, params, period=scenario.period_s, delay_samples=scenario.delay_samples
+    )
+
+
+class PaddedController:
+    """Fix prototype: grow every sphere by what the controller does not model, then delegate.
+
+    Each sphere the wrapped controller sees gets the radius
+    ``r + margin + arm_s·v_arm + obstacle_s·‖v̂_i‖``: ``v_arm`` is the fastest capsule
+    end-point speed of the last command (the arm trails its commands by the unmodelled
+    delay and servo lag, ≈ v_arm·(ΔT + τ_s)), ``‖v̂_i‖`` the sphere's estimated speed (the
+    obstacle covers ‖v‖·ΔT more than predicted, plus the velocity error over the
+    prediction). The same form as the ISO/TS 15066 separation distance
+    ``v_h·(T_r + T_s) + v_r·T_r + C``. Metrics still use the true spheres.
+
+    Attributes:
+        name: ``<inner>+pad``; period: the inner controller's period.
+        inner: the wrapped controller.
+    """
+
+    def __init__(
+        self,
+        inner: Controller,
+        robot: Any,
+        *,
+        arm_s: float,
+        obstacle_s: float,
+        margin_m: float = 0.0,
+    ) -> None:
+        for f, v in (("arm_s", arm_s), ("obstacle_s", obstacle_s), ("margin_m", margin_m)):
+            if not (math.isfinite(v) and v >= 0):
+                raise InvalidMismatch(f, v, "must be finite and ≥ 0")
+        self.inner = inner
+        self.robot = robot
+        self.name = f"{inner.name}+pad"
+        self.period = inner.period
+        self.arm_s, self.obstacle_s, self.margin_m = arm_s, obstacle_s, margin_m
+        self._q_last: FloatArray = np.zeros(0)
+        self._v_arm = 0.0
+
+    def reset(self, state: ArmState) -> None:
+        """Reset the inner controller; the arm is taken to be at rest."""
+        self.inner.reset(state)
+        self._q_last = np.array(state.q, dtype=float)
+        self._v_arm = 0.0
+
+    def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
+        """Pad the spheres, step the inner controller, remember the arm's command speed."""
+        if obstacles.n_spheres:
+            speed = np.linalg.norm(np.asarray(obstacles.velocities, dtype=float), axis=1)
+            pad = self.margin_m + self.arm_s * self._v_arm + self.obstacle_s * speed
+            obstacles = dataclasses.replace(obstacles, radii=obstacles.radii + pad)
+        cmd = self.inner.step(state, obstacles, reference)
+        a = self.robot.capsule_segments(self._q_last)
+        b = self.robot.capsule_segments(cmd.q)
+        self._v_arm = float(np.max(np.linalg.norm(b - a, axis=-1))) / self.period
+        self._q_last = np.array(cmd.q, dtype=float)
+        return cmd

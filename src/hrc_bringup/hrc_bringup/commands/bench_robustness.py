@@ -1,0 +1,197 @@
+"""``hrc bench robustness``: head-on sweep under arm and perception mismatch.
+
+On ``elfin5_dynamic_headon`` (the controllers assume the scenario's τ_d = 2) each
+controller runs at each obstacle speed under each :data:`hrc_sim.robustness.CASES` entry
+(nominal; true delay 3; 50 ms servo lag; obstacle velocity −20 % + 0.04 m/s noise; all of
+them + joint noise). Cases with noise run over several seeds and report medians (and the
+worst seed). ``<ctrl>+pad`` rows are the fix prototype :class:`PaddedController`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+GROUP = "bench"
+
+SCENARIO = "elfin5_dynamic_headon"
+CONTROLLERS = ("none", "clikfr", "nmpc")
+SPEEDS = (100.0, 300.0, 500.0, 1000.0, 2000.0, 3000.0)
+PAD_ARM_S = 0.1  # ≈ unmodelled 1 period (33 ms) + 50 ms lag, rounded up
+PAD_OBSTACLE_S = 0.1  # the same + 20 % velocity error over the τ_d + 1 = 3 periods
+
+
+def _git_state() -> dict[str, Any]:
+    """Commit and whether the controller sources had local edits (runs use the tree)."""
+    root = Path(__file__).resolve().parents[4]
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--", "hrc_avoidance", "hrc_sim"],
+            capture_output=True,
+            text=True,
+        ).stdout.split("\n")
+    except OSError:
+        return {}
+    return {"commit": head, "uncommitted": [d[3:] for d in dirty if d.strip()]}
+
+
+def _highest_safe(rows: list[dict[str, Any]], ctrl: str, case: str) -> float | None:
+    """Highest speed up to which every seed kept ≥ 0 between samples (every slower too)."""
+    best = None
+    for r in sorted(
+        (r for r in rows if r["controller"] == ctrl and r["case"] == case),
+        key=lambda r: r["speed_mm_s"],
+    ):
+        if r["worst_min_distance_between_samples_mm"] < 0:
+            break
+        best = r["speed_mm_s"]
+    return best
+
+
+def _print(rows: list[dict[str, Any]], ctrls: list[str], cases: list[str]) -> None:
+    w = 27
+    for case in cases:
+        print(
+            f"\n{case}: min separation mm between samples, median (worst seed) / "
+            "normalized time / fallbacks"
+        )
+        print(f"{'v mm/s':>7s} " + " ".join(f"{c:>{w}s}" for c in ctrls))
+        speeds = sorted({r["speed_mm_s"] for r in rows})
+        for v in speeds:
+            cells = []
+            for c in ctrls:
+                r = next(
+                    (
+                        x
+                        for x in rows
+                        if (x["controller"], x["case"], x["speed_mm_s"]) == (c, case, v)
+                    ),
+                    None,
+                )
+                if r is None:
+                    cells.append(f"{'—':>{w}s}")
+                    continue
+                nt = "n/r" if r["normalized_time"] is None else f"{r['normalized_time']:.2f}"
+                cells.append(
+                    f"{r['min_distance_between_samples_mm']:6.1f} "
+                    f"({r['worst_min_distance_between_samples_mm']:6.1f}) {nt:>4s} "
+                    f"{r['fallbacks']:2d}".rjust(w)
+                )
+            print(f"{v:7.0f} " + " ".join(cells))
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from hrc_sim.robustness import CASES, PaddedController, build_controller, case_by_name, sweep
+    from hrc_sim.scenarios import load_scenario
+
+    from hrc_bringup.bench import write_report
+
+    scn = load_scenario(args.scenario)
+    cases = [case_by_name(n) for n in args.cases] if args.cases else list(CASES)
+    variants = {}
+    if not args.no_fix:
+        for c in args.fix:
+
+            def factory(s: Any, robot: Any, c: str = c) -> Any:
+                return PaddedController(
+                    build_controller(s, c, robot),
+                    robot,
+                    arm_s=args.pad_arm_s,
+                    obstacle_s=args.pad_obstacle_s,
+                )
+
+            variants[f"{c}+pad"] = factory
+    n_cells = len(args.speeds) * len(cases) * (len(args.controllers) + len(variants))
+    t0 = time.perf_counter()
+    done = [0]
+
+    def progress(label: str) -> None:
+        width = 30
+        k = int(width * done[0] / n_cells)
+        sys.stderr.write(
+            f"\r[{'#' * k}{'.' * (width - k)}] {done[0]}/{n_cells} "
+            f"{time.perf_counter() - t0:5.1f}s {label[:40]:40s}"
+        )
+        sys.stderr.flush()
+        done[0] += 1
+
+    rows = sweep(
+        scn,
+        args.controllers,
+        args.speeds,
+        cases,
+        seeds=tuple(range(args.seeds)),
+        max_time_s=args.max_time,
+        progress=progress,
+        variants=variants,
+    )
+    sys.stderr.write("\n")
+    for r in rows:
+        r.update(
+            name=f"{r['controller']}/v{r['speed_mm_s']:g}/{r['case']}",
+            median_s=r["step_time_p50_s"],
+            p99_s=r["step_time_p99_s"],
+            n=r["runs"],
+        )
+    labels = list(args.controllers) + list(variants)
+    _print(rows, labels, [c.name for c in cases])
+    highest = {c: {k.name: _highest_safe(rows, c, k.name) for k in cases} for c in labels}
+    print("\nhighest speed with min separation ≥ 0 for every seed (and every slower speed):")
+    for c, per in highest.items():
+        print(
+            f"  {c:12s} " + ", ".join(f"{k} {v if v is not None else '—'}" for k, v in per.items())
+        )
+    wall = time.perf_counter() - t0
+    write_report(
+        rows,
+        args.json,
+        bench="robustness",
+        scenario=scn.name,
+        assumed_delay_samples=scn.delay_samples,
+        cases=[c.to_dict() for c in cases],
+        seeds=list(range(args.seeds)),
+        fix={
+            "arm_s": args.pad_arm_s,
+            "obstacle_s": args.pad_obstacle_s,
+            "controllers": list(variants),
+        },
+        highest_safe_mm_s=highest,
+        wall_time_s=wall,
+        git=_git_state(),
+    )
+    if args.json:
+        print(f"wrote {args.json}")
+    print(f"{len(rows)} cells in {wall:.0f} s")
+    return 0 if all(r["limit_violations"] == 0 for r in rows) else 1
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``bench robustness``."""
+    p = sub.add_parser(
+        "robustness",
+        help="head-on sweep with servo lag, unknown delay and obstacle-velocity error",
+    )
+    p.add_argument("--json", help="write all cells here")
+    p.add_argument("--scenario", default=SCENARIO, help="scenario name or file")
+    p.add_argument("--controllers", nargs="*", default=list(CONTROLLERS))
+    p.add_argument("--speeds", nargs="*", type=float, default=list(SPEEDS), help="mm/s")
+    p.add_argument("--cases", nargs="*", help="case names (default: all)")
+    p.add_argument("--seeds", type=int, default=5, help="seeds per noisy case")
+    p.add_argument("--max-time", type=float, default=None, help="override the time-out (s)")
+    p.add_argument(
+        "--fix",
+        nargs="*",
+        default=["nmpc", "clikfr"],
+        help="controllers also run wrapped in the padding fix prototype",
+    )
+    p.add_argument("--no-fix", action="store_true", help="skip the fix prototype rows")
+    p.add_argument("--pad-arm-s", type=float, default=PAD_ARM_S)
+    p.add_argument("--pad-obstacle-s", type=float, default=PAD_OBSTACLE_S)
+    p.set_defaults(func=_bench)
