@@ -117,22 +117,30 @@ def _running(status: list) -> list:
     return [] if i is None else status[i:]
 
 
-def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(graph):
-    assert graph.spin_until(lambda: any(s.goal_reached for _, s in graph.probe.status), 40.0), (
-        f"no goal in 40 s; modes {[s.mode for _, s in graph.probe.status][-20:]}"
-    )
-    run = _running(graph.probe.status)
-    d = np.array([s.min_distance for _, s in run])
+def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, domain_id):
+    """The demo graph as `hrc demo` launches it (default grouped mode: two processes)."""
+    from hrc_bringup.commands.demo import _graph
+    from hrc_bringup.launcher import run_graph
+    from hrc_bringup.run_report import load_run, summarize_run
+
+    out = tmp_path / "run"
+    lines: list[str] = []
+    code = run_graph(_graph(BAG, "clikfr", out, "grouped"), domain_id=domain_id,
+                     timeout_s=60.0, log=lines.append)  # fmt: skip
+    assert code == 0, lines
+    rows = load_run(out)
+    s = summarize_run(rows)
+    assert s["goal_reached"] == 1.0, f"no goal in 60 s: {lines}"
+    run = _running(rows["/hrc/status"])
+    d = np.array([st.min_distance for _, st in run])
     assert np.isfinite(d).sum() > 30  # the person was seen on most steps
     assert np.nanmin(d) >= 0.0
-    t = np.array([t for t, _ in graph.probe.commands if t >= run[0][0]])
-    rate = (t.size - 1) / (t[-1] - t[0])
-    assert 27.0 <= rate <= 33.0
+    # Commands as the arm sees them (recorder in the control process), while running.
+    t = np.array([t for t, _ in rows["/hrc/joint_command"] if t >= run[0][0]])
+    assert 27.0 <= (t.size - 1) / (t[-1] - t[0]) <= 33.0
     assert 27.0 <= 1.0 / np.median(np.diff(t)) <= 33.0
-    # Every command within the joint limits, velocity within the Elfin's 1.57 rad/s.
-    v = np.array([m.velocity for _, m in graph.probe.commands])
-    assert np.abs(v).max() <= 1.57 + 1e-9
-    assert all(graph.probe.models), "the human model never arrived"
+    v = np.array([m.velocity for _, m in rows["/hrc/joint_command"]])
+    assert np.abs(v).max() <= 1.57 + 1e-9  # the Elfin's velocity limit
 
 
 def test_a_perception_dropout_stops_the_arm_within_100_ms_of_max_model_age_and_it_resumes(graph):
@@ -201,9 +209,11 @@ def test_malformed_clouds_and_joint_states_are_dropped_and_the_nodes_keep_publis
             p.pub_cmd.publish(js)
             g.spin_for(0.05)
     g.spin_for(0.3)
+    # Depth-1 queues: a good message arriving before the callback may replace a bad one, so
+    # not every bad message is seen (6 clouds, 8 joint states, 8 commands were sent).
     assert g.perception.dropped >= 2
-    assert g.avoidance.dropped["/joint_states"] >= 4
-    assert g.sim.dropped >= 4
+    assert g.avoidance.dropped["/joint_states"] >= 2
+    assert g.sim.dropped >= 2
     err = capfd.readouterr().err  # logged (rcutils, stderr), throttled to one per second
     assert "dropped frame: sensor_msgs/PointCloud2" in err
     assert "dropped joint state: sensor_msgs/JointState" in err

@@ -27,14 +27,15 @@ def bag(tmp_path):
     return tmp_path / "in"
 
 
-@pytest.mark.parametrize("mode", ["single", "process"])
+@pytest.mark.parametrize("mode", ["grouped", "single", "process"])
 def test_a_graph_runs_until_the_replay_ends_and_the_recorder_keeps_what_it_saw(
     mode, bag, tmp_path, domain_id
 ):
     specs = [
         NodeSpec("bag_record", "hrc_sim.ros.recorder",
-                 {"output": str(tmp_path / "out"), "topics": [TOPIC]}, on_exit="ignore"),
-        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": str(bag), "start_delay": 2.0}),
+                 {"output": str(tmp_path / "out"), "topics": [TOPIC]}, on_exit="ignore", group="a"),
+        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": str(bag), "start_delay": 2.0},
+                 group="b"),
     ]  # fmt: skip
     lines: list[str] = []
     assert run_graph(specs, domain_id=domain_id, timeout_s=60, mode=mode, log=lines.append) == 0
@@ -42,11 +43,11 @@ def test_a_graph_runs_until_the_replay_ends_and_the_recorder_keeps_what_it_saw(
     assert 10 <= len(list(read_bag(tmp_path / "out"))) <= 20
 
 
-@pytest.mark.parametrize("mode", ["single", "process"])
+@pytest.mark.parametrize("mode", ["grouped", "single", "process"])
 def test_a_node_with_a_bad_parameter_ends_the_graph_with_exit_code_1(mode, domain_id):
     specs = [
-        NodeSpec("sim_node", "hrc_sim.ros.sim_node", {"q0": [0.0, 0.0]}),
-        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": "/nonexistent"}),
+        NodeSpec("sim_node", "hrc_sim.ros.sim_node", {"q0": [0.0, 0.0]}, group="a"),
+        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": "/nonexistent"}, group="a"),
     ]
     lines: list[str] = []
     assert run_graph(specs, domain_id=domain_id, timeout_s=60, mode=mode, log=lines.append) == 1

@@ -49,14 +49,16 @@ class GraphCase:
 
         return [
             NodeSpec("bag_record", "hrc_sim.ros.recorder",
-                     {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore"),
+                     {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore",
+                     group="control"),
             NodeSpec("bag_replay", "hrc_sim.ros.bag_replay",
-                     {"bag": str(self.bag), "loop": True, "start_delay": 1.0}),
+                     {"bag": str(self.bag), "loop": True, "start_delay": 1.0},
+                     group="perception"),
             NodeSpec("perception_node", "hrc_perception.ros.perception_node",
-                     {"config": str(self.perception), "markers": False}),
+                     {"config": str(self.perception), "markers": False}, group="perception"),
             NodeSpec("avoidance_node", "hrc_avoidance.ros.avoidance_node",
-                     {"poses": POSES, "cycle": True, "duration": 3.0}),
-            NodeSpec("sim_node", "hrc_sim.ros.sim_node", {"q0": Q0}),
+                     {"poses": POSES, "cycle": True, "duration": 3.0}, group="control"),
+            NodeSpec("sim_node", "hrc_sim.ros.sim_node", {"q0": Q0}, group="control"),
         ]  # fmt: skip
 
 

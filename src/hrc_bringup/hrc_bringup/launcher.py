@@ -1,8 +1,9 @@
 """Start an hrc node graph from a YAML file without ros2cli/launch.
 
-Two modes: ``process`` (one process per node) and ``single`` (all nodes in one process on one
-executor, :mod:`hrc_bringup.single_process`). :data:`DEFAULT_MODE` is the faster one by
-``hrc bench graph`` (see src/hrc_bringup/README.md for the numbers).
+Modes: ``single`` (all nodes in one process on one executor, :mod:`hrc_bringup.single_process`),
+``process`` (one process per node) and ``grouped`` (one process per ``group`` of the config;
+nodes without a group alone). :data:`DEFAULT_MODE` is chosen by ``hrc bench graph`` (numbers in
+src/hrc_bringup/README.md).
 
 Config::
 
@@ -14,6 +15,7 @@ Config::
         remap: {/joint_states: /sim/joint_states}
         on_exit: shutdown                     # shutdown (default): a clean exit ends the graph;
                                               # ignore: a clean exit is fine, the rest go on
+        group: control                        # grouped mode: nodes of a group share a process
 
 Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
 localhost discovery). Ctrl-C is forwarded to every node (SIGINT), then SIGTERM/SIGKILL after
@@ -38,8 +40,8 @@ from hrc_bringup.ros_env import clean_stale_shm, ros_env
 
 __all__ = ["DEFAULT_MODE", "MODES", "GraphConfigError", "NodeSpec", "load_graph", "run_graph"]
 
-MODES = ("process", "single")
-DEFAULT_MODE = "single"
+MODES = ("grouped", "single", "process")
+DEFAULT_MODE = "grouped"
 
 
 class GraphConfigError(ValueError):
@@ -59,6 +61,23 @@ class NodeSpec:
     params: dict[str, Any] = field(default_factory=dict)
     remap: dict[str, str] = field(default_factory=dict)
     on_exit: str = "shutdown"
+    group: str | None = None
+
+
+def partition(specs: list[NodeSpec], mode: str) -> list[tuple[str, list[NodeSpec]]]:
+    """The processes of a graph: ``(label, nodes)`` each.
+
+    ``single``: one process; ``process``: one per node; ``grouped``: one per ``group`` value,
+    nodes without a group alone.
+    """
+    if mode == "single":
+        return [("graph", list(specs))]
+    if mode == "process":
+        return [(s.name, [s]) for s in specs]
+    out: dict[str, list[NodeSpec]] = {}
+    for s in specs:
+        out.setdefault(s.group or s.name, []).append(s)
+    return list(out.items())
 
 
 def load_graph(
@@ -78,17 +97,19 @@ def load_graph(
         where = f"nodes[{i}]"
         if not isinstance(n, dict) or not isinstance(n.get("module"), str):
             raise GraphConfigError(source, where, "needs a 'module' string")
-        unknown = set(n) - {"name", "module", "params", "remap", "on_exit"}
+        unknown = set(n) - {"name", "module", "params", "remap", "on_exit", "group"}
         if unknown:
             raise GraphConfigError(source, f"{where}.{sorted(unknown)[0]}", "unknown key")
         if n.get("on_exit", "shutdown") not in ("shutdown", "ignore"):
             raise GraphConfigError(source, f"{where}.on_exit", "must be shutdown or ignore")
+        if not isinstance(n.get("group", ""), str):
+            raise GraphConfigError(source, f"{where}.group", "must be a string")
         for key in ("params", "remap"):
             if not isinstance(n.get(key, {}), dict):
                 raise GraphConfigError(source, f"{where}.{key}", "must be a mapping")
         specs.append(NodeSpec(str(n.get("name", n["module"].rsplit(".", 1)[-1])), n["module"],
                               dict(n.get("params", {})), dict(n.get("remap", {})),
-                              n.get("on_exit", "shutdown")))  # fmt: skip
+                              n.get("on_exit", "shutdown"), n.get("group")))  # fmt: skip
     dom = data.get("domain_id")
     if dom is not None and not isinstance(dom, int):
         raise GraphConfigError(source, "domain_id", f"must be an integer, got {dom!r}")
@@ -160,19 +181,20 @@ def run_graph(
         with tempfile.TemporaryDirectory(prefix="hrc-launch-") as tmp:
             # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
             # hrc_kinematics would shadow the installed package as a namespace package.
-            if mode == "single":
-                single = NodeSpec("graph", "hrc_bringup.single_process")
-                procs["graph"] = subprocess.Popen(
-                    single_process_command(specs, Path(tmp)), env=env, cwd=tmp
-                )
-                log(
-                    f"[launch] started {len(specs)} nodes in one process (pid {procs['graph'].pid})"
-                )
-                specs = [single]
-            else:
-                for s in specs:
-                    procs[s.name] = subprocess.Popen(node_command(s, Path(tmp)), env=env, cwd=tmp)
-                    log(f"[launch] started {s.name} (pid {procs[s.name].pid})")
+            supervised = []
+            for label, members in partition(specs, mode):
+                d = Path(tmp) / label
+                d.mkdir()
+                if len(members) == 1 and mode != "single":
+                    cmd = node_command(members[0], d)
+                else:
+                    cmd = single_process_command(members, d)
+                procs[label] = subprocess.Popen(cmd, env=env, cwd=tmp)
+                names = ", ".join(m.name for m in members)
+                log(f"[launch] started {label} (pid {procs[label].pid}): {names}")
+                ends = any(m.on_exit == "shutdown" for m in members)
+                supervised.append(NodeSpec(label, "", on_exit="shutdown" if ends else "ignore"))
+            specs = supervised
             if on_start is not None:
                 on_start({name: p.pid for name, p in procs.items()})
             t_end = None if timeout_s is None else time.monotonic() + timeout_s

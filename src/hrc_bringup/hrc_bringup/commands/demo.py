@@ -24,7 +24,8 @@ def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
             n["params"]["controller"] = controller
     specs, _ = load_graph(data, "demo.yaml")
     rec = NodeSpec("bag_record", "hrc_sim.ros.recorder",
-                   {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore")  # fmt: skip
+                   {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore",
+                   group="control")  # fmt: skip
     return [rec, *specs]
 
 
@@ -68,7 +69,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=20.0,
         help="longest run time (s); the run ends 1 s after the goal is reached",
     )
-    p.add_argument("--mode", choices=("process", "single"), default=None,
+    p.add_argument("--mode", choices=("grouped", "single", "process"), default=None,
                    help="launch mode (default: the launcher's default)")  # fmt: skip
     p.add_argument("--out", default="out", help="folder for the recorded run")
     p.set_defaults(func=_run)

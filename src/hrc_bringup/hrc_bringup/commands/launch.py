@@ -23,6 +23,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("config", help="graph YAML (nodes: module, params, remap, on_exit)")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
     p.add_argument("--timeout", type=float, default=None, help="stop after this many seconds")
-    p.add_argument("--mode", choices=("process", "single"), default=None,
-                   help="one process per node, or all nodes in one (default: single)")  # fmt: skip
+    p.add_argument("--mode", choices=("grouped", "single", "process"), default=None,
+                   help="grouped (default: one process per group), single (one), process (one per node)")  # fmt: skip
     p.set_defaults(func=_run)
