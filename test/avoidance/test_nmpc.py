@@ -352,7 +352,7 @@ class _FailingWindow:
 def test_failing_solves_during_a_headon_pass_are_caught_by_the_clikfr_fallback(
     speed_mm_s: float, k0: int, k1: int, how: str
 ) -> None:
-    """Shifted plan → brake gave −46 … −79 mm on these windows (see controller doc)."""
+    """Shifted plan → brake gave −8 … −83 mm at 750–1000 mm/s (nmpc/README.md)."""
     from hrc_sim.runner import arm_limits, between_samples_min_distance, run_scenario
     from hrc_sim.scenarios import load_scenario
 
@@ -397,3 +397,23 @@ def test_with_every_solve_failing_the_nmpc_commands_what_clikfr_alone_would() ->
         for arm, cmd in zip(arms, (a, b), strict=True):
             arm.step(cmd.q)
     assert Mode.POSITION_ONLY in modes  # the sphere rows were active on the way
+
+
+def test_a_budget_tighter_than_the_solver_keeps_the_headon_pass_safe() -> None:
+    """0.5 ms of CPU per solve (the VM needs more): most steps take the fallback chain."""
+    from hrc_sim.runner import arm_limits, between_samples_min_distance, run_scenario
+    from hrc_sim.scenarios import load_scenario
+
+    sc = load_scenario("elfin5_dynamic_headon").with_overrides(speed_mm_s=1000.0, delay_samples=2)
+    params = dict(
+        codegen=False,
+        joint_limits=arm_limits(ELFIN, sc),
+        budget_clock="thread",
+        time_budget_s=5e-4,
+    )
+    ctrl = make_nmpc(ELFIN, params, sc.period_s, sc.delay_samples)
+    res = run_scenario(sc, ctrl, robot=ELFIN)
+    m = res.metrics
+    assert m.fallbacks > m.steps // 2 and ctrl.fallback_counts["clikfr"] > 0
+    assert min(m.min_distance_m, between_samples_min_distance(res, 5)) >= 0.0
+    assert m.reached and m.limit_violations == 0 and m.clamp_events == 0

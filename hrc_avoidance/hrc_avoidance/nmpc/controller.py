@@ -12,10 +12,12 @@ Fallback chain, when the QP fails or the solve overruns its budget (each kind co
 2. ``clikfr``: one step of a CLIKFR controller kept beside the NMPC (same robot, limits,
    period and delay; ~13 µs), its command memory synced to the NMPC's last two commands
    first. Braking alone does not avoid an obstacle that keeps coming: on
-   ``elfin5_dynamic_headon`` at 750 mm/s, failing solves near the pass gave −46 … −79 mm
-   with braking and stay ≥ 0 with CLIKFR (``test_nmpc.py``);
-3. ``brake``: decelerate at the acceleration limit (CLIKFR raised or returned non-finite
-   values, or ``fallback="brake"``).
+   ``elfin5_dynamic_headon`` at 750–1000 mm/s, failing solves near the pass gave
+   −8 … −83 mm with braking and stay ≥ 5.8 mm with this chain (README.md, test_nmpc.py);
+3. ``brake``: decelerate at the acceleration limit.
+
+Each candidate is predicted over the horizon; the first whose distance rows hold is
+taken, else the one with the best worst row (:meth:`NmpcController._fallback`).
 
 Every command is finally clamped to acceleration, velocity and position limits
 (4.57–4.59): never an unbounded jump.

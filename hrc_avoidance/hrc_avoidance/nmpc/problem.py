@@ -49,8 +49,10 @@ Deviations from the thesis (each for a reason, measured in ``hrc bench nmpc``):
 * Q units are not stated in the thesis; we apply Q to the error in m and rad.
 * C4/C5 are soft (exact L1 penalty) and we add no terminal braking constraint: with
   a hard zero-velocity terminal row the horizon (0.3 s) limits the tracking speed to
-  ``a_max·N·T``, and with moving obstacles it guarantees nothing anyway. The
-  fallback (shifted plan, then braking) and the final clamp keep commands bounded.
+  ``a_max·N·T``, and with moving obstacles it guarantees nothing anyway (a stopped
+  arm is still hit by an obstacle that keeps coming). The fallback chain (shifted plan,
+  CLIKFR, braking; see ``controller.py`` and ``README.md``) and the final clamp keep
+  commands bounded.
 * The surface margin ``d_s`` defaults to 20 mm (thesis: centre-line distance r1 + r2,
   zero surface margin) because the rows hold only at the samples.
 * One SQP iteration per step instead of a full NLP solve (thesis: 1.9 s per step).
