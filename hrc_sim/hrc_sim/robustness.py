@@ -9,6 +9,33 @@ estimates the obstacle velocity with 10–20 % error (p90) and ~0.04 m/s noise o
 person (hrc_perception README). A :class:`Mismatch` adds these, unknown to the controller
 (it still assumes the scenario's τ_d and gets the velocities as estimated); the metrics are
 taken on the actual joints and the true obstacles.
+
+Findings (``hrc bench robustness``, elfin5_dynamic_headon, τ_d = 2 assumed, 5 seeds; mm are
+between-sample min separations, worst seed):
+
+- CLIKFR stays ≥ 0 in every case up to 2000 mm/s (combined: 50.7 mm at 100, 82.2 at 2000).
+  It collides only at 3000 mm/s (true delay 3: −11; lag: −19; combined: −36). There, even the
+  nominal run keeps only 14 mm, because the sphere reaches the wrist 0.33 s after the start
+  while the arm is still accelerating from rest. Padding does not change that.
+- NMPC rides on its distance row (``sphere_margin_m`` = 20 mm; nominal 11.7–19.7 mm), so it
+  has no budget for error. It hits the wrist_tool capsule with a true delay of 3 from
+  1000 mm/s (−11), with a 50 ms lag from 500 mm/s (−4; −18 at 1000), with velocity error from
+  300 mm/s (−22) and with everything combined from 300 mm/s (−42; −72 at 2000).
+- Why (:func:`explain_closest`):
+  - Delay and lag put the actual wrist 29 mm (0.81 m/s × 33 ms) and 38 mm (0.71 m/s × 50 ms)
+    behind the command the NMPC assumes is in place. That is lost 1:1 (23 and 30 mm).
+  - Velocity error: the NMPC's own plan already penetrates (−15.6 mm at 300 mm/s) although
+    its one-step prediction is off by only 9 mm. The commands in flight and a_max were
+    committed to a plan that keeps exactly d_s from an under-predicted obstacle, so the
+    distance rows become infeasible.
+  - After ``reset`` neither controller reads the encoders when τ_d ≥ 2. CLIKFR integrates
+    from its last command, and the NMPC's fixed states are the commands in flight. So a servo
+    error is never seen (and joint noise has no effect).
+- A constant margin is not enough: with NMPC ``sphere_margin_m`` = 0.08 the combined case
+  still gives −30 at 1000 and −66 at 2000 mm/s.
+- :class:`PaddedController` (arm_s = obstacle_s = 0.1 s) keeps NMPC ≥ 0 in every case and
+  seed up to 2000 mm/s (worst 2.7–6.2 mm at 1000–2000 combined), at a normalized time of
+  1.27–1.50 at 100–300 mm/s (plain 0.99–1.14; CLIKFR 1.32–1.76).
 """
 
 from __future__ import annotations
@@ -43,6 +70,7 @@ __all__ = [
     "PaddedController",
     "build_controller",
     "case_by_name",
+    "explain_closest",
     "run_case",
     "sweep",
     "velocity_error_observer",
@@ -234,7 +262,9 @@ def closest_capsule(result: RunResult) -> tuple[str, float]:
     return names[int(np.argmin(best))], float(result.t[i])
 
 
-def _summary(results: Sequence[RunResult], between: Sequence[float]) -> dict[str, Any]:
+def _summary(
+    results: Sequence[RunResult], between: Sequence[float], seeds: Sequence[int]
+) -> dict[str, Any]:
     """Median (and worst) over seeds of one (controller, speed, case) cell."""
     ms = [r.metrics for r in results]
     sampled = np.array([m.min_distance_m for m in ms])
@@ -248,6 +278,7 @@ def _summary(results: Sequence[RunResult], between: Sequence[float]) -> dict[str
         "min_distance_mm": float(np.median(sampled) * 1e3),
         "min_distance_between_samples_mm": float(np.median(betw) * 1e3),
         "worst_min_distance_between_samples_mm": float(betw[worst] * 1e3),
+        "worst_seed": int(seeds[worst]),
         "collided_runs": int(np.sum(betw < 0.0)),
         "closest_link": link,
         "closest_time_s": t_min,
@@ -308,7 +339,7 @@ def sweep(
                     "speed_mm_s": float(v),
                     "case": case.name,
                     "seeds": list(used),
-                    **_summary(res, betw),
+                    **_summary(res, betw, used),
                 }
                 rows.append(row)
     return rows
@@ -377,3 +408,94 @@ class PaddedController:
         self._v_arm = float(np.max(np.linalg.norm(b - a, axis=-1))) / self.period
         self._q_last = np.array(cmd.q, dtype=float)
         return cmd
+
+
+class _Recording:
+    """A controller that also keeps each command and the obstacles it was given."""
+
+    def __init__(self, inner: Controller) -> None:
+        self.inner, self.name, self.period = inner, inner.name, inner.period
+        self.commands: list[FloatArray] = []
+        self.seen: list[HumanModel] = []
+
+    def reset(self, state: ArmState) -> None:
+        self.inner.reset(state)
+
+    def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
+        cmd = self.inner.step(state, obstacles, reference)
+        self.commands.append(np.array(cmd.q, dtype=float))
+        self.seen.append(obstacles)
+        return cmd
+
+
+def explain_closest(
+    scenario: Scenario,
+    controller: str | Controller,
+    case: Mismatch,
+    *,
+    seed: int = 0,
+    robot: Any = None,
+) -> dict[str, Any]:
+    """Where the separation went at the closest sample: the arm's or the obstacle's error.
+
+    At the closest sample k the controller expected the arm at the command it issued at
+    step ``k − 1 − τ_d`` (3.20) and the sphere at its constant-velocity prediction from
+    what it saw then. ``planned`` is the surface distance between those two;
+    ``lost_to_arm`` = distance(expected arm, true sphere) − actual distance (servo lag,
+    extra delay); ``lost_to_obstacle`` = planned − distance(expected arm, true sphere)
+    (velocity error). Distances in mm; ``arm_error_mm`` is the largest capsule end-point
+    offset between the expected and the actual arm.
+    """
+    from hrc_kinematics.geometry import capsule_sphere
+
+    from hrc_kinematics import load_robot
+
+    robot = robot if robot is not None else load_robot(scenario.robot)
+    inner = (
+        build_controller(scenario, controller, robot)
+        if isinstance(controller, str)
+        else controller
+    )
+    rec = _Recording(inner)
+    res = run_case(scenario, rec, case, seed=seed, robot=robot)
+    k = int(np.argmin(res.distance))
+    j = k - 1 - scenario.delay_samples
+    if j < 0 or not scenario.spheres:
+        raise InvalidMismatch("scenario", scenario.name, "closest sample before the first command")
+    t = float(res.t[k])
+    true = scenario.obstacles_at(t)
+    seen = rec.seen[j]
+    predicted = seen.centers + seen.velocities * (t - seen.stamp)
+
+    def dist(q: FloatArray, centers: FloatArray) -> float:
+        st = robot.state(q)
+        seg = st.capsule_segments
+        return float(
+            np.min(
+                capsule_sphere(
+                    seg[:, 0], seg[:, 1], st.capsule_radii, centers, true.radii
+                ).distance
+            )
+        )
+
+    expected_q = rec.commands[j]
+    actual = float(res.distance[k])
+    planned = dist(expected_q, predicted)
+    arm_true = dist(expected_q, true.centers)
+    seg_e = robot.capsule_segments(expected_q)
+    seg_a = robot.capsule_segments(res.q[k])
+    link, _ = closest_capsule(res)
+    return {
+        "controller": res.metrics.controller,
+        "case": case.name,
+        "speed_mm_s": scenario.speed_mm_s,
+        "seed": seed,
+        "time_s": t,
+        "closest_link": link,
+        "actual_mm": actual * 1e3,
+        "planned_mm": planned * 1e3,
+        "lost_to_arm_mm": (arm_true - actual) * 1e3,
+        "lost_to_obstacle_mm": (planned - arm_true) * 1e3,
+        "arm_error_mm": float(np.max(np.linalg.norm(seg_e - seg_a, axis=-1))) * 1e3,
+        "obstacle_error_mm": float(np.max(np.linalg.norm(predicted - true.centers, axis=1))) * 1e3,
+    }

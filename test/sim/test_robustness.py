@@ -15,6 +15,7 @@ from hrc_sim.robustness import (
     PaddedController,
     build_controller,
     case_by_name,
+    explain_closest,
     run_case,
     sweep,
     velocity_error_observer,
@@ -313,3 +314,16 @@ def test_padding_makes_clikfr_keep_more_separation(headon):
     assert padded.metrics.min_distance_m > plain.metrics.min_distance_m + 0.03
     with pytest.raises(InvalidMismatch, match="arm_s"):
         PaddedController(build_controller(scn, "none", robot), robot, arm_s=-1, obstacle_s=0)
+
+
+def test_explain_closest_puts_the_lost_separation_on_the_arm_under_lag_and_nowhere_nominally(
+    headon,
+):
+    scn, robot = headon
+    nominal = explain_closest(scn, "clikfr", Mismatch(), robot=robot)
+    assert nominal["planned_mm"] == pytest.approx(nominal["actual_mm"], abs=1e-6)
+    assert abs(nominal["lost_to_arm_mm"]) < 1e-6 and abs(nominal["lost_to_obstacle_mm"]) < 1e-6
+    lag = explain_closest(scn, "clikfr", case_by_name("lag50ms"), robot=robot)
+    assert lag["arm_error_mm"] > 5.0 and lag["obstacle_error_mm"] < 1e-6
+    slow = explain_closest(scn, "clikfr", Mismatch("slow", velocity_scale=0.5), robot=robot)
+    assert slow["obstacle_error_mm"] > 10.0 and slow["arm_error_mm"] < 1e-6

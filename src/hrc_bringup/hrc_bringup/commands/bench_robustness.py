@@ -88,7 +88,14 @@ def _print(rows: list[dict[str, Any]], ctrls: list[str], cases: list[str]) -> No
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from hrc_sim.robustness import CASES, PaddedController, build_controller, case_by_name, sweep
+    from hrc_sim.robustness import (
+        CASES,
+        PaddedController,
+        build_controller,
+        case_by_name,
+        explain_closest,
+        sweep,
+    )
     from hrc_sim.scenarios import load_scenario
 
     from hrc_bringup.bench import write_report
@@ -148,6 +155,36 @@ def _bench(args: argparse.Namespace) -> int:
         print(
             f"  {c:12s} " + ", ".join(f"{k} {v if v is not None else '—'}" for k, v in per.items())
         )
+    print(
+        "\nwhy: at the first colliding speed, closest sample of the worst seed: separation the "
+        "controller planned, lost to the arm (lag/delay) and to the obstacle prediction, mm"
+    )
+    why = []
+    for c in args.controllers:
+        for case in cases:
+            hit = sorted(
+                (
+                    r
+                    for r in rows
+                    if r["controller"] == c
+                    and r["case"] == case.name
+                    and r["worst_min_distance_between_samples_mm"] < 0
+                ),
+                key=lambda r: r["speed_mm_s"],
+            )
+            if not hit or c == "none":
+                continue
+            r = hit[0]
+            e = explain_closest(
+                scn.with_overrides(speed_mm_s=r["speed_mm_s"]), c, case, seed=r["worst_seed"]
+            )
+            why.append(e)
+            print(
+                f"  {c:7s} {case.name:9s} {r['speed_mm_s']:5.0f} mm/s t={e['time_s']:.2f} s "
+                f"{e['closest_link']:10s} actual {e['actual_mm']:6.1f} planned {e['planned_mm']:6.1f}"
+                f" lost to arm {e['lost_to_arm_mm']:5.1f} (offset {e['arm_error_mm']:4.1f}) "
+                f"to obstacle {e['lost_to_obstacle_mm']:5.1f} (offset {e['obstacle_error_mm']:4.1f})"
+            )
     wall = time.perf_counter() - t0
     write_report(
         rows,
@@ -163,6 +200,7 @@ def _bench(args: argparse.Namespace) -> int:
             "controllers": list(variants),
         },
         highest_safe_mm_s=highest,
+        why=why,
         wall_time_s=wall,
         git=_git_state(),
     )
