@@ -61,7 +61,8 @@ def test_replay_plays_every_topic_at_the_recorded_rate_restamped_and_is_recorded
     bag, tmp_path, ros_context
 ):
     replay = BagReplay(context=ros_context, parameter_overrides=[
-        Parameter("bag", value=str(bag)), Parameter("start_delay", value=0.3)])  # fmt: skip
+        Parameter("bag", value=str(bag)), Parameter("start_delay", value=0.3),
+        Parameter("skip_late", value=False)])  # fmt: skip
     rec = Recorder(context=ros_context, parameter_overrides=[
         Parameter("output", value=str(tmp_path / "out")), Parameter("topics", value=[TOPIC])])  # fmt: skip
     listener = Node("listener", context=ros_context)
@@ -101,3 +102,21 @@ def test_replay_refuses_a_bag_without_the_requested_topic_and_bad_rates(bag, ros
     with pytest.raises(ParameterError, match="rate: must be a finite number > 0"):
         BagReplay(context=ros_context, parameter_overrides=[
             Parameter("bag", value=str(bag)), Parameter("rate", value=-1.0)])  # fmt: skip
+
+
+@pytest.mark.ros
+def test_a_late_replay_publishes_only_the_newest_due_frame(bag, ros_context):
+    replay = BagReplay(context=ros_context, parameter_overrides=[
+        Parameter("bag", value=str(bag)), Parameter("start_delay", value=0.0),
+        Parameter("topics", value=[TOPIC])])  # fmt: skip
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(replay)
+    ex.spin_once(timeout_sec=0.5)  # first frame out, the rest scheduled
+    time.sleep(0.25)  # the replay falls 7 frames behind
+    deadline = time.monotonic() + 5
+    while not replay.done and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.05)
+    ex.shutdown()
+    replay.destroy_node()
+    assert replay.done and replay.published + replay.skipped == N
+    assert replay.skipped >= 5  # no burst of stale frames

@@ -35,6 +35,8 @@ PARAMS = (
     Param("restamp", True, "Set header stamps to the publish time."),
     Param("start_delay", 0.5, "Seconds to wait before the first message (discovery).",
           in_range(0.0, 60.0)),
+    Param("skip_late", True, "When behind, publish only the newest due message of a topic "
+          "(a live sensor drops frames; a burst of stale 5 MB clouds would only add load)."),
     Param("cache_mb", 512.0, "Keep up to this many MB of messages in memory for loops.",
           in_range(0.0, 1e5), read_only=True),
 )  # fmt: skip
@@ -68,7 +70,7 @@ class BagReplay(Node):
         self._stamped = {t: has_leading_header(topics[t][0]) for t in wanted}
         self.topics = wanted
         self.done = False
-        self.published = 0
+        self.published = self.skipped = 0
         self.passes = 0
         self._it: Iterator[BagMessage] | None = None
         self._next: BagMessage | None = None
@@ -84,11 +86,13 @@ class BagReplay(Node):
     def close(self) -> dict[str, float]:
         """Log and return how late messages went out (publish time − due time, s)."""
         late = np.asarray(self.lateness_ns, float) * 1e-9
-        out = {"published": float(self.published), "passes": float(self.passes),
+        out = {"published": float(self.published), "skipped": float(self.skipped),
+               "passes": float(self.passes),
                "late_median_s": float(np.median(late)) if late.size else float("nan"),
                "late_p99_s": float(np.percentile(late, 99)) if late.size else float("nan")}  # fmt: skip
         self.get_logger().info(
-            f"published {self.published} in {self.passes} passes, lateness median "
+            f"published {self.published} in {self.passes} passes ({self.skipped} skipped late), "
+            f"lateness median "
             f"{out['late_median_s'] * 1e3:.2f} ms, p99 {out['late_p99_s'] * 1e3:.2f} ms"
         )
         return out
@@ -138,6 +142,14 @@ class BagReplay(Node):
             if due > now:
                 self._arm(due, now)
                 return
+            nxt = next(self._it, None)
+            if (self.get_parameter("skip_late").value and nxt is not None
+                    and nxt.topic == m.topic
+                    and self._t0_wall + int((nxt.t_ns - self._t0_bag) / rate) <= now):  # fmt: skip
+                self.skipped += 1  # a newer message of this topic is due already
+                self._next = nxt
+                self._in_pass += 1
+                continue
             self.lateness_ns.append(now - due)
             data = (
                 restamp_cdr(m.data, now)
@@ -147,7 +159,7 @@ class BagReplay(Node):
             self._pubs[m.topic].publish(data)
             self.published += 1
             self._in_pass += 1
-            self._next = next(self._it, None)
+            self._next = nxt
             now = self.get_clock().now().nanoseconds
         if self.get_parameter("loop").value:
             # The next pass starts one mean message spacing after the last message.
