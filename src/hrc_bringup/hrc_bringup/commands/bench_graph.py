@@ -37,7 +37,8 @@ def _run(args: argparse.Namespace) -> int:
         cases = []  # cloud-major, so the modes of one cloud size run close together
         for size, bag, cfg in (("160x120", Path(args.bag).resolve(), small),
                                ("640x480", full["640x480_none"], big)):  # fmt: skip
-            cases += [GraphCase(f"{mode}_{size}", mode, bag, cfg) for mode in args.modes]
+            if size in args.sizes:
+                cases += [GraphCase(f"{mode}_{size}", mode, bag, cfg) for mode in args.modes]
         if "process" in args.modes and not args.quick:
             cases.append(GraphCase("process_640x480_no_shm_profile", "process",
                                    full["640x480_none"], big, dds_profile=False))  # fmt: skip
@@ -66,6 +67,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--bag", default="bags/synthetic_reach", help="decimated camera bag")
     p.add_argument("--modes", nargs="+", choices=("grouped", "single", "process"),
                    default=["grouped", "single", "process"])  # fmt: skip
+    p.add_argument("--sizes", nargs="+", choices=("160x120", "640x480"),
+                   default=["160x120", "640x480"], help="cloud sizes")  # fmt: skip
     p.add_argument("--seconds", type=float, default=16.0, help="run time per case (s)")
     p.add_argument("--warmup", type=float, default=6.0, help="not measured at the start (s)")
     p.add_argument("--quick", action="store_true", help="only the four mode × cloud cases")
