@@ -25,6 +25,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2, PointField
+from visualization_msgs.msg import MarkerArray
 
 from hrc_interfaces.msg import AvoidanceStatus
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
@@ -54,10 +55,12 @@ class Probe(Node):
         self.commands: list[tuple[float, JointState]] = []
         self.models: list[tuple[float, HumanModelMsg]] = []
         self.joint_states: list[tuple[float, JointState]] = []
+        self.arm_markers: list[tuple[float, MarkerArray]] = []
         for topic, typ, sink in (("/hrc/status", AvoidanceStatus, self.status),
                                  ("/hrc/joint_command", JointState, self.commands),
                                  ("/hrc/human_model", HumanModelMsg, self.models),
-                                 ("/joint_states", JointState, self.joint_states)):  # fmt: skip
+                                 ("/joint_states", JointState, self.joint_states),
+                                 ("/hrc/markers/arm", MarkerArray, self.arm_markers)):  # fmt: skip
             self.create_subscription(typ, topic, self._keep(sink), rel)
         self.pub_cloud = self.create_publisher(
             PointCloud2, "/camera/camera/depth/color/points", QoSProfile(depth=2)
@@ -149,6 +152,10 @@ def test_a_perception_dropout_stops_the_arm_within_100_ms_of_max_model_age_and_i
     assert g.spin_until(lambda: len(_running(p.status)) > 30, 30.0), "never started moving"
     moving = [m for _, m in p.commands[-5:]]
     assert max(np.abs(m.velocity).max() for m in moving) > 0.02
+    # The arm's capsules are drawn every step: a cylinder and two end spheres per capsule.
+    markers = p.arm_markers[-1][1].markers
+    assert len(markers) > 0 and len(markers) % 3 == 0
+    assert {m.header.frame_id for m in markers} == {"elfin_base_link"}
     g.ex.remove_node(g.perception)  # perception stops: no more human models
     n_before = len(p.status)
     assert g.spin_until(lambda: any(s.mode == "stopped" for _, s in p.status[n_before:]), 5.0), (
