@@ -189,6 +189,7 @@ def _bad_clouds() -> list[PointCloud2]:
     short = PointCloud2(height=4, width=4, point_step=16, row_step=64, data=b"\x00" * 10,
                         fields=[PointField(name=c, offset=4 * i, datatype=7, count=1)
                                 for i, c in enumerate("xyz")])  # fmt: skip
+    short.header.stamp = sec_to_stamp(time.time())  # fresh, or it is skipped as stale
     return [nan_cloud, no_z, short]
 
 

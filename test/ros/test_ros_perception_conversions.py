@@ -221,3 +221,15 @@ def test_human_markers_draw_every_sphere_and_plane_after_a_delete_all():
     (plane,) = [m for m in arr.markers if m.type == Marker.CUBE]
     p = np.array([plane.pose.position.x, plane.pose.position.y, plane.pose.position.z])
     assert model.planes[0].signed_distance(p) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_the_header_stamp_is_read_from_cdr_bytes_without_decoding():
+    from hrc_perception.ros.conversions import cdr_header_stamp
+    from hrc_perception.ros.errors import PointCloudMessageError
+    from rclpy.serialization import serialize_message
+
+    msg = arrays_to_pointcloud2(np.zeros((2, 3, 3), np.float32), frame_id="c",
+                                stamp=sec_to_stamp(1_700_000_000.25))  # fmt: skip
+    assert cdr_header_stamp(serialize_message(msg)) == pytest.approx(1_700_000_000.25, abs=1e-9)
+    with pytest.raises(PointCloudMessageError, match="not a CDR message"):
+        cdr_header_stamp(b"\x01\x02")

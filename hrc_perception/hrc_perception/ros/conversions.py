@@ -27,6 +27,7 @@ from hrc_perception.ros.errors import HumanModelMessageError, PointCloudMessageE
 
 __all__ = [
     "arrays_to_pointcloud2",
+    "cdr_header_stamp",
     "cloud_from_msg",
     "cloud_to_msg",
     "human_markers",
@@ -56,6 +57,22 @@ def sec_to_stamp(t: float) -> Time:
     if ns >= 1_000_000_000:
         sec, ns = sec + 1, ns - 1_000_000_000
     return Time(sec=sec, nanosec=ns)
+
+
+def cdr_header_stamp(data: bytes | memoryview) -> float:
+    """Header stamp (s) of a CDR-serialized message whose first field is a std_msgs/Header.
+
+    XCDR1: a 4-byte encapsulation header (byte 1: 0x01 little endian, 0x00 big), then the
+    stamp as int32 sec, uint32 nanosec at bytes 4..12 — read without deserializing.
+
+    Raises:
+        PointCloudMessageError: too short or not CDR.
+    """
+    if len(data) < 12 or data[0] != 0 or data[1] not in (0, 1):
+        raise PointCloudMessageError(f"not a CDR message ({len(data)} bytes)")
+    order = "little" if data[1] == 1 else "big"
+    sec = int.from_bytes(data[4:8], order, signed=True)
+    return sec + int.from_bytes(data[8:12], order) * 1e-9
 
 
 def _field_map(msg: PointCloud2) -> dict[str, PointField]:

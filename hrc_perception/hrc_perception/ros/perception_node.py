@@ -13,6 +13,7 @@ from typing import Any
 
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
@@ -21,19 +22,21 @@ from hrc_perception.config import PerceptionConfig, load_config
 from hrc_perception.errors import PerceptionError
 from hrc_perception.pipeline import Perception
 from hrc_perception.ros.conversions import (
+    cdr_header_stamp,
     cloud_from_msg,
     human_markers,
     human_model_to_msg,
-    stamp_to_sec,
 )
 from hrc_perception.ros.errors import MessageError, ParameterError
-from hrc_perception.ros.params import Param, declare_params
+from hrc_perception.ros.params import Param, declare_params, positive
 from hrc_perception.ros.spin import run_node
 
 PARAMS = (
     Param("config", "", "Perception preset name or YAML path (empty: built-in defaults).",
           read_only=True),
     Param("markers", True, "Publish MarkerArray /hrc/markers/human."),
+    Param("max_frame_age", 0.1, "Skip camera frames already older than this on arrival (s): "
+          "their model would be stale; skipping them drains a backlog at once.", positive),
 )  # fmt: skip
 
 
@@ -48,20 +51,36 @@ class PerceptionNode(Node):
         except PerceptionError as exc:
             raise ParameterError(self.get_name(), [f"config: {exc}"]) from None
         self.perception = Perception(cfg)
-        self.frames = self.dropped = 0
+        self.frames = self.dropped = self.stale = 0
         qos = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
                          durability=qos_profile_sensor_data.durability)  # fmt: skip
+        # Raw: the stamp is read from the CDR bytes, and a stale 5 MB frame is never decoded.
         self.create_subscription(
-            PointCloud2, "/camera/camera/depth/color/points", self._on_cloud, qos
+            PointCloud2, "/camera/camera/depth/color/points", self._on_raw, qos, raw=True
         )
         self.pub_model = self.create_publisher(HumanModelMsg, "/hrc/human_model", 2)
         self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/human", 1)
         self.get_logger().info(f"perception with config {cfg.source!r}, base {cfg.base_frame}")
 
-    def _on_cloud(self, msg: PointCloud2) -> None:
+    def _on_raw(self, data: bytes) -> None:
         t0 = time.perf_counter()
-        # Camera stamp → this callback: DDS transport plus the wait for this executor.
-        transport = self.get_clock().now().nanoseconds * 1e-9 - stamp_to_sec(msg.header.stamp)
+        now = self.get_clock().now().nanoseconds * 1e-9
+        try:
+            stamp = cdr_header_stamp(data)
+        except MessageError as exc:
+            self.dropped += 1
+            self.get_logger().warning(f"dropped frame: {exc}", throttle_duration_sec=1.0)
+            return
+        if now - stamp > self.get_parameter("max_frame_age").value:
+            self.stale += 1
+            self.get_logger().warning(
+                f"skipped frames older than max_frame_age ({self.stale} so far, this one "
+                f"{(now - stamp) * 1e3:.0f} ms)", throttle_duration_sec=1.0)  # fmt: skip
+            return
+        self._on_cloud(deserialize_message(data, PointCloud2), t0, now - stamp)
+
+    def _on_cloud(self, msg: PointCloud2, t0: float, transport: float) -> None:
+        """One fresh frame; ``transport``: camera stamp → this callback (DDS + executor wait)."""
         try:
             cloud = cloud_from_msg(msg)
             model = self.perception.process(cloud)
