@@ -55,6 +55,7 @@ from numpy.typing import NDArray
 from hrc_sim.arm import ArmLimits, DelayedArm, ServoMismatch
 from hrc_sim.errors import SimError
 from hrc_sim.runner import (
+    OFFLINE_PARAMS,
     Observer,
     RunResult,
     arm_limits,
@@ -67,12 +68,12 @@ __all__ = [
     "CASES",
     "InvalidMismatch",
     "Mismatch",
-    "PaddedController",
     "build_controller",
     "case_by_name",
     "explain_closest",
     "run_case",
     "sweep",
+    "variant",
     "velocity_error_observer",
 ]
 
@@ -307,7 +308,8 @@ def sweep(
     """Every (controller, speed, case) cell: medians over ``seeds`` for random cases.
 
     Deterministic cases run once (seed 0). ``variants`` maps extra labels to factories
-    ``(scenario, robot) -> controller`` (e.g. a fix prototype), run beside ``controllers``.
+    ``(scenario, robot) -> controller`` (e.g. :func:`variant` with other parameters), run
+    beside ``controllers``.
     """
     from hrc_kinematics import load_robot
 
@@ -345,69 +347,35 @@ def sweep(
     return rows
 
 
-def build_controller(scenario: Scenario, name: str, robot: Any) -> Controller:
-    """The registered controller ``name`` set up exactly as :func:`run_scenario` does."""
-    params = dict(scenario.controllers.get(name, {}))
+def variant(name: str, overrides: dict[str, Any]) -> VariantFactory:
+    """A ``sweep`` variant: controller ``name`` with ``overrides`` over the scenario's params."""
+
+    def factory(scenario: Scenario, robot: Any) -> Controller:
+        return build_controller(scenario, name, robot, overrides)
+
+    return factory
+
+
+def build_controller(
+    scenario: Scenario,
+    name: str,
+    robot: Any,
+    overrides: dict[str, Any] | None = None,
+) -> Controller:
+    """The registered controller ``name`` set up exactly as :func:`run_scenario` does.
+
+    ``overrides`` are parameters applied over the scenario's (e.g. a variant of the bench:
+    ``{"measured_feedback": True}``).
+    """
+    params = {
+        **OFFLINE_PARAMS.get(name, {}),
+        **scenario.controllers.get(name, {}),
+        **(overrides or {}),
+    }
     params["joint_limits"] = arm_limits(robot, scenario)
     return make_controller(
         name, robot, params, period=scenario.period_s, delay_samples=scenario.delay_samples
     )
-
-
-class PaddedController:
-    """Fix prototype: grow every sphere by what the controller does not model, then delegate.
-
-    Each sphere the wrapped controller sees gets the radius
-    ``r + margin + arm_s·v_arm + obstacle_s·‖v̂_i‖``: ``v_arm`` is the fastest capsule
-    end-point speed of the last command (the arm trails its commands by the unmodelled
-    delay and servo lag, ≈ v_arm·(ΔT + τ_s)), ``‖v̂_i‖`` the sphere's estimated speed (the
-    obstacle covers ‖v‖·ΔT more than predicted, plus the velocity error over the
-    prediction). The same form as the ISO/TS 15066 separation distance
-    ``v_h·(T_r + T_s) + v_r·T_r + C``. Metrics still use the true spheres.
-
-    Attributes:
-        name: ``<inner>+pad``; period: the inner controller's period.
-        inner: the wrapped controller.
-    """
-
-    def __init__(
-        self,
-        inner: Controller,
-        robot: Any,
-        *,
-        arm_s: float,
-        obstacle_s: float,
-        margin_m: float = 0.0,
-    ) -> None:
-        for f, v in (("arm_s", arm_s), ("obstacle_s", obstacle_s), ("margin_m", margin_m)):
-            if not (math.isfinite(v) and v >= 0):
-                raise InvalidMismatch(f, v, "must be finite and ≥ 0")
-        self.inner = inner
-        self.robot = robot
-        self.name = f"{inner.name}+pad"
-        self.period = inner.period
-        self.arm_s, self.obstacle_s, self.margin_m = arm_s, obstacle_s, margin_m
-        self._q_last: FloatArray = np.zeros(0)
-        self._v_arm = 0.0
-
-    def reset(self, state: ArmState) -> None:
-        """Reset the inner controller; the arm is taken to be at rest."""
-        self.inner.reset(state)
-        self._q_last = np.array(state.q, dtype=float)
-        self._v_arm = 0.0
-
-    def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
-        """Pad the spheres, step the inner controller, remember the arm's command speed."""
-        if obstacles.n_spheres:
-            speed = np.linalg.norm(np.asarray(obstacles.velocities, dtype=float), axis=1)
-            pad = self.margin_m + self.arm_s * self._v_arm + self.obstacle_s * speed
-            obstacles = dataclasses.replace(obstacles, radii=obstacles.radii + pad)
-        cmd = self.inner.step(state, obstacles, reference)
-        a = self.robot.capsule_segments(self._q_last)
-        b = self.robot.capsule_segments(cmd.q)
-        self._v_arm = float(np.max(np.linalg.norm(b - a, axis=-1))) / self.period
-        self._q_last = np.array(cmd.q, dtype=float)
-        return cmd
 
 
 class _Recording:

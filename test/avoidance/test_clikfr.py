@@ -290,7 +290,10 @@ def test_fused_kernel_equals_the_numpy_reference_at_random_states(elfin, seed):
         CLIKFRParams(limit_mode="scale", obstacle_velocity="thesis", delay_compensation=False),
         CLIKFRParams.from_mapping(THESIS_PRESET),
         CLIKFRParams(obstacle_velocity="ignore", row_form="equality", functional_redundancy=False),
-    )[seed % 4]
+        # a reading that stays at q while the commands move: measured offset, reference
+        # shift and the separation pad in the activation distance all active
+        CLIKFRParams(measured_feedback=True, pad_time_s=0.1, pad_velocity_error=0.2),
+    )[seed % 5]
     ctrls = [
         CLIKFR(
             elfin, params, period=1 / 30, delay_samples=2, max_spheres=8, max_planes=1, backend=b
@@ -337,3 +340,63 @@ def test_pose_feedback_is_capped_so_a_far_reference_cannot_outweigh_the_safety_r
             ctrl.reset(state)
             ctrl.step(state, HumanModel(), hold)
             assert np.linalg.norm(ctrl.b[:3]) == pytest.approx(expect, rel=1e-6)
+
+
+def test_the_separation_pad_widens_the_activation_by_arm_and_sphere_speed(elfin):
+    from hrc_avoidance.separation import SeparationPad
+
+    q = np.array([0.3, -0.5, 1.2, 0.1, 0.8, 0.0])
+    tool = elfin.fk(q)[:3, 3]
+    v = np.array([[-1.0, 0.0, 0.0]])
+    ctx = context(elfin, q, tool[None] + [0.25, 0.0, 0.0], np.array([0.05]), v)
+    ctx.dq_prev = np.array([0.5, 0.2, -0.3, 0.0, 0.4, 0.0])
+    kw = dict(
+        center_distance_m=0.0,
+        clearance_m=0.03,
+        gain=1.0,
+        alpha=40.0,
+        margin_m=0.05,
+        horizon_s=0.5,
+        weight=100.0,
+        velocity_term="correct",
+    )
+    rows = []
+    for pad in (None, SeparationPad(0.0, 0.1, 0.2)):
+        blk = SphereRows(1, len(elfin.capsules), pad=pad, prediction_time_s=0.1, **kw)
+        A, b = np.zeros((blk.size, 6)), np.zeros(blk.size)
+        w, act = np.zeros(blk.size), np.zeros(blk.size)
+        blk.fill(ctx, A, b, w, act)
+        rows.append((A, act))
+    (A, act0), (_, act1) = rows
+    # Invert the sigmoid for the activation distance of every row: the pad adds exactly
+    # t_u·‖J_p q̇‖ + (t_u + ε·t_p)·‖ċ‖ (the arm speed at the critical point).
+    st = elfin.state(q)
+    seg = st.capsule_segments
+    cs = capsule_sphere(seg[:, 0], seg[:, 1], st.capsule_radii, ctx.centers, ctx.sphere_radii)
+    links = np.array([c.link for c in elfin.capsules])
+    pts = cs.point_on_axis[:, 0]
+    speed = np.linalg.norm(st.point_jacobians(links, pts) @ ctx.dq_prev, axis=1)
+    delta = cs.distance[:, 0] + st.capsule_radii + 0.05
+    act_dist = [delta / (1.0 + np.log(1.0 / a - 1.0) / 40.0) for a in (act0, act1)]
+    expected = 0.1 * speed + (0.1 + 0.2 * 0.1) * 1.0
+    ok = (np.minimum(act0, act1) > 1e-20) & (np.maximum(act0, act1) < 1.0 - 1e-6)
+    assert ok.any()  # rows off the sigmoid's clipped tails
+    np.testing.assert_allclose((act_dist[1] - act_dist[0])[ok], expected[ok], rtol=1e-5)
+    assert np.all(act1 >= act0) and np.any(act1 > act0)
+
+
+def test_sync_sets_the_command_memory_and_checks_its_input(elfin):
+    q0 = np.array([0.3, -0.5, 1.2, 0.1, 0.8, 0.0])
+    ctrl = make_controller("clikfr", elfin, {}, period=1 / 30, delay_samples=2)
+    ref = LinePoseReference(elfin.fk(q0), elfin.fk(q0 + 0.2), 2.0)
+    st = ArmState(q0, np.zeros(6), 0.0)
+    ctrl.reset(st)
+    q1, dq1 = q0 + 0.05, np.full(6, 0.2)
+    ctrl.sync(q1, dq1)
+    cmd = ctrl.step(st, HumanModel(), ref)  # integrates from q1, accelerates from dq1
+    np.testing.assert_allclose(cmd.q, q1 + cmd.dq / 30, atol=1e-12)
+    assert np.all(np.abs(cmd.dq - dq1) <= elfin.limits.acceleration / 30 + 1e-12)
+    with pytest.raises(InvalidParameter, match="sync"):
+        ctrl.sync(np.zeros(5), np.zeros(6))
+    with pytest.raises(InvalidParameter, match="non-finite"):
+        ctrl.sync(np.full(6, np.nan), np.zeros(6))

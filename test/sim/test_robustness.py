@@ -12,15 +12,15 @@ from hrc_sim.robustness import (
     CASES,
     InvalidMismatch,
     Mismatch,
-    PaddedController,
     build_controller,
     case_by_name,
     explain_closest,
     run_case,
     sweep,
+    variant,
     velocity_error_observer,
 )
-from hrc_sim.runner import run_scenario
+from hrc_sim.runner import between_samples_min_distance, run_scenario
 from hrc_sim.scenarios import load_scenario
 
 from hrc_kinematics import load_robot
@@ -268,52 +268,22 @@ def test_the_sweep_runs_nmpc_in_every_case_without_limit_violations(headon):
     assert all(r["limit_violations"] == 0 and r["runs"] == 1 for r in rows)
 
 
-class Recording:
-    """A real controller that also keeps the obstacles it was given."""
-
-    def __init__(self, inner):
-        self.inner, self.name, self.period = inner, inner.name, inner.period
-        self.seen = []
-
-    def reset(self, state):
-        self.inner.reset(state)
-
-    def step(self, state, obstacles, reference):
-        self.seen.append(obstacles)
-        return self.inner.step(state, obstacles, reference)
-
-
-def test_padded_controller_grows_spheres_by_arm_and_obstacle_speed(headon):
+def test_under_the_combined_mismatch_at_1000_mm_s_both_controllers_keep_separation(headon):
+    """True delay 3, 50 ms lag, joint noise, velocity −20 % + noise; controllers assume 2."""
     scn, robot = headon
-    inner = Recording(build_controller(scn, "none", robot))
-    pad = PaddedController(inner, robot, arm_s=0.1, obstacle_s=0.2, margin_m=0.01)
-    run = run_scenario(scn, pad, robot=robot, max_time_s=0.5)
-    obs = scn.obstacles_at(0.0)
-    q = run.q  # τ_d = 2 (3.20): the command issued at step k is the actual sample k + 3
-    for k in (0, 5, 10):
-        if k == 0:
-            v_arm = 0.0
-        else:
-            # step k pads with the speed between the commands of steps k − 2 and k − 1
-            a, b = robot.capsule_segments(q[k + 1]), robot.capsule_segments(q[k + 2])
-            v_arm = np.max(np.linalg.norm(b - a, axis=-1)) / scn.period_s
-        expected = obs.radii + 0.01 + 0.1 * v_arm + 0.2 * 1.0  # sphere at 1 m/s
-        np.testing.assert_allclose(inner.seen[k].radii, expected, rtol=1e-9)
-    assert run.metrics.controller == "none+pad"
+    for name in ("clikfr", "nmpc"):
+        run = run_case(scn, name, case_by_name("combined"), seed=0, robot=robot)
+        m = run.metrics
+        assert between_samples_min_distance(run, 5) >= 0.0, name
+        assert m.reached and m.limit_violations == 0, name
 
 
-def test_padding_makes_clikfr_keep_more_separation(headon):
+def test_variants_run_a_controller_with_other_parameters(headon):
     scn, robot = headon
-    plain = run_case(scn, "clikfr", Mismatch(), robot=robot)
-    padded = run_case(
-        scn,
-        PaddedController(build_controller(scn, "clikfr", robot), robot, arm_s=0.1, obstacle_s=0.1),
-        Mismatch(),
-        robot=robot,
-    )
-    assert padded.metrics.min_distance_m > plain.metrics.min_distance_m + 0.03
-    with pytest.raises(InvalidMismatch, match="arm_s"):
-        PaddedController(build_controller(scn, "none", robot), robot, arm_s=-1, obstacle_s=0)
+    ctrl = variant("nmpc", {"pad_time_s": 0.0, "pad_velocity_error": 0.0})(scn, robot)
+    assert ctrl.params.pad_time_s == 0.0 and ctrl.params.budget_clock == "thread"
+    plain = build_controller(scn, "nmpc", robot)
+    assert plain.params.pad_time_s > 0.0  # the scenario's defaults: the pad is on
 
 
 def test_explain_closest_puts_the_lost_separation_on_the_arm_under_lag_and_nowhere_nominally(

@@ -67,7 +67,13 @@ F_T_REF = 23  # reference sample time (s)
 F_DT_PRED = 24  # obstacle prediction offset t_eval − stamp (s)
 F_FB_SPEED = 25  # cap on ‖K_p e_p‖ (0 = none)
 F_FB_RATE = 26  # cap on ‖K_o e_o‖ (0 = none)
-F_SIZE = 27
+F_PAD_TIME = 27  # t_u of the separation pad in the activation distance (s)
+F_PAD_EPS = 28  # ε of the pad (relative obstacle-velocity error)
+F_PAD_TPRED = 29  # prediction time t_p of the pad (s)
+F_SHIFT_ON = 30  # 1: shift the reference by (Δp, ΔR) below (measured offset, smith.py)
+F_SHIFT_P = 31  # Δp (3)
+F_SHIFT_R = 34  # ΔR (9, row-major)
+F_SIZE = 43
 # ip indices
 I_VEL_TERM = 0  # 0 correct, 1 thesis, 2 ignore
 I_LIMIT_MODE = 1  # 0 box, 1 scale, 2 clip
@@ -203,6 +209,22 @@ def _point_row(axes_w, origins_w, link, px, py, pz, nx, ny, nz, A, r):  # pragma
 
 
 @njit(cache=True, nogil=True)
+def _point_speed(axes_w, origins_w, link, px, py, pz, dq):  # pragma: no cover - compiled
+    """‖J_p q̇‖ for the point p rigid on frame ``link`` (thesis 4.8)."""
+    n = axes_w.shape[0]
+    vx, vy, vz = 0.0, 0.0, 0.0
+    for i in range(min(link, n)):
+        zx, zy, zz = axes_w[i, 0], axes_w[i, 1], axes_w[i, 2]
+        dx = px - origins_w[i, 0]
+        dy = py - origins_w[i, 1]
+        dz = pz - origins_w[i, 2]
+        vx += dq[i] * (zy * dz - zz * dy)
+        vy += dq[i] * (zz * dx - zx * dz)
+        vz += dq[i] * (zx * dy - zy * dx)
+    return math.sqrt(vx * vx + vy * vy + vz * vz)
+
+
+@njit(cache=True, nogil=True)
 def _braking(dist, a, T):  # pragma: no cover - compiled
     x = max(dist, 0.0)
     return a * (-T + math.sqrt(T * T + 2.0 * x / a))
@@ -315,6 +337,11 @@ def step_kernel(
                 adq += A[r, c] * dq_prev[c]
             closing = max(0.0, -(adq - n_cdot))
             activation = d_s + fp[F_MARGIN] + fp[F_HORIZON] * closing
+            if fp[F_PAD_TIME] > 0.0 or fp[F_PAD_EPS] > 0.0:  # separation pad (SphereRows)
+                va = _point_speed(axes_w, origins_w, cap_links[j], px, py, pz, dq_prev)
+                vo = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+                t_u = fp[F_PAD_TIME]
+                activation += t_u * va + (t_u + fp[F_PAD_EPS] * fp[F_PAD_TPRED]) * vo
             sig = _sigmoid(delta, activation, fp[F_SPH_ALPHA])
             act[r] = sig
             w[r] = weight * sig
@@ -378,6 +405,16 @@ def step_kernel(
                 pose[i, j] = refp[4 * i + j]
         for i in range(6):
             twist[i] = refp[16 + i]
+    if fp[F_SHIFT_ON] > 0.5:  # p_d + Δp, ΔR·R_d (smith.reference_shift)
+        Rd = pose[:3, :3].copy()
+        for i in range(3):
+            pose[i, 3] += fp[F_SHIFT_P + i]
+            for j in range(3):
+                pose[i, j] = (
+                    fp[F_SHIFT_R + 3 * i] * Rd[0, j]
+                    + fp[F_SHIFT_R + 3 * i + 1] * Rd[1, j]
+                    + fp[F_SHIFT_R + 3 * i + 2] * Rd[2, j]
+                )
     tool = frames[n + 1]
     Rerr = np.empty((3, 3))
     for i in range(3):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,8 @@ from hrc_avoidance.clikfr.rows import (
 from hrc_avoidance.clikfr.solve import solve_weighted_dls
 from hrc_avoidance.errors import InvalidParameter
 from hrc_avoidance.interface import ArmState, Command, Mode, Reference
+from hrc_avoidance.separation import SeparationPad
+from hrc_avoidance.smith import MeasuredOffset, reference_shift
 
 __all__ = ["CLIKFR"]
 
@@ -33,7 +36,11 @@ class CLIKFR:
        ``delay_compensation`` ``q_e`` is the last command and ``t_e = t + τ_d·T``: the arm
        follows commands exactly ``τ_d`` periods late (3.20), so the last command *is* where
        the arm will be when this one lands. Without it (thesis) ``q_e`` is the measured,
-       delayed ``q`` and ``t_e = t``.
+       delayed ``q`` and ``t_e = t``. With ``measured_feedback`` (and delay compensation)
+       ``q_e`` is the last command plus the filtered offset between the measured joints
+       and the command the model says the arm has reached (Smith predictor,
+       :mod:`hrc_avoidance.smith`): a servo lag or an unknown extra delay is seen; zero
+       for an exact arm.
     2. Fill the safety rows (spheres, planes, joint limits); if the summed sphere and plane
        activation exceeds ``w_t`` drop the orientation rows (4.51–4.53), else keep the full
        pose (4.50).
@@ -41,7 +48,8 @@ class CLIKFR:
        With ``limit_mode="box"`` the solve itself keeps q̇ inside this period's velocity and
        acceleration box (4.58–4.59).
     4. Integrate ``q = q_e + q̇·T`` (Euler) and clip per joint (4.57–4.59, with a braking
-       bound at the position limits).
+       bound at the position limits); with a measured offset d̂ the command sent is
+       ``q − d̂`` (what puts the actual arm at q).
 
     ``backend="numba"`` (default) runs steps 1–4 in one compiled call
     (:mod:`~hrc_avoidance.clikfr._step_kernel`, ~20 µs on elfin5 with 8 spheres + a plane);
@@ -54,6 +62,7 @@ class CLIKFR:
         period: T (s).
         delay_samples: τ_d the controller compensates (the arm's delay).
         params: the parameters.
+        measured_offset: the Smith-predictor correction (None when off).
     """
 
     name = "clikfr"
@@ -108,6 +117,8 @@ class CLIKFR:
             weight=p.safety_weight,
             velocity_term=p.obstacle_velocity,
             one_sided=one_sided,
+            pad=SeparationPad(0.0, p.pad_time_s, p.pad_velocity_error),
+            prediction_time_s=(self.delay_samples + 1) * self.period,
         )
         self.plane_rows = PlaneRows(
             max_planes,
@@ -148,6 +159,12 @@ class CLIKFR:
         self.row_names = tuple(nm for blk in blocks for nm in blk.names)
         self._q_cmd = np.zeros(n)
         self._dq_cmd = np.zeros(n)
+        self.measured_offset: MeasuredOffset | None = None
+        self._shift: tuple[np.ndarray, np.ndarray] | None = None  # reference shift (smith)
+        if p.measured_feedback and p.delay_compensation:
+            self.measured_offset = MeasuredOffset(
+                n, self.delay_samples, self.period, p.feedback_filter_s
+            )
         if backend not in ("numba", "numpy"):
             raise InvalidParameter("backend", backend, "must be 'numba' or 'numpy'")
         self.fused = backend == "numba" and self._fused_setup(robot)
@@ -157,6 +174,28 @@ class CLIKFR:
         """Start from the measured state at rest (clears the command memory)."""
         self._q_cmd = np.array(state.q, dtype=float)
         self._dq_cmd = np.zeros_like(self._q_cmd)
+        if self.measured_offset is not None:
+            self.measured_offset.reset(self._q_cmd)
+
+    def sync(self, q_cmd: np.ndarray, dq_cmd: np.ndarray) -> None:
+        """Set the command memory: the next step integrates from ``q_cmd`` at ``dq_cmd``.
+
+        For a caller that owns the prediction (the NMPC's fallback rollout): the next step
+        evaluates at ``q_cmd`` (plus the measured offset, if that is on; the offset's
+        command history is not changed) with ``dq_cmd`` as the previous velocity for the
+        acceleration limit.
+
+        Raises:
+            InvalidParameter: wrong shape or non-finite values.
+        """
+        q = np.array(q_cmd, dtype=np.float64).reshape(-1)
+        dq = np.array(dq_cmd, dtype=np.float64).reshape(-1)
+        n = self._q_cmd.shape[0]
+        if q.shape != (n,) or dq.shape != (n,):
+            raise InvalidParameter("sync", (q.shape, dq.shape), f"q_cmd and dq_cmd must be ({n},)")
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+            raise InvalidParameter("sync", (q, dq), "non-finite command memory")
+        self._q_cmd, self._dq_cmd = q, dq
 
     # Private methods.
 
@@ -236,6 +275,9 @@ class CLIKFR:
         fp[sk.F_TOL] = 1e-9
         fp[sk.F_FB_SPEED] = p.feedback_speed_m_s
         fp[sk.F_FB_RATE] = p.feedback_rate_rad_s
+        fp[sk.F_PAD_TIME] = p.pad_time_s
+        fp[sk.F_PAD_EPS] = p.pad_velocity_error
+        fp[sk.F_PAD_TPRED] = (self.delay_samples + 1) * self.period
         self._fp = fp
         ip = np.zeros(sk.I_SIZE, dtype=np.int64)
         ip[sk.I_VEL_TERM] = ("correct", "thesis", "ignore").index(p.obstacle_velocity.value)
@@ -305,6 +347,12 @@ class CLIKFR:
         fp, ip = self._fp, self._ip
         if reference is not self._ref_src:
             self._use_reference(reference)
+        if self._shift is None:
+            fp[sk.F_SHIFT_ON] = 0.0
+        else:
+            fp[sk.F_SHIFT_ON] = 1.0
+            fp[sk.F_SHIFT_P : sk.F_SHIFT_P + 3] = self._shift[0]
+            fp[sk.F_SHIFT_R : sk.F_SHIFT_R + 9] = self._shift[1].ravel()
         if ip[sk.I_REF_MODE] == 1:
             fp[sk.F_T_REF] = t_eval
         else:
@@ -373,16 +421,40 @@ class CLIKFR:
     def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
         """One period: measured state + obstacles + reference → next joint command."""
         p, T = self.params, self.period
+        offset = None
         if p.delay_compensation:
             q_e, dq_prev = self._q_cmd, self._dq_cmd
             t_eval = state.t + self.delay_samples * T
+            if self.measured_offset is not None:
+                d = self.measured_offset.update(state.q)
+                if np.any(d):
+                    offset, q_e = d, np.ascontiguousarray(q_e + d)
+                    if not p.feedback_tracking:
+                        fk = self.robot.fk
+                        self._shift = reference_shift(fk(q_e), fk(self._q_cmd))
         else:
             q_e = np.ascontiguousarray(state.q, dtype=np.float64)
             dq_prev = np.ascontiguousarray(state.dq, dtype=np.float64)
             t_eval = state.t
+        q_last = self._q_cmd
         if self.fused:
-            return self._step_fused(q_e, dq_prev, t_eval, obstacles, reference)
-        return self._step_numpy(q_e, dq_prev, t_eval, obstacles, reference)
+            cmd = self._step_fused(q_e, dq_prev, t_eval, obstacles, reference)
+        else:
+            cmd = self._step_numpy(q_e, dq_prev, t_eval, obstacles, reference)
+        self._shift = None
+        if offset is not None:  # the command that puts the actual arm at q_e + q̇·T
+            u = np.clip(self._q_cmd - offset, self._lower, self._upper)
+            self._q_cmd = u
+            self._dq_cmd = (u - q_last) / T
+            cmd = dataclasses.replace(
+                cmd,
+                q=u.copy(),
+                dq=self._dq_cmd.copy(),
+                info={**cmd.info, "measured_offset": offset.copy()},
+            )
+        if self.measured_offset is not None:
+            self.measured_offset.record(self._q_cmd)
+        return cmd
 
     def _step_numpy(
         self,
@@ -395,6 +467,11 @@ class CLIKFR:
         """The reference implementation: row classes + numpy solve + numpy limits."""
         p, T = self.params, self.period
         ctx = self._context(q_e, t_eval, obstacles, reference, dq_prev)
+        if self._shift is not None:
+            pose = np.array(ctx.pose_des, dtype=float)
+            pose[:3, 3] += self._shift[0]
+            pose[:3, :3] = self._shift[1] @ pose[:3, :3]
+            ctx.pose_des = pose
         A, b, w, act = self.A, self.b, self.w, self.act
         for blk, sl in zip(self._blocks[1:], self._slices[1:], strict=True):
             blk.fill(ctx, A[sl], b[sl], w[sl], act[sl])

@@ -60,6 +60,11 @@ class CLIKFRParams:
         activation_margin_m: the sigmoid is centred at ``d_s + margin + horizon·v_close``
             instead of ``d_s`` (thesis: margin 0, horizon 0).
         activation_horizon_s: widening of the activation distance per m/s of closing speed.
+        pad_time_s: t_u of the speed-dependent separation (:mod:`hrc_avoidance.separation`,
+            ISO/TS 15066's protective distance as model) added to the activation distance:
+            ``t_u·‖J_p q̇_prev‖ + (t_u + ε·t_p)·‖ĉ‖`` with the critical point's speed, the
+            sphere's estimated speed and the prediction time ``t_p = (τ_d + 1)·T``.
+        pad_velocity_error: ε of that pad (relative obstacle-velocity error).
         safety_weight: ρ, row weight = ρ·w (thesis: 1). ρ ≫ 1 makes safety rows dominate
             the tracking rows when both are active.
         obstacle_velocity: how ċ enters the sphere row.
@@ -84,6 +89,16 @@ class CLIKFRParams:
         delay_compensation: evaluate kinematics at the last command (where the arm will be
             when the new command lands) and obstacles predicted τ_d periods ahead; off =
             thesis: kinematics and integration from the measured, delayed joints.
+        measured_feedback: with delay compensation, correct that prediction by the filtered
+            offset between the measured joints and the command the model says the arm has
+            reached (Smith predictor, :mod:`hrc_avoidance.smith`): kinematics at
+            ``q_cmd + d̂``, command ``q_cmd + q̇·T``. Zero for an exact arm (identical
+            commands). Off by default: ±15 mm either way on the head-on mismatch sweep
+            and a longer normalized time (``hrc bench robustness``, ``clikfr+smith``).
+        feedback_filter_s: τ_f of the first-order filter on that offset (s); 0 = raw.
+        feedback_tracking: let the pose rows see the offset too (classic Smith predictor);
+            False = the reference is shifted by the offset's effect on the tool, so only the
+            safety rows see it (:mod:`hrc_avoidance.smith`).
         limit_mode: "box" solves inside this period's velocity/acceleration box (4.58–4.59)
             so unsaturated joints compensate; "scale" shrinks the velocity change as a whole
             (direction kept); "clip" is the thesis's per-joint clip only. All three end with
@@ -102,6 +117,8 @@ class CLIKFRParams:
     sphere_alpha: float = 40.0
     activation_margin_m: float = 0.05
     activation_horizon_s: float = 0.5
+    pad_time_s: float = 0.0
+    pad_velocity_error: float = 0.0
     safety_weight: float = 100.0
     obstacle_velocity: ObstacleVelocityTerm = ObstacleVelocityTerm.CORRECT
     row_form: RowForm = RowForm.INEQUALITY
@@ -117,6 +134,9 @@ class CLIKFRParams:
     max_passes: int = 8
     functional_redundancy: bool = True
     delay_compensation: bool = True
+    measured_feedback: bool = False
+    feedback_filter_s: float = 0.0
+    feedback_tracking: bool = False
     limit_mode: str = "box"
 
     def __post_init__(self) -> None:
@@ -128,6 +148,9 @@ class CLIKFRParams:
             "sphere_clearance_m",
             "activation_margin_m",
             "activation_horizon_s",
+            "pad_time_s",
+            "pad_velocity_error",
+            "feedback_filter_s",
             "plane_center_distance_m",
             "plane_clearance_m",
             "joint_margin_rad",
@@ -173,7 +196,13 @@ class CLIKFRParams:
             raise InvalidParameter(
                 "limit_mode", self.limit_mode, "must be 'box', 'scale' or 'clip'"
             )
-        for name in ("feedforward", "functional_redundancy", "delay_compensation"):
+        for name in (
+            "feedforward",
+            "functional_redundancy",
+            "delay_compensation",
+            "measured_feedback",
+            "feedback_tracking",
+        ):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidParameter(name, getattr(self, name), "must be true or false")
 
@@ -234,6 +263,8 @@ THESIS_PRESET: dict[str, Any] = {
     "sphere_alpha": 40.0,
     "activation_margin_m": 0.0,
     "activation_horizon_s": 0.0,
+    "pad_time_s": 0.0,
+    "pad_velocity_error": 0.0,
     "safety_weight": 1e4,
     "obstacle_velocity": "thesis",
     "row_form": "equality",
@@ -248,5 +279,6 @@ THESIS_PRESET: dict[str, Any] = {
     "dropped_orientation_weight": 0.0,
     "functional_redundancy": True,
     "delay_compensation": False,
+    "measured_feedback": False,
     "limit_mode": "clip",
 }

@@ -1,8 +1,13 @@
 """Real-time NMPC collision avoidance (thesis 4.5) behind the common ``step()`` door.
 
 Per control period: measured state + the τ_d commands already in flight fix the first
-samples (thesis 3.20); the obstacles are predicted at constant velocity; one SQP
-real-time iteration (Gauss-Newton QP, DAQP) improves the shifted previous plan.
+samples (thesis 3.20), corrected by the filtered offset between the measured joints and
+the commands the model says the arm has reached (Smith predictor,
+:mod:`hrc_avoidance.smith`; zero for an exact arm); the obstacles are predicted at
+constant velocity and every sphere row keeps the speed-dependent separation of
+:mod:`hrc_avoidance.separation`; one SQP real-time iteration (Gauss-Newton QP, DAQP)
+improves the shifted previous plan. The plan is in *actual* joint positions; the command
+sent is its first sample minus the offset.
 
 Fallback chain, when the QP fails or the solve overruns its budget (each kind counted in
 ``fallback_counts``):
@@ -42,6 +47,8 @@ from hrc_avoidance.nmpc.errors import InvalidNmpcParameter, NmpcError
 from hrc_avoidance.nmpc.params import NmpcParams
 from hrc_avoidance.nmpc.problem import DUMMY_DISTANCE_M, NmpcProblem, ProblemData
 from hrc_avoidance.nmpc.symbolic import Chain
+from hrc_avoidance.separation import SeparationPad
+from hrc_avoidance.smith import MeasuredOffset, reference_shift
 
 FloatArray = NDArray[np.float64]
 
@@ -67,6 +74,8 @@ class NmpcController:
         fallbacks: fallbacks since the last :meth:`reset`.
         fallback_counts: the same per kind (:data:`FALLBACK_KINDS`).
         clikfr: the fallback CLIKFR (None with ``fallback="brake"``).
+        pad: the separation pad of the sphere rows (``SeparationPad``).
+        measured_offset: the Smith-predictor correction (None: off or τ_d = 0).
         budget_s: solve-time budget (s), from the params; measured on ``budget_clock``.
         force_failure: test hook, treat every solve as failed (the real fallback path).
     """
@@ -110,6 +119,14 @@ class NmpcController:
         self._sent: deque[FloatArray] = deque(maxlen=max(self.params.delay_steps, 1))
         self._ready = False  # reset() has run
         self.force_failure = False
+        prm = self.params
+        self.pad = SeparationPad(prm.sphere_margin_m, prm.pad_time_s, prm.pad_velocity_error)
+        self.measured_offset: MeasuredOffset | None = None
+        if prm.measured_feedback and prm.delay_steps >= 1:
+            self.measured_offset = MeasuredOffset(
+                self.n, prm.delay_steps, self.period, prm.feedback_filter_s
+            )
+        self._offset: FloatArray = np.zeros(self.n)
         self.clikfr: Controller | None = None
         if self.params.fallback == "clikfr":
             self.clikfr = self._make_clikfr(lim)
@@ -131,6 +148,9 @@ class NmpcController:
         self._sent.clear()
         for _ in range(self.params.delay_steps):
             self._sent.append(q.copy())  # commands in flight = hold position
+        if self.measured_offset is not None:
+            self.measured_offset.reset(q)
+        self._offset = np.zeros(self.n)
         if self.clikfr is not None:
             self.clikfr.reset(state)
         self._ready = True
@@ -141,11 +161,13 @@ class NmpcController:
         q = self._check_state(state)
         if not self._ready:
             self.reset(state)
+        if self.measured_offset is not None:
+            self._offset = self.measured_offset.update(q)
         x_prev = self._fixed_states(state, q)
-        data = self._data(state, x_prev, obstacles, reference)
+        w0 = self._warm_start(x_prev)
+        data = self._data(state, x_prev, obstacles, reference, w0)
         p = self.problem.pack(data)
         lbg, ubg = self.problem.row_bounds(data)
-        w0 = self._warm_start(x_prev)
         status, ok, solve_s, solve_cpu_s, iters = "not run", False, 0.0, 0.0, 0
         w = w0
         for _ in range(self.params.sqp_iterations):
@@ -178,14 +200,19 @@ class NmpcController:
             fallback_s = time.perf_counter() - t_fb
         plan_now = self._plan.copy()
         max_slack = float(np.max(self._slack, initial=0.0))
-        u = self._clamp(self._plan[0], x_prev)
-        if mode is Mode.STOPPING and np.allclose(u, x_prev[1], atol=1e-9):
+        x1 = self._clamp(self._plan[0], x_prev)  # the actual position this command aims at
+        if mode is Mode.STOPPING and np.allclose(x1, x_prev[1], atol=1e-9):
             mode = Mode.STOPPED
         self._plan = self._plan[1:]
         self._slack = self._slack[1:]
+        dq = (x1 - x_prev[1]) / self.period
+        u = x1
+        if np.any(self._offset):  # the command that puts the actual arm at x1 (module doc)
+            u = np.clip(x1 - self._offset, self.lower, self.upper)
         if self.params.delay_steps > 0:
             self._sent.append(u.copy())  # in flight; the oldest drops out as the arm reaches it
-        dq = (u - x_prev[1]) / self.period
+        if self.measured_offset is not None:
+            self.measured_offset.record(u)
         d_min, link = self._min_distance(q, obstacles, state.t)
         info = {
             "qp_status": status,
@@ -202,6 +229,10 @@ class NmpcController:
             "max_slack_m": max_slack,
             "plan": plan_now,  # predicted actual positions at samples k+τ_d+1 … (rad)
             "fixed_states": x_prev,  # x_{−1}, x_0 fixed by the past (rad)
+            "measured_offset": self._offset.copy(),  # Smith correction d̂ in x_prev (rad)
+            "max_pad_m": float(np.max(data.sphere_pads[:, :, data.sphere_active], initial=0.0))
+            if data.sphere_pads is not None
+            else self.params.sphere_margin_m,
             "codegen": self.problem.codegen_used,
             "step_time_s": time.perf_counter() - t_start,
         }
@@ -223,21 +254,39 @@ class NmpcController:
 
         τ_d = 0: the measured q and q − q̇·T (backward difference, as the encoders give);
         τ_d ≥ 1: the commands in flight (the arm is position controlled, so they *are* the
-        coming positions), preceded by the measured q when τ_d = 1.
+        coming positions) plus the measured offset d̂ (Smith predictor, zero for an exact
+        arm), preceded by the measured q when τ_d = 1.
         """
         if self.params.delay_steps == 0:
             return np.array([q - np.asarray(state.dq, float) * self.period, q])
-        return np.array([q, *self._sent][-2:])
+        xs = np.array([q, *self._sent][-2:])
+        if np.any(self._offset):
+            xs[2 - min(self.params.delay_steps, 2) :] += self._offset
+        return xs
 
     def _data(
-        self, state: ArmState, x_prev: FloatArray, obstacles: HumanModel, reference: Reference
+        self,
+        state: ArmState,
+        x_prev: FloatArray,
+        obstacles: HumanModel,
+        reference: Reference,
+        w0: FloatArray | None = None,
     ) -> ProblemData:
-        """Reference and obstacles at the horizon samples k+τ_d+i, i = 1..N."""
+        """Reference, obstacles and sphere pads at the horizon samples k+τ_d+i, i = 1..N.
+
+        The pads use the arm speeds of the plan ``w0`` the QP is linearized at (default:
+        the warm start from ``x_prev``).
+        """
         N, K, P, T = self.problem.N, self.problem.K, self.problem.P, self.period
         times = state.t + (self.params.delay_steps + np.arange(1, N + 1)) * T
         samples = [reference.sample(float(t)) for t in times]
         ref_pos = np.array([np.asarray(s.pose)[:3, 3] for s in samples])
         ref_rot = np.array([np.asarray(s.pose)[:3, :3] for s in samples])
+        if np.any(self._offset) and not self.params.feedback_tracking:
+            fk = self.robot.fk  # type: ignore[attr-defined]
+            dp, dR = reference_shift(fk(x_prev[1]), fk(x_prev[1] - self._offset))
+            ref_pos = ref_pos + dp
+            ref_rot = np.einsum("ij,njk->nik", dR, ref_rot)
         centers = np.zeros((N, K, 3))
         radii = np.zeros(K)
         active = np.zeros(K, dtype=bool)
@@ -249,6 +298,13 @@ class NmpcController:
             centers[:, : len(idx)] = c[None] + (times - state.t)[:, None, None] * v[None]
             radii[: len(idx)] = obstacles.radii[idx]
             active[: len(idx)] = True
+        pads = None
+        if obstacles.n_spheres and not self.pad.is_constant:
+            w0 = self._warm_start(x_prev) if w0 is None else w0
+            plan = w0[: N * self.n].reshape(N, self.n)
+            speeds = np.zeros(K)
+            speeds[: len(idx)] = np.linalg.norm(v, axis=1)
+            pads = self._sphere_pads(x_prev[1], plan, centers, speeds, times - obstacles.stamp)
         normals = np.tile([0.0, 0.0, 1.0], (P, 1))
         offsets = np.full(P, DUMMY_DISTANCE_M)
         pl_active = np.zeros(P, dtype=bool)
@@ -264,7 +320,34 @@ class NmpcController:
             plane_normals=normals,
             plane_offsets=offsets,
             plane_active=pl_active,
+            sphere_pads=pads,
         )
+
+    def _sphere_pads(
+        self,
+        x0: FloatArray,
+        plan: FloatArray,
+        centers: FloatArray,
+        speeds: FloatArray,
+        t_pred: FloatArray,
+    ) -> FloatArray:
+        """(N, m, K) pads ``d_s + t_u·‖ṗ_ijk‖ + (t_u + ε·t_i)·‖ĉ_k‖`` (problem.py, C4).
+
+        ``ṗ_ijk`` is the velocity of capsule j's point nearest sphere k between plan steps
+        i−1 and i (x_0 before the first): ``(1−t)·ȧ + t·ḃ`` with the segment parameter t
+        of that point, the end-point velocities by finite difference over one period.
+        """
+        T = self.period
+        segs = np.array([self.robot.capsule_segments(x) for x in (x0, *plan)])  # type: ignore[attr-defined]
+        a, b = segs[1:, :, 0], segs[1:, :, 1]  # (N, m, 3)
+        va, vb = (a - segs[:-1, :, 0]) / T, (b - segs[:-1, :, 1]) / T
+        ab = b - a
+        den = np.maximum(np.einsum("nmx,nmx->nm", ab, ab), 1e-12)
+        rel = centers[:, None, :, :] - a[:, :, None, :]  # (N, m, K, 3)
+        t = np.clip(np.einsum("nmkx,nmx->nmk", rel, ab) / den[:, :, None], 0.0, 1.0)
+        vel = (1.0 - t)[..., None] * va[:, :, None, :] + t[..., None] * vb[:, :, None, :]
+        arm = np.linalg.norm(vel, axis=-1)
+        return self.pad(arm, speeds[None, None, :], np.asarray(t_pred)[:, None, None])
 
     def _closest_spheres(self, q: FloatArray, obstacles: HumanModel, K: int) -> NDArray[np.int64]:
         """Indices of the (at most K) spheres nearest to the arm's capsules at ``q``."""
@@ -354,7 +437,13 @@ class NmpcController:
         The warm-up step loads the compiled kernel (~20 ms on first use) here, not on the
         first failing step.
         """
-        params = {**(self.params.clikfr_params or {}), "joint_limits": limits}
+        # The NMPC hands CLIKFR its own (offset-corrected) prediction by ``sync``: CLIKFR's
+        # own measured feedback would compare the readings with synced, never-sent commands.
+        params = {
+            **(self.params.clikfr_params or {}),
+            "joint_limits": limits,
+            "measured_feedback": False,
+        }
         ctrl = make_controller(
             "clikfr",
             self.robot,
@@ -362,8 +451,8 @@ class NmpcController:
             period=self.period,
             delay_samples=self.params.delay_steps,
         )
-        if not (hasattr(ctrl, "_q_cmd") and hasattr(ctrl, "_dq_cmd")):
-            raise NmpcError("the fallback CLIKFR has no command memory (_q_cmd, _dq_cmd) to sync")
+        if not callable(getattr(ctrl, "sync", None)):
+            raise NmpcError("the fallback CLIKFR has no sync(q_cmd, dq_cmd) for its memory")
         lo, hi = np.nan_to_num(self.lower, neginf=-1.0), np.nan_to_num(self.upper, posinf=1.0)
         q = 0.5 * (lo + hi)
         pose = np.asarray(self.robot.fk(q))  # type: ignore[attr-defined]
@@ -385,8 +474,10 @@ class NmpcController:
 
         CLIKFR integrates from its last command (``q_e = q_cmd``, ``q̇_prev = q̇_cmd``,
         obstacles at ``t + τ_d T``: the same fixed state x_0 as the NMPC's, see
-        :meth:`_fixed_states`), so its memory is set to x_0 and (x_0 − x_{−1})/T first, and
-        to each clamped command of the rollout after it. Only the first command is sent;
+        :meth:`_fixed_states`), so its memory is set (``CLIKFR.sync``) to x_0 and
+        (x_0 − x_{−1})/T first, and to each clamped command of the rollout after it. The
+        rollout is in the NMPC's actual-position coordinates (offset included); step()
+        subtracts the offset from the one command sent. Only the first command is sent;
         the next fallback step syncs again.
         """
         clik = self.clikfr
@@ -405,8 +496,7 @@ class NmpcController:
         x_1, x0 = x_prev
         plan, mode = [], Mode.FULL_POSE
         for j in range(steps):
-            clik._q_cmd = np.array(x0, dtype=np.float64)  # type: ignore[attr-defined]
-            clik._dq_cmd = np.array((x0 - x_1) / T, dtype=np.float64)  # type: ignore[attr-defined]
+            clik.sync(x0, (x0 - x_1) / T)  # type: ignore[attr-defined]
             st = ArmState(state.q, state.dq, state.t + j * T)  # CLIKFR reads only t here
             try:
                 cmd = clik.step(st, obstacles, reference)

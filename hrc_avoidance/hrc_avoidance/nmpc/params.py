@@ -31,8 +31,29 @@ class NmpcParams:
             m and rad. ``None`` = thesis values (1,1,1,50,50,50) / (1,1,100).
         accel_weight: weight on joint acceleration ``‖q̈‖²`` ((rad/s²)⁻²), smoothing.
         velocity_weight: weight on joint velocity ``‖q̇‖²`` ((rad/s)⁻²), regularization.
-        sphere_margin_m: d_s, required surface distance capsule–sphere (m).
+        sphere_margin_m: d_s, the constant part of the capsule–sphere separation (m).
+        pad_time_s: t_u of the speed-dependent separation (``hrc_avoidance.separation``,
+            ISO/TS 15066's protective distance as model): at horizon step i the rows keep
+            ``d_s + t_u·‖v_arm‖ + (t_u + ε·t_i)·‖ĉ‖`` between the surfaces, ``‖v_arm‖`` the
+            speed of the capsule's critical point in the previous plan, ``‖ĉ‖`` the
+            estimated sphere speed, ``t_i`` the prediction time of step i (s). 0.1 s ≈ one
+            unmodelled period (33 ms) + a 50 ms servo lag, rounded up.
+        pad_velocity_error: ε, relative error of the estimated obstacle velocity (0.2 =
+            the perception's p90 of 10–20 %). ``pad_time_s = pad_velocity_error = 0``
+            gives the constant margin d_s.
         plane_margin_m: d_p, required surface distance capsule–plane (m).
+        measured_feedback: correct the prediction from the commands in flight by the
+            filtered offset between the measured joints and the model's delayed commands
+            (Smith predictor, :mod:`hrc_avoidance.smith`; τ_d ≥ 1 only, τ_d = 0 already
+            starts from the measurement). Zero for an exact arm (identical commands). Off
+            by default: it cuts the prediction error 3–4× (combined mismatch, 300 mm/s:
+            capsule-point error p90 62 → 15 mm) but the closed loop keeps *less*
+            separation at 300–500 mm/s (worst of 5 seeds −17 vs +26 mm; README.md).
+        feedback_filter_s: τ_f of the first-order filter on that offset (s); 0 = raw.
+        feedback_tracking: let the tracking cost see the offset too (classic Smith
+            predictor); False = the reference is shifted by the offset's effect on the tool,
+            so only the distance rows see it (``hrc_avoidance.smith``: the classic form
+            oscillates near the goal with a lagging servo).
         max_spheres: fixed number of sphere slots (closest spheres kept, rest padded).
         max_planes: fixed number of plane slots (closest planes kept, rest padded).
         slack_l1: exact L1 penalty per metre of violation of the soft distance rows.
@@ -66,6 +87,11 @@ class NmpcParams:
     accel_weight: float = 1e-6
     velocity_weight: float = 1e-6
     sphere_margin_m: float = 0.02
+    pad_time_s: float = 0.1
+    pad_velocity_error: float = 0.2
+    measured_feedback: bool = False
+    feedback_filter_s: float = 0.0
+    feedback_tracking: bool = False
     plane_margin_m: float = 0.02
     max_spheres: int = 8
     max_planes: int = 2
@@ -102,11 +128,16 @@ class NmpcParams:
             "accel_weight",
             "velocity_weight",
             "sphere_margin_m",
+            "pad_time_s",
+            "pad_velocity_error",
+            "feedback_filter_s",
             "plane_margin_m",
             "damping",
         ):
             v = getattr(self, name)
             need(name, _finite(v) and v >= 0.0, "finite and ≥ 0")
+        for name in ("measured_feedback", "feedback_tracking"):
+            need(name, isinstance(getattr(self, name), bool), "true or false")
         need("qp_solver", self.qp_solver in QP_SOLVERS, f"one of {QP_SOLVERS}")
         need("budget_clock", self.budget_clock in BUDGET_CLOCKS, f"one of {BUDGET_CLOCKS}")
         need("fallback", self.fallback in FALLBACKS, f"one of {FALLBACKS}")

@@ -27,11 +27,22 @@ Constraints (4.56, all smooth)::
     lower ≤ x_i ≤ upper                               (C1, simple bounds)
     |x_i − x_{i−1}| ≤ v_max T                         (C2, linear)
     |x_i − 2x_{i−1} + x_{i−2}| ≤ a_max T²             (C3, linear)
-    (d²_jl(x_i) − D_jl²)/(2 D_jl) + s_i ≥ 0           (C4, D = r_j + r_l + d_s; ≈ d − D)
+    (d²_jl(x_i) − D_ijl²)/(2 D_ijl) + s_i ≥ 0         (C4, D = r_j + r_l + pad_ijl; ≈ d − D)
     n_l·e(x_i) + d_l − r_j − d_p + s_i ≥ 0            (C5, e = both capsule endpoints)
 
 ``d²`` is the squared axis-to-centre distance with the segment parameter clamped by
-fmin/fmax (C¹). The thesis's 0/1 indicator functions (4.60–4.62) have zero gradient almost
+fmin/fmax (C¹). ``pad_ijl`` is the speed-dependent separation of
+:mod:`hrc_avoidance.separation` (ISO/TS 15066's protective distance as model),
+``d_s + t_u·‖v_arm‖ + (t_u + ε·t_i)·‖ĉ_l‖``, a *parameter* of the QP computed by the
+controller from the plan the QP is linearized at (the shifted previous plan): ``‖v_arm‖`` is
+the speed of capsule j's critical point toward sphere l between steps i−1 and i of that
+plan. Why a parameter and not a function of x: the RTI linearizes every row at that plan
+anyway, so the pad is consistent with the linearization to first order; the rows stay
+exactly as smooth as before (the speed at the critical point depends on the clamped segment
+parameter directly, not only through the envelope, so it is C⁰ where the clamp switches, and
+a norm needs smoothing at 0); the QP keeps its structure and sparsity, so the solve time does
+not change. The cost: the QP does not see that slowing down shrinks the pad until the next
+step (the pad then follows the slower plan). The thesis's 0/1 indicator functions (4.60–4.62) have zero gradient almost
 everywhere; they are replaced by these inequalities. C4/C5 are soft (L1 slack) because with
 a two-sample delay and N = 9 the arm cannot always stop in time (braking from full speed
 takes ≈ 10 samples): a hard row would make the QP infeasible exactly when it matters.
@@ -54,7 +65,9 @@ Deviations from the thesis (each for a reason, measured in ``hrc bench nmpc``):
   CLIKFR, braking; see ``controller.py`` and ``README.md``) and the final clamp keep
   commands bounded.
 * The surface margin ``d_s`` defaults to 20 mm (thesis: centre-line distance r1 + r2,
-  zero surface margin) because the rows hold only at the samples.
+  zero surface margin) because the rows hold only at the samples, plus the speed-dependent
+  pad above (thesis: none), because a margin ridden at 20 mm has no budget for servo lag,
+  unknown delay or velocity error (``hrc bench robustness``: −42 mm at 300 mm/s combined).
 * One SQP iteration per step instead of a full NLP solve (thesis: 1.9 s per step).
 """
 
@@ -113,6 +126,8 @@ class ProblemData:
         plane_normals: (P, 3) unit normals toward the robot.
         plane_offsets: (P,) offsets (n·p + d = signed distance).
         plane_active: (P,) False for padded slots.
+        sphere_pads: (N, m, K) separation beyond the radii per step, capsule and sphere
+            (m); None = the constant ``sphere_margin_m`` everywhere.
     """
 
     x_prev: FloatArray
@@ -124,6 +139,7 @@ class ProblemData:
     plane_normals: FloatArray
     plane_offsets: FloatArray
     plane_active: NDArray[np.bool_]
+    sphere_pads: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -184,7 +200,8 @@ class NmpcProblem:
         cen = ca.SX.sym("centers", 3 * K * N)  # per step, per sphere
         rad = ca.SX.sym("radii", K)
         pln = ca.SX.sym("planes", 4 * P)  # per plane: n (3), d
-        p_all = ca.vertcat(x_prev, ref, cen, rad, pln)
+        pad = ca.SX.sym("pads", N * m * K)  # per step, capsule, sphere: D − r_cap − r_sph
+        p_all = ca.vertcat(x_prev, ref, cen, rad, pln, pad)
         xs = [x_prev[:n], x_prev[n:]] + [w[i * n : (i + 1) * n] for i in range(N)]
         slack = w[N * n :]
         sc = np.sqrt(prm.cost_scale)
@@ -208,7 +225,7 @@ class NmpcProblem:
             for j, (a, b) in enumerate(ends):
                 for k in range(K):
                     c = cen[3 * (K * i + k) : 3 * (K * i + k) + 3]
-                    D = r_cap[j] + rad[k] + prm.sphere_margin_m
+                    D = r_cap[j] + rad[k] + pad[(i * m + j) * K + k]
                     sph.append((segment_sphere_sq_distance(a, b, c) - D**2) / (2 * D) + slack[i])
                 for l in range(P):
                     nrm, off = pln[4 * l : 4 * l + 3], pln[4 * l + 3]
@@ -277,8 +294,12 @@ class NmpcProblem:
             ]
         )
         planes = np.column_stack([data.plane_normals, data.plane_offsets]).reshape(-1)
+        if data.sphere_pads is None:
+            pads = np.full(self.N * self.m * self.K, self.params.sphere_margin_m)
+        else:
+            pads = np.asarray(data.sphere_pads, dtype=float).reshape(-1)
         return np.concatenate(
-            [data.x_prev.reshape(-1), ref, data.centers.reshape(-1), data.radii, planes]
+            [data.x_prev.reshape(-1), ref, data.centers.reshape(-1), data.radii, planes, pads]
         )
 
     def row_bounds(self, data: ProblemData) -> tuple[FloatArray, FloatArray]:

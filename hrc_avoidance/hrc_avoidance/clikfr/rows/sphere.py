@@ -8,6 +8,7 @@ from hrc_kinematics.geometry import capsule_sphere
 from hrc_avoidance.clikfr.params import ObstacleVelocityTerm
 from hrc_avoidance.clikfr.rows.base import FloatArray, Rows, StepContext, sigmoid_weight
 from hrc_avoidance.errors import InvalidParameter
+from hrc_avoidance.separation import SeparationPad
 
 __all__ = ["SphereRows"]
 
@@ -43,6 +44,9 @@ class SphereRows(Rows):
       speed: with α = 40 the thesis's weight rises from 0.02 to 0.98 between 1.1·d_s and
       0.9·d_s, a 20 mm band that a 60 mm/s obstacle plus the arm's own speed crosses in one
       or two periods, so the row switches on too late to brake within the limits.
+    * With ``pad`` (a :class:`~hrc_avoidance.separation.SeparationPad`, margin 0) the
+      activation distance also grows by ``t_u·‖J_p q̇_prev‖ + (t_u + ε·t_p)·‖ċ‖`` (the
+      ISO/TS 15066-style pad the NMPC uses, ``t_p`` = ``prediction_time_s``).
 
     Attributes:
         k: spheres handled (rows = k·m, sphere-major); rows of missing spheres are inactive.
@@ -51,6 +55,7 @@ class SphereRows(Rows):
         gain: K_es (1/s).
         alpha: α of 4.27.
         margin_m, horizon_s: activation widening.
+        pad, prediction_time_s: speed-dependent activation widening (None: none).
         weight: ρ, the row weight at full activation.
         velocity_term: how ċ enters ``b``.
     """
@@ -71,6 +76,8 @@ class SphereRows(Rows):
         weight: float,
         velocity_term: ObstacleVelocityTerm,
         one_sided: bool = True,
+        pad: SeparationPad | None = None,
+        prediction_time_s: float = 0.0,
     ) -> None:
         if k < 0 or n_capsules < 1:
             raise InvalidParameter("k", k, "needs k ≥ 0 spheres and at least one capsule")
@@ -87,6 +94,8 @@ class SphereRows(Rows):
         self.weight = weight
         self.velocity_term = ObstacleVelocityTerm(velocity_term)
         self.one_sided = one_sided
+        self.pad = None if pad is None or (pad.is_constant and pad.margin_m == 0) else pad
+        self.prediction_time_s = float(prediction_time_s)
         # Diagnostics of the last fill (for logs/tests): surface distance per row.
         self.surface_distance = np.full(self.size, np.inf)
         self._links = np.zeros(self.size, dtype=np.int64)
@@ -128,6 +137,11 @@ class SphereRows(Rows):
         b[:R] = rate
         closing = np.maximum(0.0, -(A[:R] @ ctx.dq_prev - n_cdot))
         activation = d_s + self.margin_m + self.horizon_s * closing
+        if self.pad is not None:
+            arm_speed = np.linalg.norm(np.einsum("rin,n->ri", Jp, ctx.dq_prev), axis=1)
+            activation = activation + self.pad(
+                arm_speed, np.linalg.norm(vel, axis=1), self.prediction_time_s
+            )
         sig = sigmoid_weight(delta, activation, self.alpha)
         act[:R] = sig
         w[:R] = self.weight * sig

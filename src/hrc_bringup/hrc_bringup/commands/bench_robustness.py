@@ -4,7 +4,10 @@ On ``elfin5_dynamic_headon`` (the controllers assume the scenario's τ_d = 2) ea
 controller runs at each obstacle speed under each :data:`hrc_sim.robustness.CASES` entry
 (nominal; true delay 3; 50 ms servo lag; obstacle velocity −20 % + 0.04 m/s noise; all of
 them + joint noise). Cases with noise run over several seeds and report medians (and the
-worst seed). ``<ctrl>+pad`` rows are the fix prototype :class:`PaddedController`.
+worst seed). Variant rows (:data:`VARIANTS`) run a controller with other parameters beside
+the defaults: ``nmpc:ds`` is the NMPC with the constant 20 mm margin (no speed-dependent
+pad: the NMPC before the pad), ``*+smith`` with the measured-state feedback on,
+``clikfr+pad`` with the separation pad in CLIKFR's activation distance.
 """
 
 from __future__ import annotations
@@ -21,8 +24,13 @@ GROUP = "bench"
 SCENARIO = "elfin5_dynamic_headon"
 CONTROLLERS = ("none", "clikfr", "nmpc")
 SPEEDS = (100.0, 300.0, 500.0, 1000.0, 2000.0, 3000.0)
-PAD_ARM_S = 0.1  # ≈ unmodelled 1 period (33 ms) + 50 ms lag, rounded up
-PAD_OBSTACLE_S = 0.1  # the same + 20 % velocity error over the τ_d + 1 = 3 periods
+#: label -> (controller, parameter overrides)
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    "nmpc:ds": ("nmpc", {"pad_time_s": 0.0, "pad_velocity_error": 0.0}),
+    "nmpc+smith": ("nmpc", {"measured_feedback": True}),
+    "clikfr+smith": ("clikfr", {"measured_feedback": True}),
+    "clikfr+pad": ("clikfr", {"pad_time_s": 0.1, "pad_velocity_error": 0.2}),
+}
 
 
 def _git_state() -> dict[str, Any]:
@@ -88,33 +96,18 @@ def _print(rows: list[dict[str, Any]], ctrls: list[str], cases: list[str]) -> No
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from hrc_sim.robustness import (
-        CASES,
-        PaddedController,
-        build_controller,
-        case_by_name,
-        explain_closest,
-        sweep,
-    )
+    from hrc_sim.robustness import CASES, case_by_name, explain_closest, sweep, variant
     from hrc_sim.scenarios import load_scenario
 
     from hrc_bringup.bench import write_report
 
     scn = load_scenario(args.scenario)
     cases = [case_by_name(n) for n in args.cases] if args.cases else list(CASES)
-    variants = {}
-    if not args.no_fix:
-        for c in args.fix:
-
-            def factory(s: Any, robot: Any, c: str = c) -> Any:
-                return PaddedController(
-                    build_controller(s, c, robot),
-                    robot,
-                    arm_s=args.pad_arm_s,
-                    obstacle_s=args.pad_obstacle_s,
-                )
-
-            variants[f"{c}+pad"] = factory
+    unknown = sorted(set(args.variants) - set(VARIANTS))
+    if unknown:
+        print(f"unknown variant(s) {unknown}; known: {sorted(VARIANTS)}", file=sys.stderr)
+        return 2
+    variants = {v: variant(*VARIANTS[v]) for v in args.variants}
     n_cells = len(args.speeds) * len(cases) * (len(args.controllers) + len(variants))
     t0 = time.perf_counter()
     done = [0]
@@ -194,11 +187,7 @@ def _bench(args: argparse.Namespace) -> int:
         assumed_delay_samples=scn.delay_samples,
         cases=[c.to_dict() for c in cases],
         seeds=list(range(args.seeds)),
-        fix={
-            "arm_s": args.pad_arm_s,
-            "obstacle_s": args.pad_obstacle_s,
-            "controllers": list(variants),
-        },
+        variants={v: {"controller": VARIANTS[v][0], **VARIANTS[v][1]} for v in variants},
         highest_safe_mm_s=highest,
         why=why,
         wall_time_s=wall,
@@ -224,12 +213,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seeds", type=int, default=5, help="seeds per noisy case")
     p.add_argument("--max-time", type=float, default=None, help="override the time-out (s)")
     p.add_argument(
-        "--fix",
+        "--variants",
         nargs="*",
-        default=["nmpc", "clikfr"],
-        help="controllers also run wrapped in the padding fix prototype",
+        default=list(VARIANTS),
+        help=f"parameter variants also run (none: give the flag alone); {sorted(VARIANTS)}",
     )
-    p.add_argument("--no-fix", action="store_true", help="skip the fix prototype rows")
-    p.add_argument("--pad-arm-s", type=float, default=PAD_ARM_S)
-    p.add_argument("--pad-obstacle-s", type=float, default=PAD_OBSTACLE_S)
     p.set_defaults(func=_bench)
