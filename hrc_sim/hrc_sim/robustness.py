@@ -11,31 +11,38 @@ person (hrc_perception README). A :class:`Mismatch` adds these, unknown to the c
 taken on the actual joints and the true obstacles.
 
 Findings (``hrc bench robustness``, elfin5_dynamic_headon, τ_d = 2 assumed, 5 seeds; mm are
-between-sample min separations, worst seed):
+between-sample min separations, worst seed; ``nmpc:ds`` is the NMPC with only its constant
+20 mm margin, i.e. the NMPC before the speed-dependent pad):
 
-- CLIKFR stays ≥ 0 in every case up to 2000 mm/s (combined: 50.7 mm at 100, 82.2 at 2000).
-  It collides only at 3000 mm/s (true delay 3: −11; lag: −19; combined: −36). There, even the
-  nominal run keeps only 14 mm, because the sphere reaches the wrist 0.33 s after the start
-  while the arm is still accelerating from rest. Padding does not change that.
-- NMPC rides on its distance row (``sphere_margin_m`` = 20 mm; nominal 11.7–19.7 mm), so it
-  has no budget for error. It hits the wrist_tool capsule with a true delay of 3 from
-  1000 mm/s (−11), with a 50 ms lag from 500 mm/s (−4; −18 at 1000), with velocity error from
-  300 mm/s (−22) and with everything combined from 300 mm/s (−42; −72 at 2000).
-- Why (:func:`explain_closest`):
-  - Delay and lag put the actual wrist 29 mm (0.81 m/s × 33 ms) and 38 mm (0.71 m/s × 50 ms)
-    behind the command the NMPC assumes is in place. That is lost 1:1 (23 and 30 mm).
-  - Velocity error: the NMPC's own plan already penetrates (−15.6 mm at 300 mm/s) although
-    its one-step prediction is off by only 9 mm. The commands in flight and a_max were
-    committed to a plan that keeps exactly d_s from an under-predicted obstacle, so the
-    distance rows become infeasible.
-  - After ``reset`` neither controller reads the encoders when τ_d ≥ 2. CLIKFR integrates
-    from its last command, and the NMPC's fixed states are the commands in flight. So a servo
-    error is never seen (and joint noise has no effect).
-- A constant margin is not enough: with NMPC ``sphere_margin_m`` = 0.08 the combined case
-  still gives −30 at 1000 and −66 at 2000 mm/s.
-- :class:`PaddedController` (arm_s = obstacle_s = 0.1 s) keeps NMPC ≥ 0 in every case and
-  seed up to 2000 mm/s (worst 2.7–6.2 mm at 1000–2000 combined), at a normalized time of
-  1.27–1.50 at 100–300 mm/s (plain 0.99–1.14; CLIKFR 1.32–1.76).
+- Before (``nmpc:ds``): the NMPC rode its 20 mm row with no budget for error and hit the
+  wrist_tool capsule with a true delay of 3 from 1000 mm/s (−11), a 50 ms lag from 500 (−4;
+  −18 at 1000), velocity error from 300 (−22) and everything combined from 300 (−42; −72 at
+  2000). A bigger constant margin (0.08 m) still gave −30 at 1000 combined.
+- Now the NMPC's rows keep the ISO/TS 15066-style separation of
+  :mod:`hrc_avoidance.separation` (``d_s + t_u·‖v_arm‖ + (t_u + ε·t_i)·‖ĉ‖``, t_u = 0.1 s,
+  ε = 0.2): ≥ 0 in every case and seed up to 2000 mm/s (combined: 30.7 at 100, 26.3 at
+  300, 97.8 at 2000; delay+1 and velocity error up to 3000). Normalized time 1.20–1.31 at
+  100–300 mm/s nominal (was 0.99), 0.99–1.06 from 1000; combined 1.02–1.51.
+- 3000 mm/s under servo mismatch is out of reach for both controllers: the sphere reaches
+  the wrist 0.33 s after the start while the arm accelerates from rest at its limit (NMPC
+  lag −1.2, combined −26.4; CLIKFR −18.6 / −36.0; nominal NMPC 38.0, CLIKFR 14.1). For
+  CLIKFR neither the same pad in its activation distance (``clikfr+pad``: the sphere rows
+  are fully active from the first step anyway, the closing-speed widening is already
+  0.5 s × 3 m/s) nor the Smith correction (``clikfr+smith``: the box solve is at the
+  acceleration limit, so the evaluation point does not change the command) changes a
+  millimetre there.
+- Measured-state feedback (Smith predictor, :mod:`hrc_avoidance.smith`, variants
+  ``*+smith``) cuts the NMPC's one-period prediction error 3–4× (combined, 300 mm/s:
+  capsule-point error p90 62 → 15 mm) but the closed loop keeps less separation at
+  100–500 mm/s combined (worst −16.9 at 300 vs +26.3 with the pad alone): the offset is
+  τ_d + 1 samples old, and in the hard dodge near the sphere (where the lag error is an
+  acceleration transient) it is wrong by up to 14 mrad. For CLIKFR it moves results by
+  −14 … +28 mm (worst seeds) and lengthens the normalized time. Both are off by default; the
+  variants stay in the bench.
+- Why, at a collision (:func:`explain_closest`): delay and lag put the actual wrist 29 mm
+  (0.81 m/s × 33 ms) and 38 mm (0.71 m/s × 50 ms) behind the command the controller assumes
+  is in place, lost 1:1; velocity error makes an RTI plan that keeps exactly d_s from an
+  under-predicted obstacle infeasible once the commands in flight and a_max are committed.
 """
 
 from __future__ import annotations

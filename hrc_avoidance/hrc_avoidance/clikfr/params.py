@@ -93,7 +93,7 @@ class CLIKFRParams:
             offset between the measured joints and the command the model says the arm has
             reached (Smith predictor, :mod:`hrc_avoidance.smith`): kinematics at
             ``q_cmd + d̂``, command ``q_cmd + q̇·T``. Zero for an exact arm (identical
-            commands). Off by default: ±15 mm either way on the head-on mismatch sweep
+            commands). Off by default: −14 … +28 mm (worst seeds) on the head-on mismatch sweep
             and a longer normalized time (``hrc bench robustness``, ``clikfr+smith``).
         feedback_filter_s: τ_f of the first-order filter on that offset (s); 0 = raw.
         feedback_tracking: let the pose rows see the offset too (classic Smith predictor);
