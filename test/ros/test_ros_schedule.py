@@ -1,4 +1,4 @@
-"""The avoidance node's step schedule (pure): steps follow model arrivals at the camera's rate."""
+"""The avoidance node's step schedule (pure): a fixed 30 Hz loop phase-locked to the models."""
 
 from __future__ import annotations
 
@@ -6,65 +6,196 @@ import math
 
 import numpy as np
 import pytest
-from hrc_avoidance.ros.schedule import ModelSync, model_is_fresh
+from hrc_avoidance.ros.schedule import PhaseLock, PhaseTracker, model_is_fresh
 
 T = 1 / 30
+EPS = 0.04
 
 
-def _simulate(sync: ModelSync, arrivals: np.ndarray, t_end: float) -> list[float]:
-    """Step times of a timer + model-callback loop (the node's two entry points)."""
-    steps: list[float] = []
-    timer_due, k = 0.0, 0
+def _simulate(lock: PhaseLock, arrivals, t_end: float, *, t0: float = 0.0, servo=(),
+              rng=None, publish_s: float = 0.001) -> np.ndarray:  # fmt: skip
+    """Step times of the node's loop: model callbacks, joint-state callbacks and the timer.
+
+    The timer fires up to 0.5 ms late (executor latency); the command goes out ``publish_s``
+    after the step; a servo tick's joint state arrives 0.5 ms after the tick.
+    """
+    rng = rng or np.random.default_rng(0)
+    models, js = list(arrivals), [t + 0.0005 for t in servo]
+    i = j = 0
+    due, steps = t0, []
     while True:
-        t_model = arrivals[k] if k < len(arrivals) else math.inf
-        now = min(timer_due, t_model)
+        tm = models[i] if i < len(models) else math.inf
+        ts = js[j] if j < len(js) else math.inf
+        now = min(tm, ts, due)
         if now > t_end:
-            return steps
-        go = sync.on_model(now) if t_model <= timer_due else sync.on_timer(now)
-        if t_model <= timer_due:
-            k += 1
-        elif not go:
-            timer_due = now + sync.period_s  # a timer that fired early just re-arms
-        if go:
+            return np.array(steps)
+        if now == tm:
+            lock.on_model(tm)
+            i += 1
+        elif now == ts:
+            lock.on_servo(ts)
+            j += 1
+        else:
             steps.append(now)
-            timer_due = now + sync.stepped(now)
+            due = now + lock.step(now) + rng.uniform(0.0, 0.0005)
+            lock.published(now + publish_s)
 
 
-def _waits(sync: ModelSync, arrivals: np.ndarray) -> np.ndarray:
-    steps = np.array(_simulate(sync, arrivals, arrivals[-1] + 0.5))
-    locked = arrivals[arrivals > 1.0]  # the first second: timer steps before models come
-    used = np.searchsorted(steps, locked)  # first step at or after each arrival
-    ok = used < steps.size
-    return steps[used[ok]] - locked[ok]
+def _camera(rng, n: int = 450, rate_hz: float = 30.0, start: float = 0.3) -> np.ndarray:
+    """Model arrivals: a camera at ``rate_hz``, 10 ms pipeline, ±4 ms perception jitter."""
+    return start + np.arange(n) / rate_hz + 0.010 + rng.uniform(-0.004, 0.004, n)
 
 
-def test_steps_follow_jittery_30_hz_models_without_waiting_and_keep_the_rate():
-    rng = np.random.default_rng(0)
-    # 30 Hz camera, 10 ms pipeline, ±4 ms perception jitter (measured in hrc demo).
-    arrivals = 0.5 + np.arange(300) * T + 0.010 + rng.uniform(-0.004, 0.004, 300)
-    wait = _waits(ModelSync(T), arrivals)
-    assert np.mean(wait == 0.0) >= 0.95  # acted on as they arrive (a free timer: ~1/3)
-    assert np.percentile(wait, 99) < 0.010
-    assert np.mean(_waits(ModelSync(T, min_frac=0.9, max_frac=1.1), arrivals) == 0.0) < 0.5
-    steps = np.array(_simulate(ModelSync(T), arrivals, 10.5))
-    during = np.diff(steps[(steps > 0.6) & (steps < 10.4)])
-    assert during.min() >= 0.7 * T - 1e-9 and during.max() <= 1.2 * T + 1e-9
-    assert during.size / during.sum() == pytest.approx(30.0, rel=0.01)
+def _lag(steps: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
+    """Time from the newest model arrival to each step."""
+    k = np.searchsorted(arrivals, steps) - 1
+    return np.where(k >= 0, steps - arrivals[np.maximum(k, 0)], np.inf)
 
 
-def test_without_models_the_next_step_comes_once_at_1_2_t_then_every_t():
-    sync = ModelSync(T)
-    steps = np.array(_simulate(sync, np.array([0.0]), 0.5))
-    gaps = np.diff(steps)
-    assert gaps[0] == pytest.approx(1.2 * T)
-    assert np.allclose(gaps[1:], T)
+def _per_servo_period(steps: np.ndarray, ticks: np.ndarray, publish_s: float = 0.0013):
+    """New commands each servo period gets (command received 0.3 ms after its publish)."""
+    return np.histogram(steps + publish_s, bins=ticks)[0]
 
 
-def test_a_disabled_sync_is_a_plain_timer():
-    arrivals = 0.013 + np.arange(30) * T
-    steps = np.array(_simulate(ModelSync(T, enabled=False), arrivals, 1.0))
-    assert np.allclose(np.diff(steps), T)
-    assert np.allclose(steps, np.arange(steps.size) * T)  # models never moved a step
+@pytest.mark.parametrize("seed", range(12))
+def test_the_loop_locks_a_few_ms_after_jittery_models_from_any_initial_phase(seed):
+    rng = np.random.default_rng(seed)
+    arrivals = _camera(rng)
+    lock = PhaseLock(T, max_adjust=EPS)
+    steps = _simulate(lock, arrivals, 14.0, t0=rng.uniform(0, T), rng=rng)
+    periods = np.diff(steps)
+    # Every single period stays within [1 − ε, 1 + ε]·T (+ the 0.5 ms timer latency).
+    assert periods.min() >= (1 - EPS) * T - 0.0005 and periods.max() <= (1 + EPS) * T + 0.0005
+    lag = _lag(steps, arrivals)
+    ok = (lag >= 0) & (lag <= 0.014)  # after its model, by less than 14 ms
+    t_lock = steps[np.nonzero(~ok)[0].max() + 1]
+    assert t_lock - arrivals[0] <= 1.2  # acquired within ~36 periods of the first model
+    steady = lag[steps > 4.0]
+    assert np.all(steady >= 0.0)  # no model missed the step it was meant for
+    assert np.median(steady) <= 0.008 and np.percentile(steady, 99) <= 0.013
+    dev = np.abs(np.diff(steps[steps > 4.0]) / T - 1)
+    assert np.percentile(dev, 99) <= 0.03
+    assert np.mean(periods[steps[1:] > 4.0]) == pytest.approx(T, rel=1e-3)
+
+
+def test_the_lag_learns_the_jitter_quantile():
+    """Wider jitter → a later step (so late models still make it), narrow → an earlier one."""
+    lags = {}
+    for half_width in (0.001, 0.006):
+        rng = np.random.default_rng(1)
+        arrivals = 0.3 + np.arange(450) * T + 0.010 + rng.uniform(-half_width, half_width, 450)
+        lock = PhaseLock(T)
+        steps = _simulate(lock, arrivals, 14.0, rng=rng)
+        lag = _lag(steps, arrivals)[steps > 6.0]
+        assert np.all(lag >= 0)
+        lags[half_width] = np.median(lag)
+    assert lags[0.001] < 0.004 < lags[0.006]
+
+
+def test_without_models_the_loop_keeps_exactly_t():
+    lock = PhaseLock(T)
+    steps = _simulate(lock, [], 3.0, t0=0.0123)
+    np.testing.assert_allclose(np.diff(steps), T, atol=0.0006)  # timer latency only
+    assert steps[-1] == pytest.approx(0.0123 + (steps.size - 1) * T, abs=0.0006)  # no drift
+
+
+def test_when_models_stop_the_loop_keeps_its_phase_and_t():
+    rng = np.random.default_rng(2)
+    arrivals = _camera(rng, n=120)  # 4 s of models, then none
+    lock = PhaseLock(T)
+    steps = _simulate(lock, arrivals, 8.0, rng=rng)
+    later = steps[steps > arrivals[-1] + 3 * T + T]
+    assert not lock.locked
+    np.testing.assert_allclose(np.diff(later), T, atol=0.0006)
+
+
+@pytest.mark.parametrize("rate_hz", [15.0, 60.0, 25.0, 31.0])
+def test_a_camera_at_another_rate_is_not_chased(rate_hz):
+    rng = np.random.default_rng(3)
+    arrivals = _camera(rng, n=int(12 * rate_hz), rate_hz=rate_hz)
+    lock = PhaseLock(T)
+    steps = _simulate(lock, arrivals, 12.0, t0=0.005, rng=rng)
+    assert not lock.locked
+    np.testing.assert_allclose(np.diff(steps), T, atol=0.0006)
+
+
+def test_a_camera_a_little_off_30_hz_is_followed():
+    rng = np.random.default_rng(4)
+    arrivals = _camera(rng, rate_hz=30.0 * 1.004)  # 0.4 % fast: within the 1 % tolerance
+    lock = PhaseLock(T)
+    steps = _simulate(lock, arrivals, 14.0, rng=rng)
+    assert lock.locked
+    lag = _lag(steps, arrivals)[steps > 5.0]
+    assert np.all((lag >= 0) & (lag <= 0.014))
+
+
+def test_a_camera_restart_at_a_new_phase_is_reacquired():
+    rng = np.random.default_rng(5)
+    a = _camera(rng, n=150)
+    b = a[-1] + 0.5 + 0.013 + np.arange(200) * T + rng.uniform(-0.004, 0.004, 200)
+    arrivals = np.concatenate([a, b])
+    lock = PhaseLock(T)
+    steps = _simulate(lock, arrivals, b[-1], rng=rng)
+    lag = _lag(steps, arrivals)[steps > b[0] + 1.5]
+    assert np.all((lag >= 0) & (lag <= 0.014))
+
+
+@pytest.mark.parametrize("offset_ms", [-2.0, 0.0, 1.0, 2.0, 4.0])
+def test_commands_stay_clear_of_the_servo_ticks_so_each_servo_period_gets_one(offset_ms):
+    """A 30 Hz servo whose tick falls where the commands would land (by ``offset_ms``)."""
+    bad = {}
+    for guard in (0.0, 0.003):
+        counts = []
+        for seed in range(4):
+            rng = np.random.default_rng(seed)
+            arrivals = _camera(rng)
+            # Where an unguarded lock publishes: mean arrival + lag (≈ 5.5 ms) + 1 ms.
+            ticks = 0.3 + 0.010 + 0.0055 + 0.001 + offset_ms * 1e-3 + np.arange(-9, 450) * T
+            lock = PhaseLock(T, servo_guard_s=guard)
+            steps = _simulate(lock, arrivals, 14.0, t0=rng.uniform(0, T), servo=ticks, rng=rng)
+            per = _per_servo_period(steps, ticks[(ticks > 6.0) & (ticks < 14.0)])
+            counts.append(int(np.sum(per != 1)))
+        bad[guard] = counts
+    assert bad[0.003] == [0, 0, 0, 0]  # one new command every servo period
+    if offset_ms in (0.0, 1.0):
+        assert min(bad[0.0]) > 0  # unguarded, jitter flips commands between servo periods
+
+
+def test_a_servo_at_another_rate_does_not_move_the_steps():
+    rng = np.random.default_rng(6)
+    arrivals = _camera(rng)
+    a = PhaseLock(T)
+    b = PhaseLock(T)
+    steps_a = _simulate(a, arrivals, 6.0, rng=np.random.default_rng(0))
+    steps_b = _simulate(b, arrivals, 6.0, servo=np.arange(0, 6.0, 0.01),
+                        rng=np.random.default_rng(0))  # fmt: skip
+    assert not b.servo.locked(6.0)
+    np.testing.assert_allclose(steps_a, steps_b)
+
+
+def test_max_adjust_zero_is_a_plain_timer():
+    rng = np.random.default_rng(7)
+    lock = PhaseLock(T, max_adjust=0.0)
+    steps = _simulate(lock, _camera(rng), 6.0, t0=0.002, rng=rng)
+    np.testing.assert_allclose(np.diff(steps), T, atol=0.0006)
+
+
+def test_a_stalled_tick_restarts_the_grid_instead_of_bursting():
+    lock = PhaseLock(T)
+    assert lock.step(0.0) == pytest.approx(T)
+    assert lock.step(T + 0.002) == pytest.approx(T - 0.002)  # slightly late: keep the grid
+    assert lock.step(5 * T) == pytest.approx(T)  # a stall of 2 periods: new grid from now
+
+
+def test_the_tracker_sees_the_rate_through_jitter_and_drops():
+    rng = np.random.default_rng(8)
+    t = 1.0 + np.arange(40) * T + rng.uniform(-0.004, 0.004, 40)
+    tr = PhaseTracker(T)
+    for x in np.delete(t, [10, 25, 26]):  # three dropped frames
+        tr.update(x)
+    assert tr.rate_matched() and tr.locked(t[-1])
+    assert tr.expected(t[-1] + T) == pytest.approx(1.0 + 40 * T, abs=0.003)
+    assert not tr.locked(t[-1] + 4 * T)  # stopped
 
 
 def test_a_model_is_fresh_only_if_it_stays_young_over_the_next_period():
@@ -73,8 +204,12 @@ def test_a_model_is_fresh_only_if_it_stays_young_over_the_next_period():
     assert not model_is_fresh(math.inf, T, 0.1)
 
 
-def test_sync_rejects_windows_that_do_not_contain_one_period():
-    with pytest.raises(ValueError, match="min_frac"):
-        ModelSync(T, min_frac=1.1)
+def test_the_lock_rejects_bad_parameters():
+    with pytest.raises(ValueError, match="max_adjust"):
+        PhaseLock(T, max_adjust=0.5)
+    with pytest.raises(ValueError, match="quantile"):
+        PhaseLock(T, quantile=0.2)
     with pytest.raises(ValueError, match="period"):
-        ModelSync(0.0)
+        PhaseLock(0.0)
+    with pytest.raises(ValueError, match="rate_tolerance"):
+        PhaseTracker(T, rate_tolerance=0.0)

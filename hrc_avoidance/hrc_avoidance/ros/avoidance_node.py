@@ -10,8 +10,14 @@ The model age is checked one period ahead (``age + T <= max_model_age``) because
 is executed over the period after its step: checking ``age`` alone let a model go up to T
 past ``max_model_age`` before braking began, and the stop came 190-225 ms after the last
 camera frame under load (the dropout test needs <= max_model_age + 100 ms). In normal
-operation the age is 10-30 ms (hrc bench graph), far below 0.1 s − T. Steps follow the
-model's arrival (:mod:`hrc_avoidance.ros.schedule`).
+operation the age is 10-30 ms (hrc bench graph), far below 0.1 s − T. The loop runs at a fixed
+period T phase-locked to the model arrivals (:mod:`hrc_avoidance.ros.schedule`), so the arm
+gets one command per servo period.
+
+A controller that raises (a solver error, model content it cannot handle) or returns a
+non-finite command does not end the node: the error is logged, that period brakes like a stale
+model (``brake_step``), it is counted in the status ``fallbacks`` (with the controller's own
+fallbacks) and the controller is reset before its next step.
 """
 
 from __future__ import annotations
@@ -45,7 +51,7 @@ from hrc_avoidance.ros.conversions import (
     status_to_msg,
 )  # fmt: skip
 from hrc_avoidance.ros.safety import brake_step, clamp_command
-from hrc_avoidance.ros.schedule import ModelSync, model_is_fresh
+from hrc_avoidance.ros.schedule import PhaseLock, model_is_fresh
 from hrc_interfaces.msg import AvoidanceStatus
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
 from hrc_kinematics import load_robot
@@ -59,7 +65,7 @@ def _poses(v: Any) -> str | None:
 PARAMS = (
     Param("robot", "elfin5", "Robot model name or file.", read_only=True),
     Param("controller", "clikfr", "Controller: " + ", ".join(available_controllers()),
-          one_of(*available_controllers()), read_only=True),
+          lambda v: one_of(*available_controllers())(v), read_only=True),
     Param("controller_config", "", "Optional YAML mapping of controller parameters.", read_only=True),
     Param("rate_hz", 30.0, "Control rate (Hz).", in_range(1.0, 500.0), read_only=True),
     Param("delay_samples", 0, "Command delay of the arm in periods (τ_d).", read_only=True),
@@ -72,10 +78,15 @@ PARAMS = (
     Param("max_model_age", 0.1, "Brake when the human model would be older than this (s) "
           "before the next step.", positive),
     Param("joint_state_timeout", 0.1, "Brake when joint states are older than this (s).", positive),
-    Param("sync_to_model", True, "Run the control step right after a new human model arrives "
-          "(single periods 0.7–1.2 T, the mean rate follows the camera; exactly 1/rate_hz "
-          "without models) instead of on a free-running timer.",
-          read_only=True),
+    Param("sync_max_adjust", 0.04, "ε: the period may change by this fraction per step to "
+          "phase-lock the loop to the model arrivals (0: a free-running 1/rate_hz timer).",
+          in_range(0.0, 0.2), read_only=True),
+    Param("sync_margin", 0.0015, "Step this long (s) after the learned sync_quantile of the "
+          "model arrivals.", in_range(0.0, 0.015), read_only=True),
+    Param("sync_quantile", 0.99, "Quantile of the model arrival jitter the step waits for.",
+          in_range(0.5, 1.0), read_only=True),
+    Param("servo_guard", 0.003, "Keep each command this far (s) from the arm's servo ticks "
+          "(seen as /joint_states at rate_hz; 0: off).", in_range(0.0, 0.008), read_only=True),
     Param("exit_after_goal", -1.0, "End the node this many seconds after the final goal is "
           "reached (< 0: never; the demo uses it to end the run).", read_only=True),
 )  # fmt: skip
@@ -99,7 +110,10 @@ class AvoidanceNode(Node):
         self.names = list(self.robot.joint_names)
         self.model, self.js, self.js_rx = None, None, -np.inf
         self.model_latency, self.model_rx = np.inf, -np.inf
-        self.sync = ModelSync(self.T, enabled=self.p["sync_to_model"])
+        self.sync = PhaseLock(self.T, max_adjust=self.p["sync_max_adjust"],
+                              margin_s=self.p["sync_margin"], quantile=self.p["sync_quantile"],
+                              servo_guard_s=self.p["servo_guard"])  # fmt: skip
+        self.controller_errors, self.ctrl_fallbacks = 0, 0
         self.model_stamp = None
         self.dropped = {"/joint_states": 0, "/hrc/human_model": 0, "/hrc/goal": 0}
         self.q_cmd = self.v_cmd = None
@@ -134,6 +148,7 @@ class AvoidanceNode(Node):
             self.get_logger().warning(f"dropped joint state: {exc}", throttle_duration_sec=1.0)
             return
         self.js_rx = self._now()
+        self.sync.on_servo(self.js_rx)
         if self.q_cmd is None:  # first state: commands start from where the arm is
             self.q_cmd, self.v_cmd = self.js[0].copy(), np.zeros(len(self.names))
             self._start_move(self._pose(0))
@@ -152,12 +167,15 @@ class AvoidanceNode(Node):
         self.model, self.model_stamp = model, msg.header.stamp
         self.model_rx = self._now()
         self.model_latency = self.model_rx - model.stamp
-        if self.sync.on_model(self.model_rx):
-            self._tick()  # act on the new model now rather than up to a period later
+        self.sync.on_model(self.model_rx)
 
     def _on_timer(self) -> None:
-        if self.sync.on_timer(self._now()):
-            self._tick()
+        now = self._now()
+        period_ns = max(round(self.sync.step(now) * 1e9), 1_000_000)
+        if self.timer.timer_period_ns != period_ns:
+            self.timer.timer_period_ns = period_ns
+        self.timer.reset()
+        self._tick(now)
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:
@@ -169,27 +187,15 @@ class AvoidanceNode(Node):
         if self.q_cmd is not None:
             self._start_move(T_goal)
 
-    def _tick(self) -> None:
+    def _tick(self, now: float) -> None:
         if self.q_cmd is None:
             return  # no joint state yet: nothing to hold
-        now = self._now()
-        period_ns = round(self.sync.stepped(now) * 1e9)
-        if self.timer.timer_period_ns != period_ns:
-            self.timer.timer_period_ns = period_ns
-        self.timer.reset()
         age = now - self.model.stamp if self.model is not None else np.inf
         fresh = model_is_fresh(age, self.T, self.p["max_model_age"]) and (
             now - self.js_rx <= self.p["joint_state_timeout"]
         )
-        if fresh:
-            state = ArmState(q=self.js[0], dq=self.js[1], t=self.t_ref)
-            if not self.running:
-                self.ctrl.reset(state)
-                self.running = True
-            t0 = time.perf_counter()
-            cmd = self.ctrl.step(state, self.model, self.reference)
-            # The node measures the step: CLIKFR leaves Command.solve_time_s at 0.
-            cmd = dataclasses.replace(cmd, solve_time_s=time.perf_counter() - t0)
+        cmd = self._control() if fresh else None
+        if cmd is not None:
             q, v = clamp_command(cmd.q, self.q_cmd, self.v_cmd, self.robot.limits, self.T)
             self.t_ref += self.T
         else:
@@ -197,6 +203,7 @@ class AvoidanceNode(Node):
             q, v = brake_step(self.q_cmd, self.v_cmd, self.robot.limits, self.T)
             mode = Mode.STOPPING if np.any(v != 0) else Mode.STOPPED
             cmd = Command(q=q, dq=v, mode=mode, min_distance=float("nan"))
+        cmd = dataclasses.replace(cmd, fallbacks=self.ctrl_fallbacks + self.controller_errors)
         self.q_cmd, self.v_cmd = q, v
         if cmd.mode != self.mode:
             why = f" (model age {age * 1e3:.0f} ms)" if not fresh else ""
@@ -204,6 +211,7 @@ class AvoidanceNode(Node):
             self.mode = cmd.mode
         stamp = sec_to_stamp(now)
         self.pub_cmd.publish(joint_command_to_msg(self.names, q, v, stamp))
+        self.sync.published(self._now())
         e = pose_error(self.reference.goal, self.robot.fk(self.js[0]))
         ep, er = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
         if (
@@ -222,6 +230,28 @@ class AvoidanceNode(Node):
         st = self.robot.state(self.js[0])
         self.pub_markers.publish(capsule_markers(st.capsule_segments, st.capsule_radii,
                                                  self.robot.base_frame, stamp))  # fmt: skip
+
+    def _control(self) -> Command | None:
+        """One controller step on fresh inputs; None (brake) if the controller failed."""
+        state = ArmState(q=self.js[0], dq=self.js[1], t=self.t_ref)
+        t0 = time.perf_counter()
+        try:
+            if not self.running:
+                self.ctrl.reset(state)
+                self.running = True
+            cmd = self.ctrl.step(state, self.model, self.reference)
+            if np.shape(cmd.q) != (len(self.names),) or not np.isfinite(cmd.q).all():
+                raise ValueError(f"non-finite or mis-shaped command q={cmd.q!r}")
+        except Exception as exc:  # any controller failure: brake this period, keep running
+            self.controller_errors += 1
+            self.get_logger().error(
+                f"controller {self.ctrl.name} failed ({self.controller_errors} so far), "
+                f"braking: {type(exc).__name__}: {exc}", throttle_duration_sec=1.0,
+            )  # fmt: skip
+            return None
+        self.ctrl_fallbacks = int(cmd.fallbacks)
+        # The node measures the step: CLIKFR leaves Command.solve_time_s at 0.
+        return dataclasses.replace(cmd, solve_time_s=time.perf_counter() - t0)
 
     def _next_goal(self) -> None:
         n = len(self.get_parameter("poses").value) // 6

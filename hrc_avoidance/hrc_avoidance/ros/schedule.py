@@ -1,22 +1,43 @@
-"""When the avoidance node steps (pure, no rclpy): synced to the human model's arrival.
+"""When the avoidance node steps (pure, no rclpy): a fixed-rate loop phase-locked to the models.
 
-A free-running 30 Hz timer beside a 30 Hz camera leaves each model waiting for the next step
-by a phase that is random per run and nearly constant within it (measured 0–33 ms; 12.7 ms in
-one run with camera → command 25.5 ms median). Stepping when the model arrives removes that
-wait (camera → command 13 ms median in the same graph, hrc bench graph). The rate stays the
-camera's: a model triggers a step once ``min_frac·T`` has passed since the last; without one
-the next step comes ``max_frac·T`` after the last (one late model), then every T.
+The command stream must be regular. The Elfin driver (like hrc_sim's sim_node) samples the
+newest ``/hrc/joint_command`` at its own fixed servo rate, and each command is planned one
+period T after the previous one (position steps ≤ v_max·T, velocity changes ≤ a_max·T). Two
+commands in one servo period skip a set-point (a jump of up to 2·v_max·T: twice the velocity
+limit); a period without one repeats a set-point (the velocity dips to 0 and back: an
+acceleration spike). The earlier schedule stepped when a model arrived (single periods 0.7–1.2
+T) and gave exactly that: ``hrc demo`` saw 25 servo periods without and 25 with two commands
+out of 150, command intervals 25–54 ms (p1–p99), see src/hrc_bringup/README.md.
 
-Measured (hrc demo, 2 loaded cores): model arrivals jitter ±4 ms (perception compute), so a
-[0.9, 1.1]·T window made 1 model in 4 wait up to a period; [0.7, 1.2]·T lets arrivals lead.
+So the loop keeps the nominal period T and only nudges its phase, each period within
+[1 − ε, 1 + ε]·T, until the step comes a small margin after the model's expected arrival:
+
+* :class:`PhaseTracker` follows a nearly periodic stream of events (model arrivals; the arm's
+  joint states): an alpha-beta filter on the arrival times gives the expected arrival and the
+  residuals (arrival jitter). It counts as locked only while the stream runs at 1/T within
+  ``rate_tolerance`` (median interval), so a camera at 15 or 60 Hz, or none, leaves the loop
+  at exactly T: there is nothing to follow.
+* :class:`PhaseLock` schedules the steps: the target lag after the expected arrival is the
+  learned ``quantile`` of the arrival jitter plus ``margin_s``, so nearly every model is in
+  before the step that should use it (a model arriving after it waits a whole period). When
+  the arm's servo ticks are known (its joint states at the same rate), a command whose
+  expected publish time falls within ``servo_guard_s`` of a tick is moved just past it (a few
+  ms later), so that clock jitter cannot flip it between two servo periods.
+
+Camera and arm clocks that drift apart cannot both be followed: then the step follows the
+camera and, each time the drift carries a servo tick across the command phase, the arm sees
+one repeated or skipped set-point (at the end of the keep-out zone, not jitter-driven flicker).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections import deque
+from dataclasses import dataclass, field
 
-__all__ = ["ModelSync", "model_is_fresh"]
+import numpy as np
+
+__all__ = ["PhaseLock", "PhaseTracker", "model_is_fresh"]
 
 
 def model_is_fresh(age_s: float, period_s: float, max_age_s: float) -> bool:
@@ -25,43 +46,224 @@ def model_is_fresh(age_s: float, period_s: float, max_age_s: float) -> bool:
 
 
 @dataclass
-class ModelSync:
-    """Step times for a loop of period ``period_s`` led by model arrivals (times in s).
+class PhaseTracker:
+    """Expected arrival times of a nearly periodic event stream (alpha-beta filter, times in s).
 
     Attributes:
-        period_s: nominal control period T.
-        min_frac: a model triggers a step once this many periods passed since the last one.
-        max_frac: the first step without a new model comes this many periods after the last.
-        enabled: False gives a plain timer (every T, models never trigger).
+        period_s: nominal period T of the stream.
+        rate_tolerance: locked only while the median interval is within this fraction of T.
+        alpha: phase gain of the filter (per event).
+        beta: period gain of the filter (per event).
+        window: residuals kept for the jitter quantile.
+        min_events: filtered events needed before the tracker counts as locked.
+        stale_periods: no event for this many periods → unlocked (the stream stopped).
+        gate: a residual beyond this fraction of T is an outlier (not filtered); three in a
+            row restart the filter at the new phase.
     """
 
     period_s: float
-    min_frac: float = 0.7
-    max_frac: float = 1.2
-    enabled: bool = True
-    last_step: float = -math.inf
-    last_model: float = -math.inf
+    rate_tolerance: float = 0.01
+    alpha: float = 0.15
+    beta: float = 0.01
+    window: int = 150
+    min_events: int = 8
+    stale_periods: float = 3.0
+    gate: float = 0.3
+    _last: float = field(default=-math.inf, init=False, repr=False)
+    _phase: float = field(default=math.nan, init=False, repr=False)
+    _period: float = field(default=math.nan, init=False, repr=False)
+    _events: int = field(default=0, init=False, repr=False)
+    _outliers: int = field(default=0, init=False, repr=False)
+    _times: deque[float] = field(default_factory=lambda: deque(maxlen=31), init=False,
+                                 repr=False)  # fmt: skip
+    _residuals: deque[float] = field(default_factory=deque, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if not (self.period_s > 0 and 0 < self.min_frac <= 1.0 <= self.max_frac):
+        if not (self.period_s > 0 and 0 < self.rate_tolerance < 0.5):
             raise ValueError(
-                f"need period > 0 and 0 < min_frac <= 1 <= max_frac, got {self.period_s}, "
-                f"{self.min_frac}, {self.max_frac}"
+                f"need period > 0 and 0 < rate_tolerance < 0.5, got {self.period_s}, "
+                f"{self.rate_tolerance}"
             )
+        self._residuals = deque(maxlen=self.window)
 
-    def on_model(self, now: float) -> bool:
-        """A model arrived at ``now``: step now?"""
-        self.last_model = now
-        return self.enabled and now - self.last_step >= self.min_frac * self.period_s
+    def update(self, t: float) -> None:
+        """An event arrived at ``t``."""
+        if t - self._last > self.stale_periods * self.period_s:
+            self._times.clear()  # the stream (re)starts: forget its old rate
+        self._times.append(t)
+        self._last = t
+        if self._events == 0 or not self._near_period():
+            self._restart(t)
+            return
+        k = round((t - self._phase) / self._period)
+        pred = self._phase + k * self._period
+        r = t - pred
+        if k < 1 or abs(r) > self.gate * self.period_s:
+            self._outliers += 1
+            if self._outliers >= 3:  # the phase moved for good (a camera restart): follow it
+                self._restart(t)
+            return
+        self._outliers = 0
+        self._phase = pred + self.alpha * r
+        lo, hi = (
+            (1 - self.rate_tolerance) * self.period_s,
+            (1 + self.rate_tolerance) * self.period_s,
+        )
+        self._period = float(np.clip(self._period + self.beta * r / k, lo, hi))
+        self._residuals.append(r)
+        self._events += 1
 
-    def on_timer(self, now: float) -> bool:
-        """The timer fired at ``now``: step now?"""
-        return not self.enabled or now - self.last_step >= self.min_frac * self.period_s
+    def _restart(self, t: float) -> None:
+        self._phase, self._period, self._events, self._outliers = t, self.period_s, 1, 0
+        self._residuals.clear()
 
-    def stepped(self, now: float) -> float:
-        """Record a step at ``now``; returns the timer period (s) until the next one."""
+    def _near_period(self) -> bool:
+        """Coarse: the median interval is within 20 % of T (not 15 or 60 Hz for T = 1/30 s)."""
+        if len(self._times) < 5:
+            return False
+        dt = np.diff(np.asarray(self._times))
+        return abs(float(np.median(dt)) / self.period_s - 1.0) <= 0.2
+
+    def rate_matched(self) -> bool:
+        """The stream runs at 1/T within ``rate_tolerance`` (over its recent events).
+
+        The rate is the span of the last events over the periods they cover (each interval
+        rounded to whole periods, so a dropped frame counts as two): unlike a median
+        interval, it is not blurred by the arrival jitter (±4 ms is ±12 % of one interval).
+        """
+        if not self._near_period():
+            return False
+        t = np.asarray(self._times)
+        n = float(np.sum(np.maximum(np.round(np.diff(t) / self.period_s), 1.0)))
+        return abs((t[-1] - t[0]) / n / self.period_s - 1.0) <= self.rate_tolerance
+
+    def locked(self, now: float) -> bool:
+        """Events arrive at 1/T, recently, and the filter has settled."""
+        return (
+            now - self._last <= self.stale_periods * self.period_s
+            and self.rate_matched()
+            and self._events >= self.min_events
+        )
+
+    def expected(self, t: float) -> float:
+        """The expected event time nearest to ``t`` (meaningful when locked)."""
+        return self._phase + round((t - self._phase) / self._period) * self._period
+
+    def jitter_quantile(self, q: float, default: float) -> float:
+        """The ``q`` quantile of the arrival residuals (s), ``default`` before 20 of them."""
+        if len(self._residuals) < 20:
+            return default
+        return float(np.quantile(np.asarray(self._residuals), q))
+
+
+@dataclass
+class PhaseLock:
+    """Step times of a loop at period T phase-locked to model arrivals (times in s).
+
+    Call :meth:`on_model` when a model arrives, :meth:`on_servo` when the arm's joint state
+    arrives, :meth:`step` at each step (it returns the delay to the next one) and
+    :meth:`published` when that step's command went out.
+
+    Attributes:
+        period_s: nominal control period T.
+        max_adjust: ε: each period stays within [1 − ε, 1 + ε]·T (0: a plain timer).
+        margin_s: lag after the learned jitter quantile of the model arrivals.
+        quantile: the arrival-jitter quantile the step waits for (0.5: the mean arrival).
+        servo_guard_s: keep a command's publish time this far from the arm's servo ticks
+            (0: off).
+        gain: fraction of the phase error corrected per period (before the ε clamp).
+        rate_tolerance: model/servo streams count as "at 1/T" within this fraction.
+        default_jitter_s: the jitter quantile assumed before enough arrivals were seen.
+        hysteresis_s: a command moved past a servo tick stays there until its unmoved
+            publish time is this much earlier than the keep-out zone.
+    """
+
+    period_s: float
+    max_adjust: float = 0.04
+    margin_s: float = 0.0015
+    quantile: float = 0.99
+    servo_guard_s: float = 0.003
+    gain: float = 0.5
+    rate_tolerance: float = 0.01
+    default_jitter_s: float = 0.004
+    hysteresis_s: float = 0.004
+    models: PhaseTracker = field(init=False, repr=False)
+    servo: PhaseTracker = field(init=False, repr=False)
+    next_due: float = field(default=math.nan, init=False)
+    last_step: float = field(default=math.nan, init=False)
+    locked: bool = field(default=False, init=False)
+    _pushed: bool = field(default=False, init=False, repr=False)
+    _lag: float = field(default=math.nan, init=False, repr=False)
+    _delays: deque[float] = field(default_factory=lambda: deque(maxlen=30), init=False,
+                                  repr=False)  # fmt: skip
+
+    def __post_init__(self) -> None:
+        problems = [
+            name
+            for name, ok in (
+                ("period_s > 0", self.period_s > 0),
+                ("0 <= max_adjust <= 0.2", 0 <= self.max_adjust <= 0.2),
+                ("0 <= margin_s < T/2", 0 <= self.margin_s < self.period_s / 2),
+                ("0.5 <= quantile <= 1", 0.5 <= self.quantile <= 1),
+                ("0 <= servo_guard_s < T/4", 0 <= self.servo_guard_s < self.period_s / 4),
+                ("0 < gain <= 1", 0 < self.gain <= 1),
+            )
+            if not ok
+        ]
+        if problems:
+            got = (f"period_s={self.period_s}, max_adjust={self.max_adjust}, margin_s="
+                   f"{self.margin_s}, quantile={self.quantile}, servo_guard_s="
+                   f"{self.servo_guard_s}, gain={self.gain}")  # fmt: skip
+            raise ValueError(f"PhaseLock needs {', '.join(problems)}; got {got}")
+        self.models = PhaseTracker(self.period_s, self.rate_tolerance)
+        self.servo = PhaseTracker(self.period_s, self.rate_tolerance)
+
+    def on_model(self, t: float) -> None:
+        """A human model arrived at ``t``."""
+        self.models.update(t)
+
+    def on_servo(self, t: float) -> None:
+        """A joint state of the arm (one per servo tick) arrived at ``t``."""
+        self.servo.update(t)
+
+    def published(self, t: float) -> None:
+        """The command of the last step was published at ``t``."""
+        if math.isfinite(self.last_step) and t >= self.last_step:
+            self._delays.append(t - self.last_step)
+
+    def lag_s(self) -> float:
+        """Target time from the model's expected arrival to the step (smoothed per step)."""
+        q = self.models.jitter_quantile(self.quantile, self.default_jitter_s)
+        lag = float(np.clip(q, 0.0, self.period_s / 2 - self.margin_s)) + self.margin_s
+        # A window quantile jumps when an extreme arrival leaves the window: follow it slowly.
+        self._lag = lag if math.isnan(self._lag) else self._lag + 0.05 * (lag - self._lag)
+        return self._lag
+
+    def step(self, now: float) -> float:
+        """A step runs at ``now``; returns the delay (s) until the next step."""
+        T = self.period_s
+        # The grid, not the callback time, carries the phase (callback latency does not add
+        # up); a tick late by over T/2 (a stalled executor) restarts the grid at ``now``.
+        base = now if not now - self.next_due <= 0.5 * T else self.next_due
         self.last_step = now
-        # A model within the last ~period: the next one should lead this step (once).
-        if self.enabled and now - self.last_model < 0.5 * (1.0 + self.max_frac) * self.period_s:
-            return self.max_frac * self.period_s
-        return self.period_s
+        nominal = base + T
+        target = nominal
+        self.locked = self.models.locked(now)
+        if self.locked:
+            lag = self.lag_s()
+            target = self.models.expected(nominal - lag) + lag
+        if self.servo_guard_s > 0 and self.servo.locked(now):
+            target = self._keep_out(target)
+        limit = self.max_adjust * T
+        self.next_due = nominal + float(np.clip(self.gain * (target - nominal), -limit, limit))
+        return max(self.next_due - now, 0.0)
+
+    def _keep_out(self, target: float) -> float:
+        """Move ``target`` so its command is published ``servo_guard_s`` past a servo tick."""
+        delay = float(np.median(self._delays)) if self._delays else 0.0
+        pub = target + delay
+        tick = self.servo.expected(pub)
+        g = self.servo_guard_s
+        lo = tick - g - (self.hysteresis_s if self._pushed else 0.0)
+        self._pushed = lo < pub < tick + g
+        return target + (tick + g - pub) if self._pushed else target
