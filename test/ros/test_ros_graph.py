@@ -2,7 +2,9 @@
 
 All nodes run in this process on one executor (as ``hrc launch --mode single`` runs them), on
 the test's own ROS domain. Tolerances are the spec's (30 Hz ± 10 %, stop within 100 ms of
-max_model_age, separation ≥ 0); timeouts are generous for a loaded two-core machine.
+max_model_age, separation ≥ 0); timeouts are generous for a loaded two-core machine. The sim
+node stands in for the real Elfin driver: it samples the newest command at its own 30 Hz, so
+it must get exactly one new command per period once the loop has locked.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hrc_avoidance.controllers import make_controller, register_controller
+from hrc_avoidance.interface import Command
 from hrc_avoidance.ros.avoidance_node import AvoidanceNode
 from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp, stamp_to_sec
 from hrc_perception.ros.perception_node import PerceptionNode
@@ -124,7 +128,7 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     """The demo graph as `hrc demo` launches it (default grouped mode: two processes)."""
     from hrc_bringup.commands.demo import _graph
     from hrc_bringup.launcher import run_graph
-    from hrc_bringup.run_report import load_run, summarize_run
+    from hrc_bringup.run_report import command_timing, load_run, summarize_run
 
     out = tmp_path / "run"
     lines: list[str] = []
@@ -144,6 +148,14 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     assert 27.0 <= 1.0 / np.median(np.diff(t)) <= 33.0
     v = np.array([m.velocity for _, m in rows["/hrc/joint_command"]])
     assert np.abs(v).max() <= 1.57 + 1e-9  # the Elfin's velocity limit
+    # A regular stream for the sim's 30 Hz servo (its joint states mark its ticks), 1 s after
+    # the first fresh model (lock time).
+    servo = [t for t, _ in rows["/joint_states"]]
+    timing = command_timing(t[t > t[0] + 1.0], servo, T)
+    assert timing["servo_periods"] > 100
+    assert timing["servo_periods_without_command"] == 0
+    assert timing["servo_periods_with_2_commands"] == 0
+    assert 0.9 * T <= timing["interval_p1_s"] and timing["interval_p99_s"] <= 1.1 * T
 
 
 def test_a_perception_dropout_stops_the_arm_within_100_ms_of_max_model_age_and_it_resumes(graph):
@@ -234,3 +246,70 @@ def test_malformed_clouds_and_joint_states_are_dropped_and_the_nodes_keep_publis
     assert g.spin_until(lambda: any(s.goal_reached for _, s in p.status), 30.0)
     sim_js = [m for _, m in p.joint_states if m.header.stamp.sec > 0]  # the sim's, not ours
     assert np.isfinite(np.array([m.position for m in sim_js])).all()
+
+
+def test_the_sim_servo_gets_one_command_per_period_at_a_regular_30_hz(graph):
+    g, p = graph, graph.probe
+    assert g.spin_until(lambda: len(_running(p.status)) > 0, 30.0), "never started"
+    t_lock = _running(p.status)[0][0] + 1.5  # models flow: lock within ~1 s (schedule tests)
+    g.spin_for(6.0)
+    ticks = [(t, n) for t, n in g.sim.per_tick if t > t_lock]
+    assert len(ticks) >= 120  # 4.5 s
+    assert [n for _, n in ticks] == [1] * len(ticks)  # no repeated, no skipped set-point
+    c = np.array([t for t, _ in p.commands if t > t_lock])
+    dt = np.diff(c)
+    assert np.percentile(dt, 1) >= 0.9 * T and np.percentile(dt, 99) <= 1.1 * T
+    assert g.avoidance.sync.locked
+    # Steps wait for the model a few ms (learned p99 jitter + margin), not a period.
+    st = [s for t, s in p.status if t > t_lock]
+    wait = np.array([s.model_age - s.model_latency for s in st])
+    assert np.median(wait) < 0.015
+
+
+class FlakyController:
+    """CLIKFR that raises on its steps 20-29 and returns NaN on step 35 (a broken solver)."""
+
+    def __init__(self, inner) -> None:
+        self.inner, self.name, self.steps = inner, "flaky", 0
+
+    def reset(self, state) -> None:
+        self.inner.reset(state)
+
+    def step(self, state, obstacles, reference) -> Command:
+        self.steps += 1
+        if 20 <= self.steps < 30:
+            raise RuntimeError("solver failed (test)")
+        cmd = self.inner.step(state, obstacles, reference)
+        if self.steps == 35:
+            return Command(q=np.full(6, np.nan), dq=np.zeros(6))
+        return cmd
+
+
+def test_a_failing_controller_is_logged_braked_within_limits_counted_and_survived(
+    ros_context, capfd
+):
+    register_controller("flaky", lambda robot, params, period, delay: FlakyController(
+        make_controller("clikfr", robot, params, period=period, delay_samples=delay)))  # fmt: skip
+    g = Graph(ros_context, controller="flaky")
+    try:
+        p = g.probe
+        assert g.spin_until(lambda: g.avoidance.ctrl.steps > 50, 30.0), "controller not run"
+        g.spin_for(0.2)
+        assert g.avoidance.controller_errors == 11
+        st = [s for _, s in _running(p.status)]
+        assert max(s.fallbacks for s in st) >= 11  # counted in the status
+        modes = [s.mode for s in st]
+        k = modes.index("stopping")  # the first failure brakes ...
+        assert any(m in ("full_pose", "position_only") for m in modes[k:])  # ... then it runs
+        err = capfd.readouterr().err
+        assert "controller flaky failed" in err and "solver failed (test)" in err
+        # Every command, braking ones included, within the Elfin's velocity and acceleration
+        # limits relative to the one before.
+        lim = g.avoidance.robot.limits
+        v = np.array([m.velocity for _, m in p.commands])
+        q = np.array([m.position for _, m in p.commands])
+        assert np.isfinite(q).all()
+        assert np.all(np.abs(v) <= np.asarray(lim.velocity) + 1e-9)
+        assert np.all(np.abs(np.diff(v, axis=0)) <= np.asarray(lim.acceleration) * T + 1e-6)
+    finally:
+        g.close()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hrc_bringup.graph_bench import count_dropped
-from hrc_bringup.run_report import RUN_TOPICS, load_run, summarize_run
+from hrc_bringup.run_report import RUN_TOPICS, command_timing, load_run, summarize_run
 from hrc_perception.ros.conversions import sec_to_stamp
 from hrc_sim.ros.bags import BagMessage, BagRecorder
 from rclpy.serialization import serialize_message
@@ -63,3 +63,21 @@ def test_drops_count_the_camera_frames_missing_between_used_ones():
     assert count_dropped(t, 1 / 30) == 0
     assert count_dropped(np.delete(t, [3, 4, 17]), 1 / 30) == 3
     assert count_dropped(t + np.random.default_rng(0).uniform(-0.005, 0.005, 30), 1 / 30) == 0
+
+
+def test_command_timing_counts_skipped_and_repeated_servo_set_points():
+    T = 1 / 30
+    servo = 100.0 + np.arange(31) * T
+    regular = servo[:-1] + 0.012 + np.random.default_rng(0).uniform(-0.001, 0.001, 30)
+    ok = command_timing(regular, servo, T)
+    assert ok["servo_periods"] == 28  # the periods inside the command span
+    assert ok["servo_periods_without_command"] == ok["servo_periods_with_2_commands"] == 0
+    assert ok["interval_dev_p99"] < 0.07
+    # Arrival-triggered spacing: a command 0.64 T after the one before, one 1.36 T after.
+    irregular = regular.copy()
+    irregular[10] = servo[10] - 0.002  # with command 9 in period 9; none in period 10
+    irregular[21] = servo[22] + 0.002  # none in period 21; with command 22 in period 22
+    bad = command_timing(np.sort(irregular), servo, T)
+    assert bad["servo_periods_with_2_commands"] == 2
+    assert bad["servo_periods_without_command"] == 2
+    assert bad["interval_p1_s"] < 0.75 * T and bad["interval_p99_s"] > 1.25 * T

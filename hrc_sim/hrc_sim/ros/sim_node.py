@@ -2,7 +2,9 @@
 
 Each period the newest ``/hrc/joint_command`` (or the last one, if none arrived) goes through
 the :class:`hrc_sim.arm.DelayedArm` core (limits 4.57–4.59, τ_d delay) and the measured state
-is published on ``/joint_states``. Optionally a synthetic D415 renders the scripted person and
+is published on ``/joint_states``. Like a real servo it only samples the newest command; it
+counts how many new commands each of its periods got (``per_tick``: 1 each for a regular
+stream, 0 = a repeated set-point, 2+ = a skipped one), logged when the node closes. Optionally a synthetic D415 renders the scripted person and
 publishes organized PointCloud2 frames (decimated like the RealSense decimation filter).
 """
 
@@ -10,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+from collections import Counter, deque
 from typing import Any
 
 import numpy as np
@@ -57,6 +60,8 @@ class SimNode(Node):
                               delay=self.p["delay_samples"])  # fmt: skip
         self.q_target = q0.copy()
         self.commands = self.dropped = 0
+        self._new = 0  # commands since the last tick
+        self.per_tick: deque[tuple[float, int]] = deque(maxlen=36_000)  # (tick time, new)
         qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
         self.pub_js = self.create_publisher(JointState, "/joint_states", qos)
         self.create_subscription(JointState, "/hrc/joint_command", self._on_command, qos)
@@ -73,11 +78,25 @@ class SimNode(Node):
             self.get_logger().warning(f"dropped command: {exc}", throttle_duration_sec=1.0)
             return
         self.commands += 1
+        self._new += 1
 
     def _tick(self) -> None:
         state = self.arm.step(self.q_target)
-        stamp = sec_to_stamp(self.get_clock().now().nanoseconds * 1e-9)
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if self.commands:  # from the first command on
+            self.per_tick.append((now, self._new))
+        self._new = 0
+        stamp = sec_to_stamp(now)
         self.pub_js.publish(joint_command_to_msg(self.names, state.q, state.dq, stamp))
+
+    def close(self) -> dict[int, int]:
+        """Log and return the histogram of new commands per servo period."""
+        hist = dict(sorted(Counter(min(n, 2) for _, n in self.per_tick).items()))
+        self.get_logger().info(
+            f"servo periods by new commands (0 / 1 / 2+): {hist.get(0, 0)} / {hist.get(1, 0)} "
+            f"/ {hist.get(2, 0)}"
+        )
+        return hist
 
     def _setup_camera(self) -> None:
         from hrc_sim.camera import SyntheticD415, default_scene

@@ -8,7 +8,10 @@ numbers come from the recorded MCAP (:mod:`hrc_bringup.run_report`) after a warm
   from that frame, as received by the recorder process;
 * dropped frames: camera frames (30 Hz) between consecutive used frames that never reached a
   command (stamp gaps), counted over the measured window;
-* CPU: % of one core per process (psutil), over the measured window.
+* CPU: % of one core per process (psutil), over the measured window;
+* command timing: intervals between commands as received (p1/p99, p99 of ``|Δt/T − 1|``) and
+  the sim's 30 Hz periods (between its ``/joint_states``, as received by the recorder) that got
+  no new command or two (what a fixed-rate servo sampling the newest command would see).
 
 Clouds: the shipped bag's 160×120 frames, and full 640×480 frames (4.9 MB each) rendered here
 with depth noise into a temporary bag (zstd and uncompressed; the read speed of each is
@@ -147,7 +150,7 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
     """Run one case; returns its result row (latency in s, CPU in % of one core)."""
     from hrc_bringup.bench import stats
     from hrc_bringup.launcher import run_graph
-    from hrc_bringup.run_report import _sec, load_run
+    from hrc_bringup.run_report import _sec, command_timing, load_run
 
     cpu = _CpuSampler()
 
@@ -181,6 +184,8 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
     models = np.array([_sec(m.header.stamp) for _, m in rows["/hrc/human_model"]])
     models = models[(models >= t_lo) & (models <= t_hi)]
     cmd_t = np.array(sorted(t for t in cmd_rx.values() if t_lo <= t <= t_hi))
+    servo_t = np.array([t for t, _ in rows["/joint_states"] if t_lo <= t <= t_hi])
+    timing = {f"command_{k}": v for k, v in command_timing(cmd_t, servo_t, 1 / 30.0).items()}
     tm = {k: [] for k in ("transport", "node_total")}
     for _, m in rows["/hrc/human_model"]:
         if t_lo <= _sec(m.header.stamp) <= t_hi:
@@ -199,5 +204,5 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
                 perception_p99_s=float(np.nanpercentile(tm["node_total"], 99)),
                 cpu_percent=cpu.result, cpu_total_percent=float(sum(cpu.result.values())),
                 machine_cpu_percent=cpu.machine,
-                window_s=t_hi - t_lo)  # fmt: skip
+                window_s=t_hi - t_lo, **timing)  # fmt: skip
     return row

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["RUN_TOPICS", "load_run", "plot_run", "summarize_run"]
+__all__ = ["RUN_TOPICS", "command_timing", "load_run", "plot_run", "summarize_run"]
 
 RUN_TOPICS = ["/hrc/status", "/hrc/joint_command", "/joint_states", "/hrc/human_model"]
 
@@ -54,8 +54,39 @@ def _pct(a: Sequence[float] | np.ndarray, q: float) -> float:
     return float(np.percentile(a, q)) if a.size else float("nan")
 
 
-def summarize_run(rows: dict[str, Any]) -> dict[str, float]:
-    """Goal reached, min separation, rates and the latency components (median/p99, s)."""
+def command_timing(
+    command_t: Sequence[float] | np.ndarray, servo_t: Sequence[float] | np.ndarray, period: float
+) -> dict[str, float]:
+    """Regularity of a command stream as a fixed-rate servo sees it (times in s).
+
+    Args:
+        command_t: receive times of the commands.
+        servo_t: the servo's sampling times (e.g. the receive times of its joint states).
+        period: nominal command period T.
+
+    Returns:
+        Interval p1/p50/p99 (s) and the p99 of ``|interval/T − 1|``; the number of servo
+        periods (between consecutive ``servo_t`` inside the command span) with no new command
+        (a repeated set-point) and with two or more (a skipped set-point).
+    """
+    c = np.sort(np.asarray(command_t, float))
+    s = np.sort(np.asarray(servo_t, float))
+    dt = np.diff(c)
+    s = s[(s >= c[0]) & (s <= c[-1])] if c.size else s[:0]
+    per = np.histogram(c, bins=s)[0] if s.size > 1 else np.zeros(0, int)
+    return {
+        "interval_p1_s": _pct(dt, 1),
+        "interval_p50_s": _pct(dt, 50),
+        "interval_p99_s": _pct(dt, 99),
+        "interval_dev_p99": _pct(np.abs(dt / period - 1.0), 99),
+        "servo_periods": float(per.size),
+        "servo_periods_without_command": float(np.sum(per == 0)),
+        "servo_periods_with_2_commands": float(np.sum(per >= 2)),
+    }
+
+
+def summarize_run(rows: dict[str, Any], period: float = 1 / 30) -> dict[str, float]:
+    """Goal reached, min separation, rates, command timing and latency components (s)."""
     st = rows["/hrc/status"]
     cmd_rx = {(_sec(c.header.stamp)): t for t, c in rows["/hrc/joint_command"]}
     models = {_sec(m.header.stamp): dict(zip(m.timing_names, m.timing_values, strict=True))
@@ -102,6 +133,9 @@ def summarize_run(rows: dict[str, Any]) -> dict[str, float]:
         "solve_time_median_s": _pct(solve, 50),
         "solve_time_p99_s": _pct(solve, 99),
     }  # fmt: skip
+    servo = np.array([t for t, _ in rows["/joint_states"]])
+    if dt.size:
+        out.update({f"command_{k}": v for k, v in command_timing(cmd_t, servo, period).items()})
     for k, v in comp.items():
         out[f"{k}_median_s"] = _pct(v, 50)
         out[f"{k}_p99_s"] = _pct(v, 99)

@@ -54,6 +54,12 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  latency p50 {row['median_s'] * 1e3:.1f} ms  p99 {row['p99_s'] * 1e3:.1f} ms"
                   f"  drops {row['dropped_frames']} of {row['frames_used'] + row['dropped_frames']}"
                   f"  commands {row['command_rate_hz']:.1f} Hz  CPU {cpu}")  # fmt: skip
+            print(f"  command interval p1 {row['command_interval_p1_s'] * 1e3:.1f} ms"
+                  f"  p99 {row['command_interval_p99_s'] * 1e3:.1f} ms"
+                  f"  servo periods without / with 2 commands "
+                  f"{row['command_servo_periods_without_command']:.0f} / "
+                  f"{row['command_servo_periods_with_2_commands']:.0f}"
+                  f" of {row['command_servo_periods']:.0f}")  # fmt: skip
     write_report(rows, args.json, goal={"p99_s": 0.040, "dropped_frames": 0}, **meta)
     if args.json:
         print(f"wrote {args.json}")
