@@ -52,6 +52,13 @@ def _lag(steps: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
     return np.where(k >= 0, steps - arrivals[np.maximum(k, 0)], np.inf)
 
 
+def _lock_time(steps: np.ndarray, arrivals: np.ndarray) -> float:
+    """The first step after which every step follows its model by 0-14 ms."""
+    lag = _lag(steps, arrivals)
+    bad = np.nonzero(~((lag >= 0) & (lag <= 0.014)))[0]
+    return float(steps[bad.max() + 1]) if bad.size else float(steps[0])
+
+
 def _per_servo_period(steps: np.ndarray, ticks: np.ndarray, publish_s: float = 0.0013):
     """New commands each servo period gets (command received 0.3 ms after its publish)."""
     return np.histogram(steps + publish_s, bins=ticks)[0]
@@ -67,9 +74,8 @@ def test_the_loop_locks_a_few_ms_after_jittery_models_from_any_initial_phase(see
     # Every single period stays within [1 − ε, 1 + ε]·T (+ the 0.5 ms timer latency).
     assert periods.min() >= (1 - EPS) * T - 0.0005 and periods.max() <= (1 + EPS) * T + 0.0005
     lag = _lag(steps, arrivals)
-    ok = (lag >= 0) & (lag <= 0.014)  # after its model, by less than 14 ms
-    t_lock = steps[np.nonzero(~ok)[0].max() + 1]
-    assert t_lock - arrivals[0] <= 1.2  # acquired within ~36 periods of the first model
+    # After its model, by less than 14 ms, within ~36 periods of the first model.
+    assert _lock_time(steps, arrivals) - arrivals[0] <= 1.2
     steady = lag[steps > 4.0]
     assert np.all(steady >= 0.0)  # no model missed the step it was meant for
     assert np.median(steady) <= 0.008 and np.percentile(steady, 99) <= 0.013
@@ -127,6 +133,17 @@ def test_a_camera_a_little_off_30_hz_is_followed():
     assert lock.locked
     lag = _lag(steps, arrivals)[steps > 5.0]
     assert np.all((lag >= 0) & (lag <= 0.014))
+
+
+def test_an_odd_first_interval_does_not_delay_the_lock():
+    """The first two frames of a replay came 8 ms apart (hrc demo): lock as without them."""
+    rng = np.random.default_rng(9)
+    arrivals = np.concatenate(
+        [[0.3], 0.308 + np.arange(300) * T + rng.uniform(-0.004, 0.004, 300)]
+    )
+    lock = PhaseLock(T)
+    steps = _simulate(lock, arrivals, 8.0, t0=0.306, rng=rng)  # steps 2 ms before the models
+    assert 0.3 < _lock_time(steps, arrivals) - 0.3 <= 0.8  # a biased span rate: 1.1 s
 
 
 def test_a_camera_restart_at_a_new_phase_is_reacquired():

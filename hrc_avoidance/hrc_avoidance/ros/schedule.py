@@ -31,7 +31,9 @@ one repeated or skipped set-point (at the end of the keep-out zone, not jitter-d
 
 from __future__ import annotations
 
+import itertools
 import math
+import statistics
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -74,6 +76,8 @@ class PhaseTracker:
     _period: float = field(default=math.nan, init=False, repr=False)
     _events: int = field(default=0, init=False, repr=False)
     _outliers: int = field(default=0, init=False, repr=False)
+    _near: bool = field(default=False, init=False, repr=False)
+    _matched: bool = field(default=False, init=False, repr=False)
     _times: deque[float] = field(default_factory=lambda: deque(maxlen=31), init=False,
                                  repr=False)  # fmt: skip
     _residuals: deque[float] = field(default_factory=deque, init=False, repr=False)
@@ -92,7 +96,8 @@ class PhaseTracker:
             self._times.clear()  # the stream (re)starts: forget its old rate
         self._times.append(t)
         self._last = t
-        if self._events == 0 or not self._near_period():
+        self._near, self._matched = self._near_period(), self._rate_matched()
+        if self._events == 0 or not self._near:
             self._restart(t)
             return
         k = round((t - self._phase) / self._period)
@@ -121,21 +126,37 @@ class PhaseTracker:
         """Coarse: the median interval is within 20 % of T (not 15 or 60 Hz for T = 1/30 s)."""
         if len(self._times) < 5:
             return False
-        dt = np.diff(np.asarray(self._times))
-        return abs(float(np.median(dt)) / self.period_s - 1.0) <= 0.2
+        t = self._times
+        dt = [t[i + 1] - t[i] for i in range(len(t) - 1)]
+        return abs(statistics.median(dt) / self.period_s - 1.0) <= 0.2
 
     def rate_matched(self) -> bool:
-        """The stream runs at 1/T within ``rate_tolerance`` (over its recent events).
+        """The stream runs at 1/T within ``rate_tolerance`` (over its recent events)."""
+        return self._matched
 
-        The rate is the span of the last events over the periods they cover (each interval
-        rounded to whole periods, so a dropped frame counts as two): unlike a median
-        interval, it is not blurred by the arrival jitter (±4 ms is ±12 % of one interval).
+    def _rate_matched(self) -> bool:
+        """Whether the stream runs at 1/T.
+
+        The rate is the median, over pairs of events half the window apart, of their time
+        difference over the whole periods between them (each interval rounded to periods, so
+        a dropped frame counts as two and a duplicate as none): a single interval is blurred
+        by the arrival jitter (±4 ms is ±12 % of T), and one odd early interval (the first
+        frames of a replay came 8 ms apart) would bias a plain span.
         """
-        if not self._near_period():
+        if not self._near:
             return False
-        t = np.asarray(self._times)
-        n = float(np.sum(np.maximum(np.round(np.diff(t) / self.period_s), 1.0)))
-        return abs((t[-1] - t[0]) / n / self.period_s - 1.0) <= self.rate_tolerance
+        # Plain Python (statistics): the whole loop costs 90 µs per period vs 190 µs with numpy
+        # medians of these ~30 numbers.
+        t = list(self._times)
+        idx = [0]
+        for a, b in itertools.pairwise(t):
+            idx.append(idx[-1] + round((b - a) / self.period_s))
+        h = max(len(t) // 2, 2)
+        rates = [(t[i + h] - t[i]) / (idx[i + h] - idx[i])
+                 for i in range(len(t) - h) if idx[i + h] > idx[i]]  # fmt: skip
+        if not rates:
+            return False
+        return abs(statistics.median(rates) / self.period_s - 1.0) <= self.rate_tolerance
 
     def locked(self, now: float) -> bool:
         """Events arrive at 1/T, recently, and the filter has settled."""
@@ -260,7 +281,7 @@ class PhaseLock:
 
     def _keep_out(self, target: float) -> float:
         """Move ``target`` so its command is published ``servo_guard_s`` past a servo tick."""
-        delay = float(np.median(self._delays)) if self._delays else 0.0
+        delay = statistics.median(self._delays) if self._delays else 0.0
         pub = target + delay
         tick = self.servo.expected(pub)
         g = self.servo_guard_s
