@@ -7,7 +7,6 @@ obstacle is dangerous because of the obstacle, not because of the tracking.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -15,12 +14,12 @@ from typing import Any
 import numpy as np
 from hrc_kinematics.obstacles import HumanModel
 
+from hrc_avoidance._params import known_kwargs
 from hrc_avoidance.clikfr.limits import limit_command, scale_velocity_change
 from hrc_avoidance.clikfr.params import CLIKFRParams
 from hrc_avoidance.clikfr.rows.base import StepContext
 from hrc_avoidance.clikfr.rows.pose_task import PoseTaskRows
 from hrc_avoidance.clikfr.solve import solve_weighted_dls
-from hrc_avoidance.errors import InvalidParameter
 from hrc_avoidance.interface import ArmState, Command, Mode, Reference
 
 __all__ = ["TrackingController", "TrackingParams"]
@@ -53,15 +52,7 @@ class TrackingParams:
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any]) -> TrackingParams:
         """Build from a scenario's ``controller.none`` mapping (unknown keys are errors)."""
-        known = {f.name for f in dataclasses.fields(cls)}
-        raw = {k: v for k, v in raw.items() if k != "joint_limits"}
-        unknown = set(raw) - known
-        if unknown:
-            name = sorted(unknown)[0]
-            raise InvalidParameter(
-                name, raw[name], f"unknown tracking parameter; known: {sorted(known)}"
-            )
-        return cls(**raw)
+        return cls(**known_kwargs(cls, raw, "tracking"))
 
 
 class TrackingController:

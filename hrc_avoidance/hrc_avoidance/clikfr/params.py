@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
+from hrc_avoidance._params import known_kwargs
 from hrc_avoidance.errors import InvalidParameter
 
 __all__ = ["THESIS_PRESET", "CLIKFRParams", "ObstacleVelocityTerm", "RowForm"]
@@ -213,15 +213,7 @@ class CLIKFRParams:
         ``joint_limits`` (an object with lower/upper/velocity/acceleration) is passed
         through by the runner and is not a parameter here.
         """
-        known = {f.name for f in dataclasses.fields(cls)}
-        raw = {k: v for k, v in raw.items() if k != "joint_limits"}
-        unknown = set(raw) - known
-        if unknown:
-            name = sorted(unknown)[0]
-            raise InvalidParameter(
-                name, raw[name], f"unknown CLIKFR parameter; known: {sorted(known)}"
-            )
-        return cls(**raw)
+        return cls(**known_kwargs(cls, raw, "CLIKFR"))
 
 
 #: CLIKFR as the thesis specifies it (Table 5.4, 4.22–4.27, 4.47–4.53), translated to SI:

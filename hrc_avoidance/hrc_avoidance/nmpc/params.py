@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from hrc_avoidance._params import known_kwargs
 from hrc_avoidance.nmpc.errors import InvalidNmpcParameter
 
 __all__ = ["THESIS_PERIOD_S", "NmpcParams"]
@@ -168,13 +169,7 @@ class NmpcParams:
     @classmethod
     def from_mapping(cls, raw: dict[str, Any] | None) -> NmpcParams:
         """Build from a mapping (scenario YAML / registry params); unknown keys are an error."""
-        raw = dict(raw or {})
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(raw) - known)
-        if unknown:
-            raise InvalidNmpcParameter(
-                unknown[0], raw[unknown[0]], f"unknown; known: {sorted(known)}"
-            )
+        raw = known_kwargs(cls, raw, "NMPC", error=InvalidNmpcParameter)
         if "pose_weights" in raw and raw["pose_weights"] is not None:
             raw["pose_weights"] = tuple(raw["pose_weights"])
         return cls(**raw)
