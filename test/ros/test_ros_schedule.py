@@ -53,9 +53,9 @@ def _lag(steps: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
 
 
 def _lock_time(steps: np.ndarray, arrivals: np.ndarray) -> float:
-    """The first step after which every step follows its model by 0-14 ms."""
+    """The first step after which every step follows its model by 0-18 ms (not a period)."""
     lag = _lag(steps, arrivals)
-    bad = np.nonzero(~((lag >= 0) & (lag <= 0.014)))[0]
+    bad = np.nonzero(~((lag >= 0) & (lag <= 0.018)))[0]
     return float(steps[bad.max() + 1]) if bad.size else float(steps[0])
 
 
@@ -74,7 +74,7 @@ def test_the_loop_locks_a_few_ms_after_jittery_models_from_any_initial_phase(see
     # Every single period stays within [1 − ε, 1 + ε]·T (+ the 0.5 ms timer latency).
     assert periods.min() >= (1 - EPS) * T - 0.0005 and periods.max() <= (1 + EPS) * T + 0.0005
     lag = _lag(steps, arrivals)
-    # After its model, by less than 14 ms, within ~36 periods of the first model.
+    # After its model, by less than 18 ms, within ~36 periods of the first model.
     assert _lock_time(steps, arrivals) - arrivals[0] <= 1.2
     steady = lag[steps > 4.0]
     assert np.all(steady >= 0.0)  # no model missed the step it was meant for

@@ -83,7 +83,7 @@ PARAMS = (
           in_range(0.0, 0.2), read_only=True),
     Param("sync_margin", 0.0015, "Step this long (s) after the learned sync_quantile of the "
           "model arrivals.", in_range(0.0, 0.015), read_only=True),
-    Param("sync_quantile", 0.99, "Quantile of the model arrival jitter the step waits for.",
+    Param("sync_quantile", 1.0, "Quantile of the model arrival jitter the step waits for.",
           in_range(0.5, 1.0), read_only=True),
     Param("servo_guard", 0.003, "Keep each command this far (s) from the arm's servo ticks "
           "(seen as /joint_states at rate_hz; 0: off).", in_range(0.0, 0.008), read_only=True),

@@ -181,6 +181,7 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
     if not lat:
         raise RuntimeError(f"case {case.name}: no command computed from a camera frame")
     used = np.array(sorted(first))
+    wait = [s.model_age - s.model_latency for s in first.values()]  # model receipt → step
     models = np.array([_sec(m.header.stamp) for _, m in rows["/hrc/human_model"]])
     models = models[(models >= t_lo) & (models <= t_hi)]
     cmd_t = np.array(sorted(t for t in cmd_rx.values() if t_lo <= t <= t_hi))
@@ -202,6 +203,8 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
                 transport_p99_s=float(np.nanpercentile(tm["transport"], 99)),
                 perception_median_s=float(np.nanmedian(tm["node_total"])),
                 perception_p99_s=float(np.nanpercentile(tm["node_total"], 99)),
+                tick_wait_median_s=float(np.median(wait)),
+                tick_wait_p99_s=float(np.percentile(wait, 99)),
                 cpu_percent=cpu.result, cpu_total_percent=float(sum(cpu.result.values())),
                 machine_cpu_percent=cpu.machine,
                 window_s=t_hi - t_lo, **timing)  # fmt: skip
