@@ -12,17 +12,30 @@ Latency components, all on the ROS (system) clock, per camera frame:
 
 ``model_age`` of every status (what ``max_model_age`` is compared with) is the age of the model
 in use at that step.
+
+``min_separation_m`` is measured independently of the controller (:func:`robot_separation`):
+the recorded joint states against the recorded human models, so it is defined for every
+controller (also ``none``); the controller's own ``AvoidanceStatus.min_distance`` is reported
+as ``controller_min_distance_m``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["RUN_TOPICS", "command_timing", "load_run", "plot_run", "summarize_run"]
+__all__ = [
+    "RUN_TOPICS",
+    "Separation",
+    "command_timing",
+    "load_run",
+    "plot_run",
+    "robot_separation",
+    "summarize_run",
+]
 
 RUN_TOPICS = ["/hrc/status", "/hrc/joint_command", "/joint_states", "/hrc/human_model"]
 
@@ -85,8 +98,85 @@ def command_timing(
     }
 
 
-def summarize_run(rows: dict[str, Any], period: float = 1 / 30) -> dict[str, float]:
-    """Goal reached, min separation, rates, command timing and latency components (s)."""
+class Separation(NamedTuple):
+    """Smallest arm ↔ human-model surface distance over a run (m, s); NaN/-1 when undefined."""
+
+    distance: float
+    capsule: int
+    capsule_name: str
+    time: float
+    samples: int
+
+
+def _stamp_or(stamp: Any, fallback: float) -> float:
+    t = _sec(stamp)
+    return t if t > 0 else fallback
+
+
+def robot_separation(rows: dict[str, Any], robot: str = "elfin5") -> Separation:
+    """Min signed distance of the recorded arm to the recorded human model (4.16–4.19, 4.34).
+
+    For every ``/joint_states`` sample, the newest ``/hrc/human_model`` *received* before it is
+    taken, its spheres predicted to the joint-state stamp (``c + v·dt``, the message's own
+    convention) and the robot capsules at that ``q`` compared with the spheres and planes.
+    Stamps of 0 fall back to the receive time. Joint states before the first model are skipped.
+    """
+    from hrc_kinematics.geometry import capsule_plane, capsule_sphere
+    from hrc_kinematics.obstacles import Plane
+
+    from hrc_kinematics import load_robot
+
+    rob = load_robot(robot)
+    names = list(rob.joint_names)
+    models = sorted(rows["/hrc/human_model"], key=lambda r: r[0])
+    model_rx = np.array([t for t, _ in models])
+    cache: dict[int, tuple[float, np.ndarray, np.ndarray, np.ndarray, list[Plane]]] = {}
+    best = Separation(float("nan"), -1, "", float("nan"), 0)
+    n = 0
+    for t_rx, js in rows["/joint_states"]:
+        k = int(np.searchsorted(model_rx, t_rx, side="left")) - 1
+        if k < 0:
+            continue
+        if k not in cache:
+            t_m, m = models[k]
+            sph = m.spheres
+            c = np.array([[s.center.x, s.center.y, s.center.z] for s in sph], float).reshape(-1, 3)
+            v = np.array([[s.velocity.x, s.velocity.y, s.velocity.z] for s in sph], float)
+            r = np.array([s.radius for s in sph], float)
+            planes = [Plane(np.asarray(p.coef[:3], float), float(p.coef[3])) for p in m.planes]
+            cache = {k: (_stamp_or(m.header.stamp, t_m), c, v.reshape(-1, 3), r, planes)}
+        t_m, c, v, r, planes = cache[k]
+        if not r.size and not planes:
+            continue
+        pos = dict(zip(js.name, js.position, strict=True))
+        try:
+            q = [pos[j] for j in names]
+        except KeyError as e:
+            raise ValueError(f"/joint_states lacks joint {e} of {robot}") from None
+        t_js = _stamp_or(js.header.stamp, t_rx)
+        seg = rob.state(q).capsule_segments
+        a, b, rc = seg[:, 0], seg[:, 1], rob.capsule_radii
+        per_cap = np.full(len(rc), np.inf)
+        if r.size:
+            per_cap = np.minimum(per_cap, capsule_sphere(a, b, rc, c + v * (t_js - t_m), r)
+                                 .distance.min(axis=1))  # fmt: skip
+        for p in planes:
+            per_cap = np.minimum(per_cap, capsule_plane(a, b, rc, p).distance)
+        n += 1
+        i = int(np.argmin(per_cap))
+        if not per_cap[i] >= best.distance:  # also replaces the initial NaN
+            best = Separation(float(per_cap[i]), i, rob.capsules[i].name, t_js, 0)
+    return best._replace(samples=n)
+
+
+def summarize_run(
+    rows: dict[str, Any], period: float = 1 / 30, robot: str = "elfin5"
+) -> dict[str, float]:
+    """Goal reached, min separation, rates, command timing and latency components (s).
+
+    ``min_separation_m`` is :func:`robot_separation` (``min_separation_capsule`` its capsule
+    index, −1 if undefined); ``controller_min_distance_m`` the controller's own minimum.
+    """
     st = rows["/hrc/status"]
     cmd_rx = {(_sec(c.header.stamp)): t for t, c in rows["/hrc/joint_command"]}
     models = {_sec(m.header.stamp): dict(zip(m.timing_names, m.timing_values, strict=True))
@@ -116,10 +206,14 @@ def summarize_run(rows: dict[str, Any], period: float = 1 / 30) -> dict[str, flo
     running = [s for _, s in st[go:]]
     solve = np.array([s.solve_time for _, s in st if s.mode not in ("stopping", "stopped")])
     model_t = np.array([t for t, _ in rows["/hrc/human_model"]])
+    sep = robot_separation(rows, robot)
     out: dict[str, float] = {
         "goal_reached": float(any(s.goal_reached for _, s in st)),
-        "min_separation_m": float(np.nanmin(dist[np.isfinite(dist)])) if np.isfinite(dist).any()
-        else float("nan"),
+        "min_separation_m": sep.distance,
+        "min_separation_capsule": float(sep.capsule),
+        "separation_samples": float(sep.samples),
+        "controller_min_distance_m": float(np.min(dist[np.isfinite(dist)]))
+        if np.isfinite(dist).any() else float("nan"),
         "command_rate_hz": float(1.0 / np.median(dt)) if dt.size else 0.0,
         "command_mean_rate_hz": float(dt.size / (cmd_t[-1] - cmd_t[0])) if dt.size else 0.0,
         "command_period_p99_s": _pct(dt, 99),

@@ -10,6 +10,12 @@ from pathlib import Path
 
 import yaml
 
+import hrc_bringup
+
+# src/hrc_bringup/hrc_bringup/__init__.py → the repository (editable install, as `make setup`).
+REPO = Path(hrc_bringup.__file__).resolve().parents[3]
+DEFAULT_BAG = REPO / "bags" / "synthetic_reach"
+
 
 def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
     from hrc_bringup.launcher import NodeSpec, load_graph
@@ -32,13 +38,18 @@ def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
 def _run(args: argparse.Namespace) -> int:
     from hrc_bringup.launcher import run_graph
     from hrc_bringup.run_report import load_run, plot_run, summarize_run
+    from hrc_kinematics import load_robot
 
     controller = args.controller or os.environ.get("CONTROLLER", "clikfr")
+    bag = Path(args.bag).expanduser().resolve()
+    if not bag.exists():
+        print(f"[demo] bag not found: {bag} (pass --bag PATH; the default is {DEFAULT_BAG})")
+        return 2
     out = Path(args.out) / time.strftime(f"demo-{controller}-%Y%m%d-%H%M%S")
     out.parent.mkdir(parents=True, exist_ok=True)
-    print(f"[demo] {controller}: {args.bag} → perception → avoidance → sim, recording to {out}")
+    print(f"[demo] {controller}: {bag} → perception → avoidance → sim, recording to {out}")
     t0 = time.monotonic()
-    code = run_graph(_graph(Path(args.bag).resolve(), controller, out.resolve(), args.mode),
+    code = run_graph(_graph(bag, controller, out.resolve(), args.mode),
                      timeout_s=args.seconds, mode=args.mode)  # fmt: skip
     if code != 0:
         print("[demo] a node died: see the log above")
@@ -50,6 +61,13 @@ def _run(args: argparse.Namespace) -> int:
     for k, v in s.items():
         print(f"[demo]   {k:<28} {v:.4g}")
     print(f"[demo] recorded {out}; plots {', '.join(str(p) for p in plots)}")
+    cap = int(s["min_separation_capsule"])
+    where = load_robot("elfin5").capsules[cap].name if cap >= 0 else "none"
+    print(f"[demo] min separation (recorded arm ↔ recorded human model) "
+          f"{s['min_separation_m']:.3f} m on capsule {where}; the controller's own minimum "
+          f"{s['controller_min_distance_m']:.3f} m")  # fmt: skip
+    if controller != "none":
+        print("[demo] compare without avoidance: CONTROLLER=none hrc demo (plain tracking)")
     rate_ok = abs(s["command_rate_hz"] - 30.0) <= 3.0
     ok = s["goal_reached"] == 1.0 and s["min_separation_m"] >= 0 and rate_ok
     print(f"[demo] {'PASS' if ok else 'FAIL'}: goal reached {bool(s['goal_reached'])}, "
@@ -61,8 +79,9 @@ def _run(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``hrc demo``."""
     p = sub.add_parser("demo", help="run the replay → perception → avoidance → sim demo")
-    p.add_argument("--bag", default="bags/synthetic_reach", help="camera bag to replay (looped)")
-    p.add_argument("--controller", default=None, help="clikfr (default) or nmpc; env CONTROLLER")
+    p.add_argument("--bag", default=str(DEFAULT_BAG), help="camera bag to replay (looped)")
+    p.add_argument("--controller", default=None,
+                   help="clikfr (default), nmpc or none (no avoidance); env CONTROLLER")  # fmt: skip
     p.add_argument(
         "--seconds",
         type=float,
