@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 import yaml
 from geometry_msgs.msg import PoseStamped
+from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import LinePoseReference, pose_error
 from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
 from hrc_perception.ros.conversions import human_model_from_msg, sec_to_stamp
@@ -239,7 +240,7 @@ class AvoidanceNode(Node):
             if not self.running:
                 self.ctrl.reset(state)
                 self.running = True
-            cmd = self.ctrl.step(state, self.model, self.reference)
+            cmd = self.ctrl.step(state, self._model_on_reference_clock(), self.reference)
             if np.shape(cmd.q) != (len(self.names),) or not np.isfinite(cmd.q).all():
                 raise ValueError(f"non-finite or mis-shaped command q={cmd.q!r}")
         except Exception as exc:  # any controller failure: brake this period, keep running
@@ -252,6 +253,16 @@ class AvoidanceNode(Node):
         self.ctrl_fallbacks = int(cmd.fallbacks)
         # The node measures the step: CLIKFR leaves Command.solve_time_s at 0.
         return dataclasses.replace(cmd, solve_time_s=time.perf_counter() - t0)
+
+    def _model_on_reference_clock(self) -> HumanModel:
+        """The human model with its stamp moved onto the clock of ``ArmState.t``.
+
+        Controllers predict spheres to the state's time as c + v·(t − stamp). ``ArmState.t`` is the
+        reference time (s since the move began, paused while braking); the model's stamp is ROS
+        time. Passing both unconverted predicted every moving sphere ~1.8e9 s away: the demo's
+        independent separation showed −49 mm while the controller reported 200 mm.
+        """
+        return dataclasses.replace(self.model, stamp=self.model.stamp - self._now() + self.t_ref)
 
     def _next_goal(self) -> None:
         n = len(self.get_parameter("poses").value) // 6
