@@ -400,3 +400,26 @@ def test_sync_sets_the_command_memory_and_checks_its_input(elfin):
         ctrl.sync(np.zeros(5), np.zeros(6))
     with pytest.raises(InvalidParameter, match="non-finite"):
         ctrl.sync(np.full(6, np.nan), np.zeros(6))
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_step_reports_its_own_solve_time(backend):
+    from hrc_avoidance.clikfr import CLIKFR
+    from hrc_avoidance.interface import ArmState
+    from hrc_kinematics.obstacles import HumanModel
+    from hrc_kinematics.trajectory import LinePoseReference
+
+    from hrc_kinematics import load_robot
+
+    robot = load_robot("elfin5")
+    q0 = np.array([0.0, -0.6, 1.2, 0.0, 1.0, 0.0])
+    T0 = robot.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.1, 0.0, 0.0]
+    ctrl = CLIKFR(robot, period=1 / 30, delay_samples=2, backend=backend)
+    assert ctrl.backend == backend
+    state = ArmState(q=q0, dq=np.zeros(6), t=0.0)
+    ctrl.reset(state)
+    human = HumanModel(centers=[[0.5, 0.3, 0.4]], radii=[0.05])
+    cmd = ctrl.step(state, human, LinePoseReference(T0, T1, 2.0))
+    assert 0.0 < cmd.solve_time_s < 1.0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 from typing import Any
 
 import numpy as np
@@ -167,6 +168,7 @@ class CLIKFR:
             )
         if backend not in ("numba", "numpy"):
             raise InvalidParameter("backend", backend, "must be 'numba' or 'numpy'")
+        self._t0 = 0.0
         self.fused = backend == "numba" and self._fused_setup(robot)
         self.backend = "numba" if self.fused else "numpy"
 
@@ -409,6 +411,7 @@ class CLIKFR:
             min_distance=float(info[sk.INFO_MIN_DIST]),
             closest_link=self._cap_names[cap] if cap >= 0 else "",
             active=(),
+            solve_time_s=time.perf_counter() - self._t0,
             info={
                 "weight_sum": float(info[sk.INFO_WEIGHT_SUM]),
                 "passes": int(info[sk.INFO_PASSES]),
@@ -437,6 +440,7 @@ class CLIKFR:
             dq_prev = np.ascontiguousarray(state.dq, dtype=np.float64)
             t_eval = state.t
         q_last = self._q_cmd
+        self._t0 = time.perf_counter()  # Command.solve_time_s: the solve, not the bookkeeping
         if self.fused:
             cmd = self._step_fused(q_e, dq_prev, t_eval, obstacles, reference)
         else:
@@ -525,6 +529,7 @@ class CLIKFR:
             min_distance=dmin,
             closest_link=link,
             active=(),
+            solve_time_s=time.perf_counter() - self._t0,
             info={
                 "weight_sum": weight_sum,
                 "passes": sol.passes,
