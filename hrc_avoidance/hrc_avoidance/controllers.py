@@ -40,17 +40,9 @@ def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) ->
 
 
 def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
-    from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams
     from hrc_avoidance.clikfr.params import THESIS_PRESET
 
-    merged = {**THESIS_PRESET, **params}
-    ctrl = CLIKFR(
-        robot,
-        CLIKFRParams.from_mapping(merged),
-        period=period,
-        delay_samples=delay,
-        joint_limits=params.get("joint_limits"),
-    )
+    ctrl = _clikfr(robot, {**THESIS_PRESET, **params}, period, delay)
     ctrl.name = "clikfr_thesis"
     return ctrl
 
