@@ -17,9 +17,11 @@ from hrc_kinematics.geometry import (
     point_plane,
 )
 from hrc_kinematics.ik import IKResult
-from hrc_kinematics.model import CapsuleSpec, JointLimits, RobotModel
+from hrc_kinematics.limits import JointLimits
+from hrc_kinematics.model import CapsuleSpec, RobotModel
 from hrc_kinematics.obstacles import HumanModel, Plane, Seeding
 from hrc_kinematics.robot import KinematicState, Robot, load_robot, shipped_models
+from hrc_kinematics.separation import Separation, separation
 from hrc_kinematics.trajectory import LinePoseReference, PoseSample, lspb, pose_error
 
 __all__ = [
@@ -39,6 +41,7 @@ __all__ = [
     "Robot",
     "RobotModel",
     "Seeding",
+    "Separation",
     "UnsupportedChain",
     "capsule_capsule",
     "capsule_plane",
@@ -48,5 +51,6 @@ __all__ = [
     "lspb",
     "point_plane",
     "pose_error",
+    "separation",
     "shipped_models",
 ]

@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hrc_kinematics.errors import InvalidRobotModel
+from hrc_kinematics.limits import InvalidJointLimits, JointLimits
 from hrc_kinematics.transforms import homogeneous, rot_x, rot_z, rpy_to_matrix
 
 FloatArray = NDArray[np.float64]
@@ -55,25 +56,6 @@ def _ro(a: Any, dtype: Any = float) -> NDArray[Any]:
     arr = np.array(a, dtype=dtype)
     arr.setflags(write=False)
     return arr
-
-
-@dataclass(frozen=True)
-class JointLimits:
-    """Per-joint limits (n,): position (rad), velocity (rad/s), acceleration (rad/s²), read-only."""
-
-    lower: FloatArray
-    upper: FloatArray
-    velocity: FloatArray
-    acceleration: FloatArray
-
-    def __post_init__(self) -> None:
-        for name in ("lower", "upper", "velocity", "acceleration"):
-            object.__setattr__(self, name, _ro(getattr(self, name)))
-
-    def within(self, q: FloatArray, tol: float = 0.0) -> bool:
-        """True when every joint of ``q`` lies within [lower − tol, upper + tol]."""
-        q = np.asarray(q, dtype=float)
-        return bool(np.all(q >= self.lower - tol) and np.all(q <= self.upper + tol))
 
 
 @dataclass(frozen=True)
@@ -203,15 +185,18 @@ def _read_limits(rd: _Reader, raw: Any, n: int) -> JointLimits:
         k = key if have_rad else f"{key}_deg"
         v = rd.vector(raw[k], f"limits.{k}", n, angle=True)
         values[key] = np.deg2rad(v) if have_deg else v
-    lim = JointLimits(**values)
-    if np.any(lim.lower >= lim.upper):
+    if np.any(values["lower"] >= values["upper"]):
         raise rd.fail(
-            "limits.lower", f"must be below limits.upper per joint: {lim.lower} vs {lim.upper}"
+            "limits.lower",
+            f"must be below limits.upper per joint: {values['lower']} vs {values['upper']}",
         )
     for key in ("velocity", "acceleration"):
-        if np.any(getattr(lim, key) <= 0.0):
-            raise rd.fail(f"limits.{key}", f"must be positive, got {getattr(lim, key)}")
-    return lim
+        if np.any(values[key] <= 0.0):
+            raise rd.fail(f"limits.{key}", f"must be positive, got {values[key]}")
+    try:
+        return JointLimits(**values)
+    except InvalidJointLimits as exc:
+        raise rd.fail("limits", str(exc)) from None
 
 
 def _transform(rd: _Reader, raw: Any, path: str, length: float) -> FloatArray:

@@ -30,73 +30,19 @@ from dataclasses import dataclass
 
 import numpy as np
 from hrc_avoidance.interface import ArmState
+from hrc_kinematics.limits import JointLimits, braking_speed, clamp_command
 from numpy.typing import NDArray
 
 from hrc_sim.errors import InvalidArmParameters
 
-__all__ = ["ArmLimits", "DelayedArm", "ServoMismatch"]
+__all__ = ["ArmLimits", "DelayedArm", "ServoMismatch", "braking_speed"]
 
 FloatArray = NDArray[np.float64]
 
 
-def _ro(a: FloatArray) -> FloatArray:
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
-
-
-@dataclass(frozen=True)
-class ArmLimits:
-    """Joint limits of the simulated arm (rad, rad/s, rad/s², each (n,)), thesis 3.21–3.23."""
-
-    lower: FloatArray
-    upper: FloatArray
-    velocity: FloatArray
-    acceleration: FloatArray
-
-    def __post_init__(self) -> None:
-        arrs = [np.asarray(getattr(self, k), dtype=float).reshape(-1) for k in self._keys()]
-        n = arrs[0].size
-        if any(a.size != n for a in arrs) or n == 0:
-            raise InvalidArmParameters(
-                f"limits must be four equal-length vectors, got {[a.size for a in arrs]}"
-            )
-        if not all(np.all(np.isfinite(a)) for a in arrs):
-            raise InvalidArmParameters("limits must be finite")
-        if np.any(arrs[0] >= arrs[1]):
-            raise InvalidArmParameters(f"lower limits must be below upper: {arrs[0]} vs {arrs[1]}")
-        if np.any(arrs[2] <= 0) or np.any(arrs[3] <= 0):
-            raise InvalidArmParameters("velocity and acceleration limits must be positive")
-        for k, a in zip(self._keys(), arrs, strict=True):
-            object.__setattr__(self, k, _ro(a))
-
-    @staticmethod
-    def _keys() -> tuple[str, ...]:
-        return ("lower", "upper", "velocity", "acceleration")
-
-    @property
-    def n(self) -> int:
-        """Number of joints."""
-        return int(self.lower.size)
-
-    @classmethod
-    def from_robot(cls, robot: object) -> ArmLimits:
-        """Take the limits of an ``hrc_kinematics`` robot (``robot.limits``)."""
-        lim = robot.limits  # type: ignore[attr-defined]
-        return cls(lim.lower, lim.upper, lim.velocity, lim.acceleration)
-
-
-def braking_speed(distance: FloatArray, a_max: FloatArray, period: float) -> FloatArray:
-    """Largest speed (≥ 0) toward a limit ``distance`` away that still stops before it (rad/s).
-
-    After moving ``v·T`` this period the joint stops within ``Σ_k (v − k·a·T)·T ≤ v²/(2a)``
-    (speed falling by ``a·T`` per period), so ``v·T + v²/(2a) ≤ distance`` is enough:
-    ``v = a·(−T + √(T² + 2·distance/a))``. The bound is invariant: if ``v`` meets it now,
-    ``v − a·T`` meets it next period, so 4.59 never has to break 4.57.
-    """
-    x = np.maximum(distance, 0.0)
-    T = period
-    return a_max * (-T + np.sqrt(T * T + 2.0 * x / a_max))
+#: The simulated arm's limits are the one :class:`hrc_kinematics.limits.JointLimits` record
+#: (``ArmLimits`` is kept as its name here for existing callers).
+ArmLimits = JointLimits
 
 
 @dataclass(frozen=True)
@@ -191,7 +137,10 @@ class DelayedArm:
             )
         if int(delay) != delay or delay < 0:
             raise InvalidArmParameters(f"delay must be a whole number of periods ≥ 0, got {delay}")
-        self.limits = limits
+        try:
+            self.limits = JointLimits.coerce(limits).require_finite("arm limits")
+        except ValueError as exc:
+            raise InvalidArmParameters(str(exc)) from None
         self.period = float(period)
         self.delay = int(delay)
         self.mismatch = None if mismatch is None or mismatch.is_nominal else mismatch
@@ -247,20 +196,12 @@ class DelayedArm:
         return self._cmd_q.copy()
 
     def limit_command(self, q_cmd: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Apply 4.57–4.59 to ``q_cmd`` against the last applied command; returns (q, v)."""
-        lim, T = self.limits, self.period
-        q_c = np.clip(np.asarray(q_cmd, dtype=float), lim.lower, lim.upper)  # 4.57
-        v = (q_c - self._cmd_q) / T
-        v_up = np.minimum(
-            lim.velocity, braking_speed(lim.upper - self._cmd_q, lim.acceleration, T)
-        )
-        v_lo = -np.minimum(
-            lim.velocity, braking_speed(self._cmd_q - lim.lower, lim.acceleration, T)
-        )
-        v = np.clip(v, v_lo, v_up)  # 4.58 (+ braking bound so 4.57 holds under 4.59)
-        a = np.clip((v - self._cmd_v) / T, -lim.acceleration, lim.acceleration)  # 4.59
-        v = self._cmd_v + a * T
-        return self._cmd_q + v * T, v
+        """Apply 4.57–4.59 to ``q_cmd`` against the last applied command; returns (q, v).
+
+        The one rule of :func:`hrc_kinematics.limits.clamp_command` (position, velocity with
+        the braking bound, acceleration).
+        """
+        return clamp_command(q_cmd, self._cmd_q, self._cmd_v, self.limits, self.period)
 
     def step(self, q_cmd: FloatArray) -> ArmState:
         """Apply one position command and advance one period; returns the new measured state."""

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from hrc_kinematics.geometry import capsule_plane, capsule_sphere
 from hrc_kinematics.obstacles import HumanModel
+from hrc_kinematics.separation import separation
 from numpy.typing import NDArray
 
 __all__ = ["RunMetrics", "count_limit_violations", "goal_reached", "surface_distance"]
@@ -18,20 +18,10 @@ FloatArray = NDArray[np.float64]
 def surface_distance(segments: FloatArray, radii: FloatArray, obstacles: HumanModel) -> float:
     """Closest signed surface distance (m) between the robot capsules and every obstacle.
 
-    This is the thesis's d_min (5.2): negative means the capsules penetrate an obstacle.
+    This is the thesis's d_min (5.2): negative means the capsules penetrate an obstacle
+    (:func:`hrc_kinematics.separation.separation`, spheres where they are).
     """
-    best = np.inf
-    a, b = segments[:, 0], segments[:, 1]
-    if obstacles.n_spheres:
-        best = min(
-            best,
-            float(
-                np.min(capsule_sphere(a, b, radii, obstacles.centers, obstacles.radii).distance)
-            ),
-        )
-    for plane in obstacles.planes:
-        best = min(best, float(np.min(capsule_plane(a, b, radii, plane).distance)))
-    return best
+    return separation((segments, radii), obstacles).distance
 
 
 def goal_reached(e_pos: float, e_rot: float, tol_pos: float, tol_rot: float) -> bool:
@@ -85,6 +75,13 @@ class RunMetrics:
     position_only_fraction: float
     min_distance_time_s: float
     fallbacks: int = 0  # controller fallbacks (Command.fallbacks: NMPC failed/late solves)
+    controller_errors: int = 0  # controller exceptions / non-finite commands (braked)
+    shield: str = "off"  # shield mode of the run
+    shield_interventions: int = 0  # periods the shield replaced the command by braking
+    shield_check_p99_s: float = 0.0
+    time_stopped_s: float = 0.0  # time the loop commanded a standing arm (mode stopped)
+    contact_while_moving: int = 0  # intervals with separation < 0 while the arm moved > 1 mm/s
+    contact_speed_m_s: float = 0.0  # the fastest arm speed at such a contact
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping (floats, ints, bools, None)."""

@@ -254,20 +254,12 @@ def run_case(
 
 def closest_capsule(result: RunResult) -> tuple[str, float]:
     """Name of the capsule nearest an obstacle at the closest sample, and that time (s)."""
-    from hrc_kinematics.geometry import capsule_plane, capsule_sphere
+    from hrc_kinematics.separation import separation
 
     i = int(np.argmin(result.distance))
-    st = result.robot.state(result.q[i])
     obs = result.scenario.obstacles_at(float(result.t[i]))
-    seg = st.capsule_segments
-    best = np.full(seg.shape[0], np.inf)
-    if obs.n_spheres:
-        d = capsule_sphere(seg[:, 0], seg[:, 1], st.capsule_radii, obs.centers, obs.radii)
-        best = np.minimum(best, d.distance.reshape(seg.shape[0], -1).min(axis=1))
-    for pl in obs.planes:
-        best = np.minimum(best, capsule_plane(seg[:, 0], seg[:, 1], st.capsule_radii, pl).distance)
-    names = [c.name for c in result.robot.capsules]
-    return names[int(np.argmin(best))], float(result.t[i])
+    sep = separation(result.robot.state(result.q[i]), obs)
+    return result.robot.capsules[max(sep.capsule, 0)].name, float(result.t[i])
 
 
 def _summary(
@@ -421,7 +413,7 @@ def explain_closest(
     (velocity error). Distances in mm; ``arm_error_mm`` is the largest capsule end-point
     offset between the expected and the actual arm.
     """
-    from hrc_kinematics.geometry import capsule_sphere
+    from hrc_kinematics.separation import separation
 
     from hrc_kinematics import load_robot
 
@@ -443,15 +435,8 @@ def explain_closest(
     predicted = seen.centers + seen.velocities * (t - seen.stamp)
 
     def dist(q: FloatArray, centers: FloatArray) -> float:
-        st = robot.state(q)
-        seg = st.capsule_segments
-        return float(
-            np.min(
-                capsule_sphere(
-                    seg[:, 0], seg[:, 1], st.capsule_radii, centers, true.radii
-                ).distance
-            )
-        )
+        spheres = HumanModel(centers=centers, radii=true.radii)
+        return separation(robot.state(q), spheres).distance
 
     expected_q = rec.commands[j]
     actual = float(res.distance[k])

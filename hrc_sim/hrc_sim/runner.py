@@ -21,15 +21,20 @@ from typing import Any
 
 import numpy as np
 from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.gates import GateParams
 from hrc_avoidance.interface import Controller, Mode
+from hrc_avoidance.loop import AvoidanceLoop, Task
+from hrc_avoidance.shield import ShieldParams
+from hrc_kinematics.limits import JointLimits
 from hrc_kinematics.obstacles import HumanModel
-from hrc_kinematics.trajectory import LinePoseReference, pose_error
+from hrc_kinematics.separation import separation
+from hrc_kinematics.trajectory import pose_error
 from numpy.typing import NDArray
 
 from hrc_kinematics import load_robot
-from hrc_sim.arm import ArmLimits, DelayedArm
+from hrc_sim.arm import DelayedArm
 from hrc_sim.errors import InvalidScenario
-from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached, surface_distance
+from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached
 from hrc_sim.scenarios import Scenario
 
 __all__ = [
@@ -38,6 +43,7 @@ __all__ = [
     "arm_limits",
     "bench_plan",
     "between_samples_min_distance",
+    "contacts_while_moving",
     "run_scenario",
     "start_configuration",
     "sweep_points",
@@ -50,9 +56,11 @@ FloatArray = NDArray[np.float64]
 #: loading the machine do not turn a run's solves into fallbacks (the ROS node keeps the
 #: wall clock, the NMPC's default).
 OFFLINE_PARAMS: dict[str, dict[str, Any]] = {"nmpc": {"budget_clock": "thread"}}
+#: Gates offline: scenario obstacles are ground truth (up to the speeds of the sweeps).
+OFFLINE_GATES = GateParams(max_sphere_speed=10.0, workspace_radius=10.0)
 
 #: ``(q0, limits, period, delay) -> arm``: builds the simulated arm of a run.
-ArmFactory = Callable[[FloatArray, ArmLimits, float, int], DelayedArm]
+ArmFactory = Callable[[FloatArray, JointLimits, float, int], DelayedArm]
 #: ``(true obstacles, step index) -> obstacles the controller sees``.
 Observer = Callable[[HumanModel, int], HumanModel]
 
@@ -68,6 +76,7 @@ class RunResult:
         mode: (N,) controller mode per step (``Mode`` values; first sample "start").
         step_time_s: (N−1,) controller compute time per step.
         limits: the arm's limits; centers: (N, k, 3) sphere centres per sample.
+        q_cmd: (N, n) the last command applied by the arm at each sample (``trace=True``).
     """
 
     metrics: RunMetrics
@@ -78,25 +87,22 @@ class RunResult:
     distance: FloatArray
     mode: tuple[str, ...]
     step_time_s: FloatArray
-    limits: ArmLimits
+    limits: JointLimits
     centers: FloatArray
     scenario: Scenario
     robot: Any
+    q_cmd: FloatArray | None = None
 
 
-def arm_limits(robot: Any, scenario: Scenario) -> ArmLimits:
+def arm_limits(robot: Any, scenario: Scenario) -> JointLimits:
     """The robot's limits with the scenario's overrides (scalars broadcast to every joint)."""
-    n = robot.n
-    base = {
-        k: np.array(getattr(robot.limits, k), dtype=float)
-        for k in ("lower", "upper", "velocity", "acceleration")
-    }
-    for k, v in scenario.limits.items():
-        base[k] = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
-    return ArmLimits(**base)
+    try:
+        return JointLimits.from_robot(robot).with_overrides(**scenario.limits)
+    except ValueError as exc:
+        raise InvalidScenario(scenario.source, "limits", str(exc)) from None
 
 
-def start_configuration(robot: Any, scenario: Scenario, limits: ArmLimits) -> FloatArray:
+def start_configuration(robot: Any, scenario: Scenario, limits: JointLimits) -> FloatArray:
     """``task.start.q`` or the IK solution of the start pose nearest the seed."""
     if scenario.start_q is not None:
         q0 = np.asarray(scenario.start_q, dtype=float)
@@ -124,8 +130,14 @@ def run_scenario(
     robot: Any = None,
     arm_factory: ArmFactory | None = None,
     observe: Observer | None = None,
+    shield: str | ShieldParams = "off",
+    trace: bool = False,
 ) -> RunResult:
-    """Run one scenario closed-loop and measure it (thesis 5.2).
+    """Run one scenario closed-loop through the avoidance loop and measure it (thesis 5.2).
+
+    Each period the arm's measured state and the obstacles the controller sees enter the
+    same :class:`~hrc_avoidance.loop.AvoidanceLoop` as in the ROS node (gates, freshness,
+    controller, final clamp, shield); its command goes to the arm.
 
     Args:
         scenario: the scenario.
@@ -136,12 +148,13 @@ def run_scenario(
             nominal :class:`~hrc_sim.arm.DelayedArm` (thesis 3.20–3.23).
         observe: maps the true obstacles (and the step index) to what the controller gets;
             default: the truth.
+        shield: ``off`` | ``tracked`` | ``worst_case`` or full :class:`ShieldParams`.
+        trace: also keep the commands (``RunResult.q_cmd``) for ``--trace``.
     """
     robot = robot if robot is not None else load_robot(scenario.robot)
     limits = arm_limits(robot, scenario)
     q0 = start_configuration(robot, scenario, limits)
     T, delay = scenario.period_s, scenario.delay_samples
-    reference = LinePoseReference(robot.fk(q0), scenario.goal_pose, scenario.duration_s)
     if isinstance(controller, str):
         name = controller
         params = {**OFFLINE_PARAMS.get(name, {}), **scenario.controllers.get(name, {})}
@@ -153,15 +166,25 @@ def run_scenario(
         arm = DelayedArm(q0, limits, period=T, delay=delay)
     else:
         arm = arm_factory(q0, limits, T, delay)
+    sp = shield if isinstance(shield, ShieldParams) else ShieldParams(mode=shield)
+    task = Task(
+        goals=(scenario.goal_pose,),
+        duration=scenario.duration_s,
+        tolerance_position=scenario.tolerance_position_m,
+        tolerance_orientation=scenario.tolerance_orientation_rad,
+    )
+    loop = AvoidanceLoop(robot, ctrl, task, period=T, delay_samples=delay, limits=limits,
+                         gates=OFFLINE_GATES, shield=sp)  # fmt: skip
     state = arm.state  # measured (what the controller gets)
-    ctrl.reset(state)
     actual = arm.actual_state  # what the metrics use (equal unless readings are noisy)
 
     t_max = scenario.max_time_s if max_time_s is None else max_time_s
     n_steps = int(np.ceil(t_max / T - 1e-9))
     goal = scenario.goal_pose
-    ts, qs, dqs, ddqs, dist, modes, centers = [], [], [], [], [], [], []
+    ts, qs, dqs, ddqs, dist, modes, centers, q_cmds = [], [], [], [], [], [], [], []
     step_times = np.empty(n_steps)
+    shield_times: list[float] = []
+    stopped_s = 0.0
 
     def record(mode: str) -> None:
         st = robot.state(actual.q)
@@ -170,26 +193,36 @@ def run_scenario(
         qs.append(actual.q)
         dqs.append(actual.dq)
         ddqs.append(arm.ddq)
-        dist.append(surface_distance(st.capsule_segments, st.capsule_radii, obs))
+        dist.append(separation(st, obs).distance)
         modes.append(mode)
         centers.append(obs.centers.copy())
+        q_cmds.append(arm.last_command)
 
     record("start")
     reached_at: float | None = None
-    fallbacks = 0
+    status = None
     clock = time.perf_counter
     k = 0
     for k in range(n_steps):
-        obs = scenario.obstacles_at(state.t)
+        now = state.t
+        obs = scenario.obstacles_at(now)
         if observe is not None:
             obs = observe(obs, k)
+        loop.joint_state(state.q, state.dq, now, now)
+        loop.human_model(obs, now)
         t0 = clock()
-        cmd = ctrl.step(state, obs, reference)
+        out = loop.tick(now)
         step_times[k] = clock() - t0
-        fallbacks = max(fallbacks, int(cmd.fallbacks))  # a count since reset
-        state = arm.step(cmd.q)
+        assert out is not None  # the loop has had a joint state
+        status = out.status
+        if status.shield_check_s:
+            shield_times.append(status.shield_check_s)
+        if status.command.mode == Mode.STOPPED:
+            stopped_s += T
+        state = arm.step(out.q)
         actual = arm.actual_state
-        record(str(cmd.mode.value if isinstance(cmd.mode, Mode) else cmd.mode))
+        cmode = status.command.mode
+        record(str(cmode.value if isinstance(cmode, Mode) else cmode))
         e = pose_error(goal, robot.fk(actual.q))
         if goal_reached(
             float(np.linalg.norm(e[:3])),
@@ -205,6 +238,7 @@ def run_scenario(
     e = pose_error(goal, robot.fk(actual.q))
     i_min = int(np.argmin(d_arr)) if d_arr.size else 0
     mode_arr = modes[1:]
+    contacts = contacts_while_moving(robot, scenario, np.array(ts), q_arr)
     metrics = RunMetrics(
         scenario=scenario.name,
         robot=scenario.robot,
@@ -229,7 +263,14 @@ def run_scenario(
         if mode_arr
         else 0.0,
         min_distance_time_s=float(ts[i_min]),
-        fallbacks=fallbacks,
+        fallbacks=status.fallbacks if status is not None else 0,
+        controller_errors=status.controller_errors if status is not None else 0,
+        shield=str(sp.mode),
+        shield_interventions=status.shield_interventions if status is not None else 0,
+        shield_check_p99_s=float(np.percentile(shield_times, 99)) if shield_times else 0.0,
+        time_stopped_s=stopped_s,
+        contact_while_moving=len(contacts),
+        contact_speed_m_s=max((c[1] for c in contacts), default=0.0),
     )
     return RunResult(
         metrics=metrics,
@@ -244,7 +285,44 @@ def run_scenario(
         centers=np.array(centers),
         scenario=scenario,
         robot=robot,
+        q_cmd=np.array(q_cmds) if trace else None,
     )
+
+
+def contacts_while_moving(
+    robot: Any,
+    scenario: Scenario,
+    t: FloatArray,
+    q: FloatArray,
+    *,
+    substeps: int = 10,
+    speed_threshold: float = 1e-3,
+) -> list[tuple[float, float]]:
+    """(time, arm speed) of every contact with the true obstacles while the arm moves.
+
+    Contact = separation < 0, checked at ``substeps`` points per control interval (joints
+    and spheres linear in between, as the arm and the scripted obstacles move). Moving =
+    some point of the capsules faster than ``speed_threshold`` (m/s; 1 mm/s), measured as the
+    largest capsule end-point displacement over the interval divided by its length.
+    """
+    out = []
+    fr = np.linspace(0.0, 1.0, substeps + 1)
+    for k in range(len(t) - 1):
+        dt = float(t[k + 1] - t[k])
+        if dt <= 0:
+            continue
+        seg0 = robot.capsule_segments(q[k])
+        seg1 = robot.capsule_segments(q[k + 1])
+        speed = float(np.max(np.linalg.norm(seg1 - seg0, axis=-1))) / dt
+        if speed <= speed_threshold:
+            continue
+        for s in fr[1:]:
+            ts = (1 - s) * t[k] + s * t[k + 1]
+            st = robot.state((1 - s) * q[k] + s * q[k + 1])
+            if separation(st, scenario.obstacles_at(float(ts))).distance < 0.0:
+                out.append((float(ts), speed))
+                break
+    return out
 
 
 def sweep_points(scenario: Scenario) -> list[tuple[float | None, int]]:
@@ -269,10 +347,7 @@ def between_samples_min_distance(result: RunResult, substeps: int = 10) -> float
         for s in fractions:
             q = (1 - s) * result.q[k] + s * result.q[k + 1]
             t = (1 - s) * result.t[k] + s * result.t[k + 1]
-            st = robot.state(q)
-            best = min(
-                best, surface_distance(st.capsule_segments, st.capsule_radii, sc.obstacles_at(t))
-            )
+            best = min(best, separation(robot.state(q), sc.obstacles_at(t)).distance)
     return best
 
 

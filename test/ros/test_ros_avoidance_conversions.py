@@ -100,26 +100,39 @@ def test_pose_in_another_frame_or_with_zero_quaternion_is_rejected():
         pose_from_msg(msg, "base")
 
 
-def test_status_carries_the_command_diagnostics():
+def _status(cmd, **kw):
+    from hrc_avoidance.loop import LoopStatus, ShieldState, StopReason
+
+    base = dict(command=cmd, stop_reason=StopReason.NONE, shield=ShieldState.VERIFIED,
+                shield_clearance=0.25, shield_interventions=3, shield_check_s=4e-5,
+                controller_errors=1, fallbacks=2, drops=(("model_future", 4),), model_age=0.03,
+                position_error=0.1, orientation_error=0.2, goal_index=0, goal_reached=False)  # fmt: skip
+    return LoopStatus(**{**base, **kw})
+
+
+def test_status_carries_the_command_diagnostics_shield_and_drops():
     cmd = Command(q=np.zeros(6), dq=np.zeros(6), mode=Mode.POSITION_ONLY, min_distance=0.12,
-                  closest_link="forearm", solve_time_s=0.002, fallbacks=2, active=("s1", "p0"))  # fmt: skip
-    st = status_to_msg(
-        cmd, controller="clikfr", frame="base", stamp=sec_to_stamp(2), model_age=0.03
-    )
-    assert (st.mode, st.min_distance, st.closest_link, st.fallbacks) == (
+                  closest_link="forearm", solve_time_s=0.002, fallbacks=9, active=("s1", "p0"))  # fmt: skip
+    st = status_to_msg(_status(cmd), controller="clikfr", shield_mode="tracked", frame="base",
+                       stamp=sec_to_stamp(2))  # fmt: skip
+    assert (st.mode, st.min_distance, st.closest_link, st.fallbacks, st.controller_errors) == (
         "position_only",
         0.12,
         "forearm",
         2,
+        1,
     )
     assert list(st.active) == ["s1", "p0"] and st.model_age == 0.03 and st.controller == "clikfr"
     assert st.model_latency == float("inf") and st.model_stamp.sec == 0  # no model yet
+    assert (st.shield, st.shield_mode, st.shield_interventions) == ("verified", "tracked", 3)
+    assert list(st.drop_reasons) == ["model_future"] and list(st.drop_counts) == [4]
+    assert st.stop_reason == ""
 
 
 def test_status_names_the_model_it_used_and_its_latency():
     cmd = Command(q=np.zeros(6), dq=np.zeros(6))
-    st = status_to_msg(cmd, controller="clikfr", frame="base", stamp=sec_to_stamp(2.0),
-                       model_age=0.03, model_latency=0.012,
+    st = status_to_msg(_status(cmd), controller="clikfr", shield_mode="off", frame="base",
+                       stamp=sec_to_stamp(2.0), model_latency=0.012,
                        model_stamp=sec_to_stamp(1.97))  # fmt: skip
     assert st.model_latency == 0.012
     assert (st.model_stamp.sec, st.model_stamp.nanosec) == (1, 970_000_000)

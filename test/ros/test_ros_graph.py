@@ -126,7 +126,7 @@ def test_plain_tracking_runs_into_the_replayed_person(tmp_path, domain_id):
 
     out = tmp_path / "run"
     lines: list[str] = []
-    code = run_graph(_graph(BAG, "none", out, "grouped"), domain_id=domain_id,
+    code = run_graph(_graph(BAG, "none", out, "grouped", shield="off"), domain_id=domain_id,
                      timeout_s=60.0, log=lines.append)  # fmt: skip
     assert code == 0, lines
     s = summarize_run(load_run(out))

@@ -97,7 +97,7 @@ def test_bad_parameters_raise_typed_errors():
         DelayedArm(np.zeros(2), wide_limits(), period=0.0)
     with pytest.raises(InvalidArmParameters, match="outside"):
         DelayedArm(np.array([20.0, 0.0]), wide_limits())
-    with pytest.raises(InvalidArmParameters, match="lower"):
+    with pytest.raises(ValueError, match="lower"):  # the one JointLimits record validates
         ArmLimits(lower=[1.0], upper=[0.0], velocity=[1.0], acceleration=[1.0])
     arm = DelayedArm(np.zeros(2), wide_limits())
     with pytest.raises(InvalidArmParameters, match="finite"):

@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 from hrc_kinematics._kernels import state_kernel
+from hrc_kinematics.limits import braking_speed_nb
 from numba import njit
 
 from hrc_avoidance.clikfr._kernels import solve_kernel
@@ -222,12 +223,6 @@ def _point_speed(axes_w, origins_w, link, px, py, pz, dq):  # pragma: no cover -
         vy += dq[i] * (zz * dx - zx * dz)
         vz += dq[i] * (zx * dy - zy * dx)
     return math.sqrt(vx * vx + vy * vy + vz * vz)
-
-
-@njit(cache=True, nogil=True)
-def _braking(dist, a, T):  # pragma: no cover - compiled
-    x = max(dist, 0.0)
-    return a * (-T + math.sqrt(T * T + 2.0 * x / a))
 
 
 @njit(cache=True, nogil=True)
@@ -483,8 +478,8 @@ def step_kernel(
         lower, upper, vmax, amax = lim[0, i], lim[1, i], lim[2, i], lim[3, i]
         qc = min(max(q[i] + dq[i] * T, lower), upper)
         v = (qc - q[i]) / T
-        v_up = min(vmax, _braking(upper - q[i], amax, T))
-        v_dn = min(vmax, _braking(q[i] - lower, amax, T))
+        v_up = min(vmax, braking_speed_nb(upper - q[i], amax, T))
+        v_dn = min(vmax, braking_speed_nb(q[i] - lower, amax, T))
         v = min(max(v, -v_dn), v_up)
         a = min(max((v - dq_prev[i]) / T, -amax), amax)
         v = dq_prev[i] + a * T

@@ -1,13 +1,13 @@
 """Command limits inside the controller (thesis 4.57–4.59).
 
 The controller limits its own command so that its internal prediction of the arm (the last
-command) is what the arm will do. It deliberately does not share code with the simulated
-arm (hrc_sim.arm), which is the plant and limits again on its own.
+command) is what the arm will do; the braking bound is the one of :mod:`hrc_kinematics.limits`.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from hrc_kinematics.limits import braking_speed
 from numpy.typing import NDArray
 
 __all__ = ["limit_command", "scale_velocity_change"]
@@ -57,10 +57,8 @@ def limit_command(
     T = period
     q_c = np.clip(q_base + dq * T, lower, upper)
     v = (q_c - q_base) / T
-    up = np.maximum(upper - q_base, 0.0)
-    dn = np.maximum(q_base - lower, 0.0)
-    v_up = np.minimum(v_max, a_max * (-T + np.sqrt(T * T + 2.0 * up / a_max)))
-    v_dn = np.minimum(v_max, a_max * (-T + np.sqrt(T * T + 2.0 * dn / a_max)))
+    v_up = np.minimum(v_max, braking_speed(upper - q_base, a_max, T))
+    v_dn = np.minimum(v_max, braking_speed(q_base - lower, a_max, T))
     v = np.clip(v, -v_dn, v_up)
     a = np.clip((v - dq_prev) / T, -a_max, a_max)
     v = dq_prev + a * T

@@ -36,7 +36,9 @@ from collections import deque
 
 import numpy as np
 from hrc_kinematics.geometry import capsule_plane, capsule_sphere
+from hrc_kinematics.limits import braking_speed
 from hrc_kinematics.obstacles import HumanModel, Plane
+from hrc_kinematics.separation import separation
 from hrc_kinematics.trajectory import LinePoseReference
 from numpy.typing import NDArray
 
@@ -532,8 +534,8 @@ class NmpcController:
         x_1, x0 = x_prev
         pred = 2.0 * x0 - x_1
         u = np.clip(u, pred - a_max * T**2, pred + a_max * T**2)
-        v_up = np.minimum(self.v_max, _braking_speed(self.upper - x0, self.a_max, T))
-        v_lo = np.minimum(self.v_max, _braking_speed(x0 - self.lower, self.a_max, T))
+        v_up = np.minimum(self.v_max, braking_speed(self.upper - x0, self.a_max, T))
+        v_lo = np.minimum(self.v_max, braking_speed(x0 - self.lower, self.a_max, T))
         u = np.clip(u, x0 - v_lo * LIMIT_SHRINK * T, x0 + v_up * LIMIT_SHRINK * T)
         return np.clip(u, self.lower, self.upper)
 
@@ -561,22 +563,6 @@ class NmpcController:
 
     def _min_distance(self, q: FloatArray, obstacles: HumanModel, t: float) -> tuple[float, str]:
         """Smallest surface distance of the arm at ``q`` to any sphere or plane, and its capsule."""
-        best, link = np.inf, ""
-        if obstacles.n_spheres:
-            d = self._surface_distances(q, obstacles.predicted_centers(t), obstacles.radii)
-            j = int(np.argmin(d.min(axis=1)))
-            best, link = float(d.min()), self.chain.capsule_names[j]
-        if obstacles.planes:
-            seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
-            for plane in obstacles.planes:
-                d = capsule_plane(seg[:, 0], seg[:, 1], self.chain.capsule_radii, plane).distance
-                j = int(np.argmin(d))
-                if d[j] < best:
-                    best, link = float(d[j]), self.chain.capsule_names[j]
-        return best, link
-
-
-def _braking_speed(distance: FloatArray, a_max: FloatArray, period: float) -> FloatArray:
-    """Largest speed toward a limit ``distance`` away that can still stop before it (rad/s)."""
-    x = np.maximum(distance, 0.0)
-    return a_max * (-period + np.sqrt(period * period + 2.0 * x / a_max))
+        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        sep = separation((seg, self.chain.capsule_radii), obstacles, t)
+        return sep.distance, self.chain.capsule_names[sep.capsule] if sep.capsule >= 0 else ""

@@ -15,7 +15,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from hrc_avoidance.interface import ArmState, Command
+from hrc_avoidance.interface import ArmState
+from hrc_avoidance.loop import LoopStatus
 from hrc_avoidance.ros.errors import JointStateMessageError, PoseMessageError
 from hrc_interfaces.msg import AvoidanceStatus
 
@@ -119,19 +120,17 @@ def pose_to_msg(T: FloatArray, frame: str, stamp: Time) -> PoseStamped:
 
 
 def status_to_msg(
-    command: Command,
+    status: LoopStatus,
     *,
     controller: str,
+    shield_mode: str,
     frame: str,
     stamp: Time,
-    position_error: float = float("nan"),
-    orientation_error: float = float("nan"),
-    model_age: float = float("inf"),
     model_latency: float = float("inf"),
     model_stamp: Time | None = None,
-    goal_reached: bool = False,
 ) -> AvoidanceStatus:
-    """One controller :class:`Command` plus node-level facts → AvoidanceStatus."""
+    """One :class:`~hrc_avoidance.loop.LoopStatus` plus node-level facts → AvoidanceStatus."""
+    command = status.command
     return AvoidanceStatus(
         header=Header(frame_id=frame, stamp=stamp),
         controller=controller,
@@ -140,13 +139,22 @@ def status_to_msg(
         closest_link=command.closest_link,
         active=list(command.active),
         solve_time=float(command.solve_time_s),
-        fallbacks=int(command.fallbacks),
-        position_error=float(position_error),
-        orientation_error=float(orientation_error),
-        model_age=float(model_age),
+        fallbacks=int(status.fallbacks),
+        controller_errors=int(status.controller_errors),
+        stop_reason=str(status.stop_reason),
+        shield=str(status.shield),
+        shield_mode=str(shield_mode),
+        shield_clearance=float(status.shield_clearance),
+        shield_interventions=int(status.shield_interventions),
+        shield_check_time=float(status.shield_check_s),
+        drop_reasons=[k for k, _ in status.drops],
+        drop_counts=[int(v) for _, v in status.drops],
+        position_error=float(status.position_error),
+        orientation_error=float(status.orientation_error),
+        model_age=float(status.model_age),
         model_latency=float(model_latency),
         model_stamp=model_stamp if model_stamp is not None else Time(),
-        goal_reached=bool(goal_reached),
+        goal_reached=bool(status.goal_reached),
     )
 
 

@@ -121,8 +121,8 @@ def robot_separation(rows: dict[str, Any], robot: str = "elfin5") -> Separation:
     convention) and the robot capsules at that ``q`` compared with the spheres and planes.
     Stamps of 0 fall back to the receive time. Joint states before the first model are skipped.
     """
-    from hrc_kinematics.geometry import capsule_plane, capsule_sphere
-    from hrc_kinematics.obstacles import Plane
+    from hrc_kinematics.obstacles import HumanModel, Plane
+    from hrc_kinematics.separation import capsule_separations
 
     from hrc_kinematics import load_robot
 
@@ -130,7 +130,7 @@ def robot_separation(rows: dict[str, Any], robot: str = "elfin5") -> Separation:
     names = list(rob.joint_names)
     models = sorted(rows["/hrc/human_model"], key=lambda r: r[0])
     model_rx = np.array([t for t, _ in models])
-    cache: dict[int, tuple[float, np.ndarray, np.ndarray, np.ndarray, list[Plane]]] = {}
+    cache: dict[int, HumanModel] = {}
     best = Separation(float("nan"), -1, "", float("nan"), 0)
     n = 0
     for t_rx, js in rows["/joint_states"]:
@@ -144,9 +144,10 @@ def robot_separation(rows: dict[str, Any], robot: str = "elfin5") -> Separation:
             v = np.array([[s.velocity.x, s.velocity.y, s.velocity.z] for s in sph], float)
             r = np.array([s.radius for s in sph], float)
             planes = [Plane(np.asarray(p.coef[:3], float), float(p.coef[3])) for p in m.planes]
-            cache = {k: (_stamp_or(m.header.stamp, t_m), c, v.reshape(-1, 3), r, planes)}
-        t_m, c, v, r, planes = cache[k]
-        if not r.size and not planes:
+            cache = {k: HumanModel(centers=c, radii=r, velocities=v.reshape(-1, 3),
+                                   planes=tuple(planes), stamp=_stamp_or(m.header.stamp, t_m))}  # fmt: skip
+        human = cache[k]
+        if human.is_empty:
             continue
         pos = dict(zip(js.name, js.position, strict=True))
         try:
@@ -154,14 +155,7 @@ def robot_separation(rows: dict[str, Any], robot: str = "elfin5") -> Separation:
         except KeyError as e:
             raise ValueError(f"/joint_states lacks joint {e} of {robot}") from None
         t_js = _stamp_or(js.header.stamp, t_rx)
-        seg = rob.state(q).capsule_segments
-        a, b, rc = seg[:, 0], seg[:, 1], rob.capsule_radii
-        per_cap = np.full(len(rc), np.inf)
-        if r.size:
-            per_cap = np.minimum(per_cap, capsule_sphere(a, b, rc, c + v * (t_js - t_m), r)
-                                 .distance.min(axis=1))  # fmt: skip
-        for p in planes:
-            per_cap = np.minimum(per_cap, capsule_plane(a, b, rc, p).distance)
+        per_cap = capsule_separations(rob.state(q), human, t_js).min(axis=1)
         n += 1
         i = int(np.argmin(per_cap))
         if not per_cap[i] >= best.distance:  # also replaces the initial NaN

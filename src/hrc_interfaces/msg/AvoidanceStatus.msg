@@ -5,6 +5,11 @@ string MODE_POSITION_ONLY=position_only
 string MODE_STOPPING=stopping
 string MODE_STOPPED=stopped
 
+string SHIELD_OFF=off
+string SHIELD_VERIFIED=verified
+string SHIELD_INTERVENING=intervening
+string SHIELD_IDLE=idle
+
 # stamp: time of the command this status belongs to; frame_id: robot base frame.
 std_msgs/Header header
 
@@ -22,8 +27,29 @@ string closest_link
 string[] active
 # Controller compute time (s): wall time of the controller step, measured by the node.
 float64 solve_time
-# Cumulative number of solver fallbacks since start.
+# Cumulative number of the controller's own solver fallbacks since start (NMPC failed/late solves).
 uint32 fallbacks
+# Cumulative number of controller exceptions or non-finite commands (each braked that period).
+uint32 controller_errors
+# Why the loop braked this period: "" (it did not), no_model, stale_model, stale_joint_state,
+# controller_error, shield.
+string stop_reason
+
+# Safety shield: one of the SHIELD_* constants (idle: the loop braked for another reason), its
+# mode (off, tracked, worst_case), the smallest clearance (m) of the checked path to the
+# reachable occupancy (NaN when not checked), the number of periods it replaced the command by
+# the fail-safe braking since start, and the check's compute time (s).
+string shield
+string shield_mode
+float64 shield_clearance
+uint32 shield_interventions
+float64 shield_check_time
+
+# Inputs dropped by the gates since start, per reason (model_future, model_old, model_size,
+# model_speed, model_radius, model_position, model_invalid, joint_future, joint_old,
+# joint_jump, joint_invalid, goal_invalid), parallel arrays.
+string[] drop_reasons
+uint32[] drop_counts
 
 # Tool position error (m) and orientation error (rad) to the reference.
 float64 position_error

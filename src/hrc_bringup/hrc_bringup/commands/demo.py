@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 from importlib import resources
 from pathlib import Path
@@ -17,7 +18,7 @@ REPO = Path(hrc_bringup.__file__).resolve().parents[3]
 DEFAULT_BAG = REPO / "bags" / "synthetic_reach"
 
 
-def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
+def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "tracked") -> list:
     from hrc_bringup.launcher import NodeSpec, load_graph
     from hrc_bringup.run_report import RUN_TOPICS
 
@@ -28,6 +29,7 @@ def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
     for n in data["nodes"]:
         if n["name"] == "avoidance_node":
             n["params"]["controller"] = controller
+            n["params"]["shield"] = shield
     specs, _ = load_graph(data, "demo.yaml")
     rec = NodeSpec("bag_record", "hrc_sim.ros.recorder",
                    {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore",
@@ -41,15 +43,21 @@ def _run(args: argparse.Namespace) -> int:
     from hrc_kinematics import load_robot
 
     controller = args.controller or os.environ.get("CONTROLLER", "clikfr")
+    shield = args.shield or os.environ.get("SHIELD", "tracked")
+    if shield not in ("off", "tracked", "worst_case"):
+        print(f"[demo] shield must be off, tracked or worst_case, got {shield!r}", file=sys.stderr)
+        return 2
     bag = Path(args.bag).expanduser().resolve()
     if not bag.exists():
         print(f"[demo] bag not found: {bag} (pass --bag PATH; the default is {DEFAULT_BAG})")
         return 2
     out = Path(args.out) / time.strftime(f"demo-{controller}-%Y%m%d-%H%M%S")
     out.parent.mkdir(parents=True, exist_ok=True)
-    print(f"[demo] {controller}: {bag} → perception → avoidance → sim, recording to {out}")
+    print(
+        f"[demo] {controller}, shield {shield}: {bag} → perception → avoidance → sim, recording to {out}"
+    )
     t0 = time.monotonic()
-    code = run_graph(_graph(bag, controller, out.resolve(), args.mode),
+    code = run_graph(_graph(bag, controller, out.resolve(), args.mode, shield),
                      timeout_s=args.seconds, mode=args.mode)  # fmt: skip
     if code != 0:
         print("[demo] a node died: see the log above")
@@ -82,6 +90,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--bag", default=str(DEFAULT_BAG), help="camera bag to replay (looped)")
     p.add_argument("--controller", default=None,
                    help="clikfr (default), nmpc or none (no avoidance); env CONTROLLER")  # fmt: skip
+    p.add_argument("--shield", default=None, choices=("off", "tracked", "worst_case"),
+                   help="safety shield of the avoidance node (default tracked; env SHIELD)")  # fmt: skip
     p.add_argument(
         "--seconds",
         type=float,

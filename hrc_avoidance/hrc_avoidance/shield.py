@@ -1,0 +1,213 @@
+"""Safety shield: a command is accepted only if the arm can still brake to rest in time.
+
+"In time": before the person could reach it (design, assumptions and the bound between
+samples: SHIELD.md next to this file).
+
+The arm's path from now is known to the loop: the commands already sent (τ_d in flight; the
+arm executes a command τ_d + 1 periods after it is sent, as :class:`hrc_sim.arm.DelayedArm`),
+the candidate, then braking at ``a_max`` to rest (:func:`hrc_kinematics.limits.braking_trajectory`).
+The person's *reachable occupancy* at time t after the model's stamp s:
+
+* ``worst_case``: every sphere grown by ``v_h·(t − s + latency)`` (2.0 m/s, ISO 13855's
+  hand/arm speed), every plane moved toward the robot by ``v_plane·(t − s + latency)``
+  (1.6 m/s, the walking speed); the measured velocities are not used;
+* ``tracked``: each sphere moves with its measured velocity and grows by the bounded error
+  ``(e_abs + e_rel·|v|)·(t − s + latency)``; planes move at ``tracked_plane_speed``.
+
+Every path point j is checked against the occupancy over ``[t_{j−1}, t_{j+1} + lag]`` with
+each capsule grown by half its largest motion to a neighbouring point (a bound from the
+joint steps and the links' reach), so no contact hides between samples. ``lag`` covers an arm
+that trails its commands (servo lag, one more period of delay, the servo sampling the newest
+command up to a period later).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+from hrc_kinematics.limits import JointLimits
+from hrc_kinematics.obstacles import HumanModel
+from numpy.typing import NDArray
+
+from hrc_avoidance._shield_kernel import path_kernel, verify_kernel
+from hrc_avoidance.errors import InvalidParameter
+
+__all__ = ["Shield", "ShieldMode", "ShieldParams", "ShieldVerdict", "link_reach"]
+
+FloatArray = NDArray[np.float64]
+
+
+class ShieldMode(StrEnum):
+    """How the person's reachable occupancy is bounded."""
+
+    OFF = "off"
+    TRACKED = "tracked"
+    WORST_CASE = "worst_case"
+
+
+@dataclass(frozen=True)
+class ShieldParams:
+    """Shield parameters (SI units). See the module docstring and SHIELD.md.
+
+    Attributes:
+        mode: off | tracked | worst_case.
+        sphere_speed: v_h of spheres in worst_case (m/s; ISO 13855 hands/arms 2.0).
+        plane_speed: v_h of planes in worst_case (m/s; ISO 13855 body 1.6).
+        velocity_error_abs: tracked: absolute sphere velocity error bound (m/s).
+        velocity_error_rel: tracked: relative sphere velocity error bound (of |v|).
+        tracked_plane_speed: tracked: plane speed toward the robot (m/s; planes carry no
+            measured velocity).
+        margin: added to every sphere radius and plane (m; measurement error).
+        latency: time (s) from the event to the model stamp (exposure, readout), added to
+            every prediction time.
+        lag: time (s) the arm may trail its command path (servo lag, extra delay, servo
+            sampling); the path is checked for this much longer.
+    """
+
+    mode: ShieldMode = ShieldMode.TRACKED
+    sphere_speed: float = 2.0
+    plane_speed: float = 1.6
+    velocity_error_abs: float = 0.2
+    velocity_error_rel: float = 0.3
+    tracked_plane_speed: float = 0.5
+    margin: float = 0.01
+    latency: float = 0.0
+    lag: float = 0.1
+
+    def __post_init__(self) -> None:
+        try:
+            object.__setattr__(self, "mode", ShieldMode(self.mode))
+        except ValueError:
+            raise InvalidParameter(
+                "shield", self.mode, f"must be one of {[m.value for m in ShieldMode]}"
+            ) from None
+        for name in self.__dataclass_fields__:
+            if name == "mode":
+                continue
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise InvalidParameter(name, v, "must be a finite number")
+            if v < 0:
+                raise InvalidParameter(name, v, "must be ≥ 0")
+
+
+@dataclass(frozen=True)
+class ShieldVerdict:
+    """One check: verified or not, the smallest clearance (m) and its path point, the time."""
+
+    verified: bool
+    clearance: float
+    point: int
+    check_time_s: float
+
+
+def link_reach(robot: Any) -> FloatArray:
+    """(n, c) bound ρ[i, c] on the distance of capsule c's points from joint i's axis (m).
+
+    Zero for joints that do not move the capsule. Triangle inequality over the chain's
+    constant joint-origin distances, so it holds at every configuration: a joint step Δq
+    moves any point of capsule c by at most ``Σ_i |Δq_i|·ρ[i, c]``.
+    """
+    from hrc_kinematics._kernels import state_kernel
+
+    q = np.zeros(robot.n)
+    _, _, _, origins, segs = state_kernel(
+        q, robot._mats, robot._axes, robot._cap_frames, robot._cap_offsets
+    )
+    n, nc = robot.n, len(robot.capsules)
+    step = np.linalg.norm(np.diff(origins, axis=0), axis=1)  # |o_{i+1} − o_i|, constant
+    rho = np.zeros((n, nc))
+    for c, cap in enumerate(robot.capsules):
+        last = min(cap.link, n)  # joints 0..last−1 move the capsule
+        if last <= 0:
+            continue
+        tail = max(float(np.linalg.norm(segs[c, e] - origins[last - 1])) for e in (0, 1))
+        for i in range(last):
+            rho[i, c] = float(np.sum(step[i : last - 1])) + tail
+    return rho
+
+
+class Shield:
+    """Verifies candidate commands against the reachable occupancy (see the module docstring)."""
+
+    def __init__(
+        self, robot: Any, limits: JointLimits, period: float, delay: int, params: ShieldParams
+    ) -> None:
+        self.robot, self.limits, self.params = robot, limits, params
+        self.period, self.delay = float(period), int(delay)
+        self.rho = link_reach(robot)
+        self.history = max(1, math.ceil(params.lag / self.period))
+        self._args = (robot._mats, robot._axes, robot._cap_frames, robot._cap_offsets,
+                      np.ascontiguousarray(robot.capsule_radii, dtype=float))  # fmt: skip
+        self.last_verdict: ShieldVerdict | None = None
+
+    @property
+    def enabled(self) -> bool:
+        """False when the mode is ``off``."""
+        return self.params.mode != ShieldMode.OFF
+
+    @property
+    def sent_needed(self) -> int:
+        """How many of the last sent commands :meth:`check` needs (oldest first)."""
+        return self.delay + 1 + self.history
+
+    def path(self, sent: Sequence[FloatArray], q: FloatArray, v: FloatArray) -> FloatArray:
+        """Joint path from the oldest sent command: sent…, candidate, braking to rest."""
+        lim = self.limits
+        return path_kernel(np.ascontiguousarray(np.array(sent, dtype=float)), np.asarray(q, float),
+                           np.asarray(v, float), lim.lower, lim.upper, lim.acceleration,
+                           self.period, 1000)  # fmt: skip
+
+    @property
+    def now_index(self) -> int:
+        """Index in :meth:`path` of the command the arm is at now (nominal model)."""
+        return self.history
+
+    def check(
+        self,
+        now: float,
+        sent: Sequence[FloatArray],
+        q: FloatArray,
+        v: FloatArray,
+        model: HumanModel | None,
+    ) -> ShieldVerdict:
+        """Is the arm safe following ``sent`` (oldest first), then (q, v), then braking?"""
+        t_start = time.perf_counter()
+        if not self.enabled or model is None or model.is_empty:
+            verdict = ShieldVerdict(True, math.inf, -1, time.perf_counter() - t_start)
+            self.last_verdict = verdict
+            return verdict
+        p, lim = self.params, self.limits
+        k = model.n_spheres
+        if p.mode == ShieldMode.WORST_CASE:
+            vel = np.zeros((k, 3))
+            grow = np.full(k, p.sphere_speed)
+            plane_grow = p.plane_speed
+        else:
+            vel = np.ascontiguousarray(model.velocities, dtype=float)
+            grow = p.velocity_error_abs + p.velocity_error_rel * np.linalg.norm(vel, axis=1)
+            plane_grow = p.tracked_plane_speed
+        if model.planes:
+            normals = np.array([pl.normal for pl in model.planes], dtype=float)
+            offsets = np.array([pl.offset - p.margin for pl in model.planes], dtype=float)
+        else:
+            normals, offsets = np.zeros((0, 3)), np.zeros(0)
+        best, j = verify_kernel(
+            np.ascontiguousarray(np.array(sent, dtype=float)), np.asarray(q, dtype=float),
+            np.asarray(v, dtype=float), lim.lower, lim.upper, lim.acceleration, self.period,
+            self.history, now - model.stamp, p.lag, p.latency, self.rho, *self._args,
+            np.ascontiguousarray(model.centers, dtype=float), vel,
+            np.ascontiguousarray(model.radii + p.margin, dtype=float), grow,
+            normals, offsets, float(plane_grow),
+        )  # fmt: skip
+        verdict = ShieldVerdict(
+            bool(best >= 0.0), float(best), int(j), time.perf_counter() - t_start
+        )
+        self.last_verdict = verdict
+        return verdict
