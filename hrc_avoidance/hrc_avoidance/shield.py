@@ -62,7 +62,7 @@ class ShieldParams:
         velocity_error_abs: tracked: absolute sphere velocity error bound (m/s).
         velocity_error_rel: tracked: relative sphere velocity error bound (of |v|).
         tracked_plane_speed: tracked: plane speed toward the robot (m/s; planes carry no
-            measured velocity).
+            measured velocity, so this is their error bound, as velocity_error_abs).
         margin: added to every sphere radius and plane (m; measurement error).
         latency: time (s) from the event to the model stamp (exposure, readout), added to
             every prediction time.
@@ -73,9 +73,9 @@ class ShieldParams:
     mode: ShieldMode = ShieldMode.TRACKED
     sphere_speed: float = 2.0
     plane_speed: float = 1.6
-    velocity_error_abs: float = 0.2
-    velocity_error_rel: float = 0.3
-    tracked_plane_speed: float = 0.5
+    velocity_error_abs: float = 0.15
+    velocity_error_rel: float = 0.25
+    tracked_plane_speed: float = 0.15
     margin: float = 0.01
     latency: float = 0.0
     lag: float = 0.1

@@ -218,6 +218,7 @@ def run_case(
     robot: Any = None,
     max_time_s: float | None = None,
     observe: Observer | None = None,
+    shield: str = "off",
 ) -> RunResult:
     """One closed-loop run of ``scenario`` with ``case`` applied (reproducible by ``seed``).
 
@@ -249,6 +250,7 @@ def run_case(
         robot=robot,
         arm_factory=make_arm,
         observe=seen if chain else None,
+        shield=shield,
     )
 
 
@@ -286,6 +288,10 @@ def _summary(
         "reached_runs": len(reached),
         "limit_violations": int(max(m.limit_violations for m in ms)),
         "fallbacks": int(max(m.fallbacks for m in ms)),
+        "contact_while_moving_runs": int(sum(m.contact_while_moving > 0 for m in ms)),
+        "contact_speed_m_s": float(max(m.contact_speed_m_s for m in ms)),
+        "shield_interventions": int(max(m.shield_interventions for m in ms)),
+        "time_stopped_s": float(np.median([m.time_stopped_s for m in ms])),
         "step_time_p50_s": float(np.median([m.step_time_p50_s for m in ms])),
         "step_time_p99_s": float(np.median([m.step_time_p99_s for m in ms])),
     }
@@ -303,6 +309,7 @@ def sweep(
     substeps: int = 10,
     progress: Callable[[str], None] | None = None,
     variants: dict[str, VariantFactory] | None = None,
+    shield: str = "off",
 ) -> list[dict[str, Any]]:
     """Every (controller, speed, case) cell: medians over ``seeds`` for random cases.
 
@@ -331,6 +338,7 @@ def sweep(
                         seed=s,
                         robot=robot,
                         max_time_s=max_time_s,
+                        shield=shield,
                     )
                     for s in used
                 ]
@@ -339,6 +347,7 @@ def sweep(
                     "controller": label,
                     "speed_mm_s": float(v),
                     "case": case.name,
+                    "shield": shield,
                     "seeds": list(used),
                     **_summary(res, betw, used),
                 }

@@ -68,7 +68,7 @@ def _print(rows: list[dict[str, Any]], ctrls: list[str], cases: list[str]) -> No
     for case in cases:
         print(
             f"\n{case}: min separation mm between samples, median (worst seed) / "
-            "normalized time / fallbacks"
+            "normalized time / runs with contact while moving"
         )
         print(f"{'v mm/s':>7s} " + " ".join(f"{c:>{w}s}" for c in ctrls))
         speeds = sorted({r["speed_mm_s"] for r in rows})
@@ -90,7 +90,7 @@ def _print(rows: list[dict[str, Any]], ctrls: list[str], cases: list[str]) -> No
                 cells.append(
                     f"{r['min_distance_between_samples_mm']:6.1f} "
                     f"({r['worst_min_distance_between_samples_mm']:6.1f}) {nt:>4s} "
-                    f"{r['fallbacks']:2d}".rjust(w)
+                    f"{r['contact_while_moving_runs']:2d}".rjust(w)
                 )
             print(f"{v:7.0f} " + " ".join(cells))
 
@@ -131,6 +131,7 @@ def _bench(args: argparse.Namespace) -> int:
         max_time_s=args.max_time,
         progress=progress,
         variants=variants,
+        shield=args.shield,
     )
     sys.stderr.write("\n")
     for r in rows:
@@ -211,6 +212,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--speeds", nargs="*", type=float, default=list(SPEEDS), help="mm/s")
     p.add_argument("--cases", nargs="*", help="case names (default: all)")
     p.add_argument("--seeds", type=int, default=5, help="seeds per noisy case")
+    p.add_argument("--shield", choices=("off", "tracked", "worst_case"), default="off",
+                   help="safety shield of the avoidance loop (default off)")  # fmt: skip
     p.add_argument("--max-time", type=float, default=None, help="override the time-out (s)")
     p.add_argument(
         "--variants",

@@ -73,7 +73,7 @@ def _bench(args: argparse.Namespace) -> int:
     plot_dir = Path(args.html).with_suffix("") if args.html else None
     for i, (scn, ctrl) in enumerate(plan):
         _progress(i, len(plan), f"{scn.name} {ctrl} v={scn.speed_mm_s} τd={scn.delay_samples}", t0)
-        run = run_scenario(scn, ctrl, max_time_s=args.max_time)
+        run = run_scenario(scn, ctrl, max_time_s=args.max_time, shield=args.shield)
         m = run.metrics.to_dict()
         m.update(
             name=f"{scn.name}/{ctrl}/v{scn.speed_mm_s or 0:g}/d{scn.delay_samples}",
@@ -108,7 +108,8 @@ def _bench(args: argparse.Namespace) -> int:
     sweep = sweep_table(rows, SWEEP_SCENARIO, SWEEP_CONTROLLERS)
     if sweep["rows"]:
         _print_sweep(sweep)
-    meta = {"wall_time_s": time.perf_counter() - t0, "runs": len(rows), "headon_sweep": sweep}
+    meta = {"wall_time_s": time.perf_counter() - t0, "runs": len(rows), "headon_sweep": sweep,
+            "shield": args.shield}  # fmt: skip
     write_report(rows, args.json, bench="thesis", **meta)
     if args.html:
         write_html(rows, args.html, plots=plots, meta=meta, sweep=sweep)
@@ -128,4 +129,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--html", help="write an HTML report (table + plots) here")
     p.add_argument("--only", nargs="*", help="only scenarios whose name contains one of these")
     p.add_argument("--max-time", type=float, default=None, help="override every time-out (s)")
+    p.add_argument("--shield", choices=("off", "tracked", "worst_case"), default="off",
+                   help="safety shield of the avoidance loop (default off: the thesis's setting)")  # fmt: skip
     p.set_defaults(func=_bench)

@@ -29,7 +29,7 @@ def _run(args: argparse.Namespace) -> int:
         scn = scn.with_overrides(
             speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time
         )
-        run = run_scenario(scn, args.controller)
+        run = run_scenario(scn, args.controller, shield=args.shield, trace=bool(args.trace))
     except (SimError, AvoidanceError) as exc:
         print(f"hrc scenario run: {exc}", file=sys.stderr)
         return 2
@@ -39,6 +39,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(m, indent=2) + "\n")
+    if args.trace:
+        from hrc_sim.trace import write_trace
+
+        print(f"wrote {write_trace(run, args.trace)}")
     if args.plot:
         from hrc_sim.plots import plot_run
 
@@ -64,6 +68,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-time", type=float, default=None, help="time-out (s)")
     p.add_argument("--json", help="write the metrics here")
     p.add_argument("--plot", help="write distance/joint/snapshot PNGs into this directory")
+    p.add_argument("--shield", choices=("off", "tracked", "worst_case"), default="off",
+                   help="safety shield of the avoidance loop (default off)")  # fmt: skip
+    p.add_argument("--trace", metavar="OUT.npz",
+                   help="write every control sample (t, q, q_cmd, spheres, planes) here")  # fmt: skip
 
     def run(args: argparse.Namespace) -> int:
         if not (args.name or args.file):
