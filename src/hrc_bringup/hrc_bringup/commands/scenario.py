@@ -1,4 +1,7 @@
-"""``hrc scenario list`` and ``hrc scenario run NAME``: one offline closed-loop run."""
+"""``hrc scenario list``, ``run NAME`` (one offline closed-loop run), ``generate crossings``.
+
+``generate crossings`` writes random crossing scenario files (:mod:`hrc_sim.crossings`).
+"""
 
 from __future__ import annotations
 
@@ -47,8 +50,25 @@ def _run(args: argparse.Namespace) -> int:
     return 0 if m["limit_violations"] == 0 else 1
 
 
+def _generate(args: argparse.Namespace) -> int:
+    from hrc_sim.crossings import iter_crossings, write
+
+    if args.count < 1:
+        print("hrc scenario generate: --count must be ≥ 1", file=sys.stderr)
+        return 2
+    it = iter_crossings(args.seed)
+    for i in range(args.count):
+        raw = next(it)
+        path = write(raw, args.out)
+        sys.stderr.write(f"\r{i + 1}/{args.count} {path.name}")
+        sys.stderr.flush()
+    sys.stderr.write("\n")
+    print(f"wrote {args.count} scenario(s) to {args.out}")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``scenario list`` and ``scenario run``."""
+    """Add ``scenario list``, ``scenario run`` and ``scenario generate``."""
     p = sub.add_parser("list", help="shipped scenario files")
     p.set_defaults(func=_list)
     p = sub.add_parser(
@@ -71,3 +91,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         return _run(args)
 
     p.set_defaults(func=run)
+
+    p = sub.add_parser("generate", help="write generated scenario files (family: crossings)")
+    p.add_argument("family", choices=["crossings"], help="scenario family")
+    p.add_argument("--seed", type=int, default=0, help="generator seed")
+    p.add_argument("--count", type=int, default=10, help="number of scenarios")
+    p.add_argument("--out", required=True, help="directory for the YAML files")
+    p.set_defaults(func=_generate)
