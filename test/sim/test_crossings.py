@@ -116,3 +116,18 @@ def test_cli_generates_files(tmp_path):
         text=True,
     )
     assert r.returncode != 0 and "count" in r.stderr
+
+
+def test_bench_rows_and_summaries(files):
+    from hrc_bringup.commands.bench_crossings import escape_bound, run_crossings, splits, summarize
+
+    rows = run_crossings(files[:2], ["none"], workers=1)
+    assert [r["file"] for r in rows] == [f.name for f in files[:2]]
+    s = summarize(rows)
+    assert s["n"] == 2 and s["collision_free"] == 0.0 and s["min_mm"] < 0
+    assert s["limit_violations"] == 0 and s["step_p99_s"] >= s["step_p50_s"] > 0
+    sp = splits(rows)
+    assert sum(sp[f"{n} sphere(s)"]["n"] for n in (1, 2, 3)) == 2
+    assert sp["plane"]["n"] + sp["no plane"]["n"] == 2
+    b = escape_bound(files[0])
+    assert isinstance(b["feasible"], bool) and b["escape_margin_m"] is not None
