@@ -13,13 +13,15 @@ Task (start, goal, LSPB):
   * goal position = start position + L·u, L uniform in 0.30–0.80 m, u uniform on the unit
     sphere restricted to |u_z| ≤ 0.5; goal orientation = start orientation turned by a rotation vector
     of uniform direction and angle uniform in 0–45°;
-  * the straight line (positions linear, orientation slerp) is checked by IK at 41 points,
+  * the straight line (positions linear, orientation slerp, LSPB timing) is checked by IK at
+    41 equally spaced times,
     each solved by Newton steps on the Jacobian from the previous solution (the branch plain
     tracking follows; converged to 1e-9 within 20 steps): every point must solve, consecutive solutions differ by ≤ 0.25 rad per joint, every joint stays ≥ 20°
     inside its limits, |sin q5| ≥ sin 15° (wrist), the 6×6 Jacobian's smallest singular
     value ≥ 0.04 (elbow/shoulder), the tool ≥ 0.03 m high and ≥ 0.25 m from the base axis;
-  * duration uniform in 2–4 s (LSPB, blend T/3); the IK path timed by the LSPB must need
-    ≤ 70 % of the joint velocity and ≤ 70 % of the joint acceleration limits.
+  * duration uniform in 2–4 s (LSPB, blend T/3; drawn before the line check); the IK path's
+    finite differences over those 41 times must need ≤ 70 % of the joint velocity and
+    ≤ 70 % of the joint acceleration limits.
 
 Spheres (1–3, count uniform):
   * size class hand (radius 40–60 mm, p 0.45), forearm (50–70 mm, p 0.35) or head
@@ -59,7 +61,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from hrc_kinematics.trajectory import LinePoseReference, lspb, pose_error
+from hrc_kinematics.trajectory import LinePoseReference, pose_error
 from hrc_kinematics.transforms import so3_exp
 from numpy.typing import NDArray
 
@@ -172,24 +174,19 @@ def _sample_task(robot: Any, rng: np.random.Generator, cfg: CrossingConfig) -> _
     T1[:3, :3] = so3_exp(_unit(rng) * rng.uniform(0, cfg.max_turn_rad)) @ T0[:3, :3]
     duration = float(rng.uniform(*cfg.duration_s))
     ref = LinePoseReference(T0, T1, duration)
-    s_grid = np.linspace(0.0, 1.0, cfg.path_points)
+    times = np.linspace(0.0, duration, cfg.path_points)
     qs = [q0]
-    for s in s_grid[1:]:
-        # Reference time at which the LSPB reaches fraction s (monotone: bisect).
-        t = _time_at(s, duration)
-        q = _continue_ik(robot, ref.sample(t).pose, qs[-1])
+    for t in times[1:]:
+        q = _continue_ik(robot, ref.sample(float(t)).pose, qs[-1])
         if q is None:
             return None
         if np.max(np.abs(q - qs[-1])) > 0.25 or not _path_ok(robot, q, cfg):
             return None
         qs.append(q)
-    # Joint velocity / acceleration the LSPB timing asks of this path.
-    times = np.array([_time_at(s, duration) for s in s_grid])
-    q_arr = np.array(qs)
-    ts = np.arange(0.0, duration + PERIOD_S, PERIOD_S)
-    q_t = np.array([np.interp(ts, times, q_arr[:, j]) for j in range(robot.n)]).T
-    dq = np.diff(q_t, axis=0) / PERIOD_S
-    ddq = np.diff(dq, axis=0) / PERIOD_S
+    # Joint velocity / acceleration the LSPB timing asks of this path (finite differences).
+    dt = times[1] - times[0]
+    dq = np.diff(np.array(qs), axis=0) / dt
+    ddq = np.diff(dq, axis=0) / dt
     if np.any(np.abs(dq) > cfg.limit_fraction * robot.limits.velocity):
         return None
     if np.any(np.abs(ddq) > cfg.limit_fraction * robot.limits.acceleration):
@@ -206,18 +203,6 @@ def _continue_ik(robot: Any, T: FloatArray, q: FloatArray) -> FloatArray | None:
             return q
         q = q + np.linalg.lstsq(st.jacobian, e, rcond=1e-6)[0]
     return None
-
-
-def _time_at(s: float, duration: float) -> float:
-    """Time at which the LSPB path parameter reaches ``s`` (bisection)."""
-    a, b = 0.0, duration
-    for _ in range(40):
-        m = 0.5 * (a + b)
-        if float(lspb(0.0, 1.0, duration, m)[0]) < s:
-            a = m
-        else:
-            b = m
-    return 0.5 * (a + b)
 
 
 def _mapping(task: _Task, name: str, description: str) -> dict[str, Any]:
