@@ -79,7 +79,9 @@ def _dense_clearance(
             for pl in model.planes:
                 off = pl.offset - p.margin - plane_speed * (hi - model.stamp + p.latency)
                 moved = Plane(pl.normal, off)
-                best = min(best, float(capsule_plane(seg[:, 0], seg[:, 1], rc, moved).distance.min()))
+                best = min(
+                    best, float(capsule_plane(seg[:, 0], seg[:, 1], rc, moved).distance.min())
+                )
     return best
 
 
@@ -97,7 +99,7 @@ def test_an_accepted_command_never_meets_the_grown_occupancy_over_its_braking_in
 ):
     rng = np.random.default_rng(seed)
     sh = Shield(ELFIN, LIM, T, DELAY, ShieldParams(mode=mode))
-    sent, q_last, v_last = _history(rng, sh.sent_needed + 1)
+    sent, _, _ = _history(rng, sh.sent_needed + 1)
     q, v = sent[-1], (sent[-1] - sent[-2]) / T
     sent = sent[:-1][-sh.sent_needed :]
     tool = ELFIN.fk(q)[:3, 3]

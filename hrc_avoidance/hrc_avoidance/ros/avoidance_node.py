@@ -4,8 +4,8 @@ A thin shell: messages in, :class:`hrc_avoidance.loop.AvoidanceLoop` (gates, fre
 sequencing, controller, fallback, final clamp, safety shield — all pure and shared with the
 offline runner), messages out. The loop runs at a fixed period phase-locked to the model
 arrivals (:mod:`hrc_avoidance.ros.schedule`). Every input keeps its own stamp (ROS time); a
-joint state stamped 0 is taken at its receive time. The sphere count is checked before a
-model is decoded (a 1000-sphere model once took 13 ms to decode).
+joint state stamped 0 is taken at its receive time. Models arrive raw: the sphere count is
+read from the CDR bytes before the message is decoded (a 1000-sphere model took 13 ms).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from hrc_perception.ros.params import declare_params
 from hrc_perception.ros.spin import run_node
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
@@ -77,7 +78,7 @@ class AvoidanceNode(Node):
         self.pub_status = self.create_publisher(AvoidanceStatus, TOPIC_STATUS, 10)
         self.pub_markers = self.create_publisher(MarkerArray, TOPIC_MARKERS, 1)
         self.create_subscription(JointState, TOPIC_JOINT_STATES, self._on_js, cmd_qos)
-        self.create_subscription(HumanModelMsg, TOPIC_HUMAN_MODEL, self._on_model, 2)
+        self.create_subscription(HumanModelMsg, TOPIC_HUMAN_MODEL, self._on_model, 2, raw=True)
         self.create_subscription(PoseStamped, TOPIC_GOAL, self._on_goal, 2)
         self.timer = self.create_timer(self.T, self._on_timer)
         self.get_logger().info(f"{self.ctrl.name} at {p['rate_hz']} Hz on {self.robot.name}, "
@@ -100,15 +101,19 @@ class AvoidanceNode(Node):
         if (why := self.loop.joint_state(q, dq, stamp, now)) is not None:
             self._warn("joint state", f"{why} (stamp {stamp:.3f}, now {now:.3f})")
 
-    def _on_model(self, msg: HumanModelMsg) -> None:
+    def _on_model(self, raw: bytes) -> None:
         now = self._now()
-        if (why := self.loop.model_size(len(msg.spheres), len(msg.planes))) is not None:
-            return self._warn("human model", f"{why} ({len(msg.spheres)} spheres)")
         try:
+            n = cv.cdr_first_sequence_length(raw)
+            if (why := self.loop.model_size(n, 0)) is not None:
+                return self._warn("human model", f"{why} ({n} spheres, not decoded)")
+            msg = deserialize_message(raw, HumanModelMsg)
+            if (why := self.loop.model_size(len(msg.spheres), len(msg.planes))) is not None:
+                return self._warn("human model", f"{why} ({len(msg.planes)} planes)")
             model = human_model_from_msg(msg)
             if model.frame != self.robot.base_frame:
                 raise MessageError(f"frame {model.frame!r} is not {self.robot.base_frame!r}")
-        except MessageError as exc:
+        except (MessageError, ValueError) as exc:
             return self._warn("human model", self.loop.drop(DropReason.MODEL_INVALID) + f": {exc}")
         if (why := self.loop.human_model(model, now)) is not None:
             return self._warn("human model", f"{why} (age {now - model.stamp:.3f} s)")

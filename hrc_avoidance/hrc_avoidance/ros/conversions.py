@@ -23,6 +23,7 @@ from hrc_interfaces.msg import AvoidanceStatus
 __all__ = [
     "arm_state_from_msg",
     "capsule_markers",
+    "cdr_first_sequence_length",
     "joint_command_to_msg",
     "joint_state_to_arrays",
     "pose_from_msg",
@@ -31,6 +32,27 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+def cdr_first_sequence_length(data: bytes | memoryview) -> int:
+    """Length of the first sequence after a std_msgs/Header in a CDR message, undecoded.
+
+    XCDR1: 4-byte encapsulation (byte 1: 1 little endian, 0 big), stamp (8 bytes), frame_id
+    (uint32 length incl. NUL, bytes), padding to 4, then the sequence length (uint32). For a
+    HumanModel that is the sphere count, checked before the message is decoded (a 1000-sphere
+    model took 13 ms to decode in Python).
+
+    Raises:
+        ValueError: not CDR or too short.
+    """
+    if len(data) < 16 or data[0] != 0 or data[1] not in (0, 1):
+        raise ValueError(f"not a CDR message ({len(data)} bytes)")
+    order = "little" if data[1] == 1 else "big"
+    n = int.from_bytes(data[12:16], order)
+    p = 4 + ((12 + n + 3) // 4) * 4  # body offsets are relative to byte 4
+    if len(data) < p + 4:
+        raise ValueError(f"CDR message too short ({len(data)} bytes, frame_id {n} bytes)")
+    return int.from_bytes(data[p : p + 4], order)
 
 
 def joint_state_to_arrays(

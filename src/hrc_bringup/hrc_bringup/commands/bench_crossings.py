@@ -141,7 +141,10 @@ def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
 
     path, controller, options = job
     scn = load_scenario(path)
-    run = run_scenario(scn, controller, robot=_robot(), **options)
+    name, _, shield = controller.partition("@")  # "nmpc@tracked": with the safety shield
+    if shield:
+        options = {**options, "shield": shield}
+    run = run_scenario(scn, name, robot=_robot(), **options)
     m = run.metrics
     extra = scn.extra
     # Where the closest sample is: the capsule and joint position at that moment.
@@ -159,6 +162,10 @@ def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
         "position_error_m": float(m.position_error_m),
         "limit_violations": int(m.limit_violations),
         "fallbacks": int(m.fallbacks),
+        "contact_while_moving": int(m.contact_while_moving),
+        "contact_speed_m_s": float(m.contact_speed_m_s),
+        "shield_interventions": int(m.shield_interventions),
+        "time_stopped_s": float(m.time_stopped_s),
         "final_min_joint_margin_rad": float(margin[-1].min()),
         "final_joint_at_limit": int(np.argmin(margin[-1])) + 1,
         "step_times_s": [float(x) for x in run.step_time_s],
@@ -222,6 +229,10 @@ def summarize(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "median_normalized_time": float(np.median(nt)) if nt else None,
         "limit_violations": int(sum(r["limit_violations"] for r in rows)),
         "fallbacks": int(sum(r["fallbacks"] for r in rows)),
+        "contact_while_moving_runs": int(sum(r.get("contact_while_moving", 0) > 0 for r in rows)),
+        "max_contact_speed_m_s": float(max(r.get("contact_speed_m_s", 0.0) for r in rows)),
+        "shield_interventions": int(sum(r.get("shield_interventions", 0) for r in rows)),
+        "median_time_stopped_s": float(np.median([r.get("time_stopped_s", 0.0) for r in rows])),
         "step_p50_s": float(np.median(steps)),
         "step_p99_s": float(np.percentile(steps, 99)),
     }
@@ -251,13 +262,14 @@ def _fmt(s: dict[str, Any]) -> str:
         f"{s['n']:4d} {100 * s['collision_free']:5.1f}% {100 * s['clear_20mm']:5.1f}% "
         f"{s['min_mm']:7.1f} {s['p5_mm']:7.1f} {s['median_mm']:6.1f} "
         f"{100 * s['goal_reached']:5.1f}% {f'{nt:.2f}' if nt else ' n/a':>5s} "
-        f"{s['limit_violations']:3d} {1e6 * s['step_p50_s']:7.0f} {1e6 * s['step_p99_s']:7.0f}"
+        f"{s['limit_violations']:3d} {1e6 * s['step_p50_s']:7.0f} {1e6 * s['step_p99_s']:7.0f} "
+        f"{s['contact_while_moving_runs']:4d} {s['median_time_stopped_s']:6.2f}"
     )
 
 
 HEADER = (
     f"{'':26s}{'n':>4s} {'free':>6s} {'≥20mm':>6s} {'min':>7s} {'p5':>7s} {'median':>6s} "
-    f"{'goal':>6s} {'t/T':>5s} {'lim':>3s} {'p50 µs':>7s} {'p99 µs':>7s}"
+    f"{'goal':>6s} {'t/T':>5s} {'lim':>3s} {'p50 µs':>7s} {'p99 µs':>7s} {'cwm':>4s} {'stop s':>6s}"
 )
 
 
@@ -273,6 +285,10 @@ def _bench(args: argparse.Namespace) -> int:
     if args.count < 1:
         print("hrc bench crossings: --count must be ≥ 1", file=sys.stderr)
         return 2
+    # one label per (controller, shield mode): "nmpc" (shield off), "nmpc@tracked", …
+    args.controllers = [
+        c if m == "off" else f"{c}@{m}" for m in args.shield for c in args.controllers
+    ]
     t0 = time.perf_counter()
 
     def progress(i: int, n: int, label: str) -> None:
@@ -397,4 +413,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--feasibility", action="store_true", help="also classify by the escape-feasibility bound"
     )
+    p.add_argument("--shield", nargs="+", choices=("off", "tracked", "worst_case"), default=["off"],
+                   help="safety shield mode(s); each controller runs in each (cwm: runs with a "
+                   "contact while the arm moves; stop s: median time stopped)")  # fmt: skip
     p.set_defaults(func=_bench)
