@@ -4,7 +4,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := $(CURDIR)/.venv
 PY := $(VENV)/bin/python
 PIP := $(VENV)/bin/pip
-PKGS := hrc_kinematics hrc_avoidance hrc_perception hrc_sim src/hrc_bringup
+PKGS := hrc_kinematics src/hrc_ros hrc_avoidance hrc_perception hrc_sim src/hrc_bringup
 PKG_FILES := $(foreach p,$(PKGS),$(p)/setup.py $(p)/package.xml)
 # Two cores: no solver/BLAS thread pools spinning for nothing.
 export OMP_NUM_THREADS := 1

@@ -13,6 +13,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
 
+  <exec_depend>hrc_ros</exec_depend>
   <exec_depend>hrc_perception</exec_depend>
   <exec_depend>hrc_interfaces</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>

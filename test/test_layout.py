@@ -6,7 +6,14 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ["hrc_kinematics", "hrc_avoidance", "hrc_perception", "hrc_sim", "src/hrc_bringup"]
+PACKAGES = [
+    "hrc_kinematics",
+    "src/hrc_ros",
+    "hrc_avoidance",
+    "hrc_perception",
+    "hrc_sim",
+    "src/hrc_bringup",
+]
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)

@@ -9,6 +9,7 @@
 
   <exec_depend>hrc_kinematics</exec_depend>
   <exec_depend>hrc_avoidance</exec_depend>
+  <exec_depend>hrc_ros</exec_depend>
   <exec_depend>hrc_perception</exec_depend>
   <exec_depend>hrc_sim</exec_depend>
 

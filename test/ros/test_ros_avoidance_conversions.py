@@ -8,14 +8,14 @@ from hrc_avoidance.interface import Command, Mode
 from hrc_avoidance.ros.conversions import (
     arm_state_from_msg,
     capsule_markers,
-    joint_command_to_msg,
-    joint_state_to_arrays,
     pose_from_msg,
     pose_to_msg,
     status_to_msg,
 )
-from hrc_avoidance.ros.errors import JointStateMessageError, MessageError, PoseMessageError
-from hrc_perception.ros.conversions import sec_to_stamp
+from hrc_avoidance.ros.errors import PoseMessageError
+from hrc_ros.conversions import joint_command_to_msg, joint_state_to_arrays
+from hrc_ros.errors import JointStateMessageError, MessageError
+from hrc_ros.stamps import sec_to_stamp
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker

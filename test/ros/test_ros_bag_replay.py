@@ -6,13 +6,9 @@ import time
 
 import numpy as np
 import pytest
-from hrc_perception.ros.conversions import (
-    arrays_to_pointcloud2,
-    pointcloud2_to_arrays,
-    sec_to_stamp,
-    stamp_to_sec,
-)
-from hrc_perception.ros.errors import ParameterError
+from hrc_ros.conversions import arrays_to_pointcloud2, pointcloud2_to_arrays
+from hrc_ros.errors import ParameterError
+from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from hrc_sim.ros.bag_replay import BagReplay
 from hrc_sim.ros.bags import BagMessage, BagRecorder, read_bag, restamp_cdr
 from hrc_sim.ros.recorder import Recorder

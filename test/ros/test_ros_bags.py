@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hrc_kinematics.obstacles import HumanModel
-from hrc_perception.ros.conversions import arrays_to_pointcloud2, human_model_to_msg, sec_to_stamp
+from hrc_ros.conversions import arrays_to_pointcloud2, human_model_to_msg
+from hrc_ros.stamps import sec_to_stamp
 from hrc_sim.ros.bags import BagMessage, BagRecorder, bag_topics, read_bag
 from hrc_sim.ros.errors import BagError
 from rclpy.serialization import deserialize_message, serialize_message

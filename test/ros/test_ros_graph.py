@@ -20,9 +20,10 @@ import pytest
 from hrc_avoidance.controllers import make_controller, register_controller
 from hrc_avoidance.interface import Command
 from hrc_avoidance.ros.avoidance_node import AvoidanceNode
-from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp, stamp_to_sec
 from hrc_perception.ros.perception_node import PerceptionNode
-from hrc_perception.ros.spin import make_executor
+from hrc_ros.conversions import arrays_to_pointcloud2
+from hrc_ros.spin import make_executor
+from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from hrc_sim.ros.bag_replay import BagReplay
 from hrc_sim.ros.sim_node import SimNode
 from rclpy.node import Node

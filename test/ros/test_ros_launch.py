@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hrc_bringup.launcher import NodeSpec, run_graph
-from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
+from hrc_ros.conversions import arrays_to_pointcloud2
+from hrc_ros.stamps import sec_to_stamp
 from hrc_sim.ros.bags import BagMessage, BagRecorder, read_bag
 from rclpy.serialization import serialize_message
 

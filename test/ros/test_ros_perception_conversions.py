@@ -6,18 +6,15 @@ import numpy as np
 import pytest
 from hrc_kinematics.obstacles import HumanModel, Plane, Seeding
 from hrc_perception.cloud import Cloud
-from hrc_perception.ros.conversions import (
+from hrc_perception.ros.conversions import cloud_from_msg, cloud_to_msg, human_markers
+from hrc_ros.conversions import (
     arrays_to_pointcloud2,
-    cloud_from_msg,
-    cloud_to_msg,
-    human_markers,
     human_model_from_msg,
     human_model_to_msg,
     pointcloud2_to_arrays,
-    sec_to_stamp,
-    stamp_to_sec,
 )
-from hrc_perception.ros.errors import HumanModelMessageError, MessageError, PointCloudMessageError
+from hrc_ros.errors import HumanModelMessageError, MessageError, PointCloudMessageError
+from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from sensor_msgs.msg import PointCloud2, PointField
 from visualization_msgs.msg import Marker
 
@@ -224,8 +221,8 @@ def test_human_markers_draw_every_sphere_and_plane_after_a_delete_all():
 
 
 def test_the_header_stamp_is_read_from_cdr_bytes_without_decoding():
-    from hrc_perception.ros.conversions import cdr_header_stamp
-    from hrc_perception.ros.errors import PointCloudMessageError
+    from hrc_ros.errors import PointCloudMessageError
+    from hrc_ros.stamps import cdr_header_stamp
     from rclpy.serialization import serialize_message
 
     msg = arrays_to_pointcloud2(np.zeros((2, 3, 3), np.float32), frame_id="c",

@@ -12,7 +12,7 @@ from hrc_bringup.run_report import (
     robot_separation,
     summarize_run,
 )
-from hrc_perception.ros.conversions import sec_to_stamp
+from hrc_ros.stamps import sec_to_stamp
 from hrc_sim.ros.bags import BagMessage, BagRecorder
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState

@@ -33,29 +33,24 @@ from geometry_msgs.msg import PoseStamped
 from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import LinePoseReference, pose_error
 from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
-from hrc_perception.ros.conversions import human_model_from_msg, sec_to_stamp
-from hrc_perception.ros.errors import MessageError, ParameterError
-from hrc_perception.ros.params import Param, declare_params, in_range, one_of, positive
-from hrc_perception.ros.spin import run_node
+from hrc_ros.conversions import human_model_from_msg, joint_command_to_msg, joint_state_to_arrays
+from hrc_ros.errors import MessageError, ParameterError
+from hrc_ros.params import Param, declare_params, in_range, one_of, positive
+from hrc_ros.spin import run_node
+from hrc_ros.stamps import sec_to_stamp
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from hrc_avoidance.controllers import available_controllers, make_controller
 from hrc_avoidance.interface import ArmState, Command, Mode
-from hrc_avoidance.ros.conversions import (
-    capsule_markers,
-    joint_command_to_msg,
-    joint_state_to_arrays,
-    pose_from_msg,
-    status_to_msg,
-)  # fmt: skip
+from hrc_avoidance.ros.conversions import capsule_markers, pose_from_msg, status_to_msg
 from hrc_avoidance.ros.safety import brake_step, clamp_command
 from hrc_avoidance.ros.schedule import PhaseLock, model_is_fresh
 from hrc_interfaces.msg import AvoidanceStatus
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
 from hrc_kinematics import load_robot
+from hrc_ros import topics
 
 
 def _poses(v: Any) -> str | None:
@@ -120,13 +115,12 @@ class AvoidanceNode(Node):
         self.q_cmd = self.v_cmd = None
         self.reference, self.t_ref, self.goal_index, self.goal_reached = None, 0.0, 0, False
         self.running, self.done, self.mode, self.t_goal = False, False, None, np.inf
-        cmd_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
-        self.pub_cmd = self.create_publisher(JointState, "/hrc/joint_command", cmd_qos)
-        self.pub_status = self.create_publisher(AvoidanceStatus, "/hrc/status", 10)
-        self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/arm", 1)
-        self.create_subscription(JointState, "/joint_states", self._on_js, cmd_qos)
-        self.create_subscription(HumanModelMsg, "/hrc/human_model", self._on_model, 2)
-        self.create_subscription(PoseStamped, "/hrc/goal", self._on_goal, 2)
+        self.pub_cmd = self.create_publisher(JointState, topics.JOINT_COMMAND, topics.COMMAND_QOS)
+        self.pub_status = self.create_publisher(AvoidanceStatus, topics.STATUS, 10)
+        self.pub_markers = self.create_publisher(MarkerArray, topics.MARKERS_ARM, 1)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_js, topics.COMMAND_QOS)
+        self.create_subscription(HumanModelMsg, topics.HUMAN_MODEL, self._on_model, 2)
+        self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 2)
         self.timer = self.create_timer(self.T, self._on_timer)
         self.get_logger().info(f"{self.ctrl.name} at {self.p['rate_hz']} Hz on {self.robot.name}")
 

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, Vector3
-from hrc_perception.ros.conversions import stamp_to_sec
+from hrc_ros.conversions import joint_state_to_arrays
+from hrc_ros.stamps import stamp_to_sec
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
@@ -16,14 +16,12 @@ from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hrc_avoidance.interface import ArmState, Command
-from hrc_avoidance.ros.errors import JointStateMessageError, PoseMessageError
+from hrc_avoidance.ros.errors import PoseMessageError
 from hrc_interfaces.msg import AvoidanceStatus
 
 __all__ = [
     "arm_state_from_msg",
     "capsule_markers",
-    "joint_command_to_msg",
-    "joint_state_to_arrays",
     "pose_from_msg",
     "pose_to_msg",
     "status_to_msg",
@@ -32,59 +30,10 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-def joint_state_to_arrays(
-    msg: JointState, names: Sequence[str], *, need_velocity: bool = False
-) -> tuple[FloatArray, FloatArray]:
-    """Positions and velocities of ``names`` (in that order) from a JointState.
-
-    Joints not in ``names`` (e.g. a gripper) are ignored. An empty velocity array reads as
-    zeros unless ``need_velocity``.
-
-    Raises:
-        JointStateMessageError: a joint of ``names`` missing, duplicate names, position or
-            velocity length unequal to the names, or a non-finite value.
-    """
-    got = list(msg.name)
-    if len(set(got)) != len(got):
-        raise JointStateMessageError(f"duplicate joint names {got}")
-    missing = [n for n in names if n not in got]
-    if missing:
-        raise JointStateMessageError(f"joints {missing} missing (got names {got})")
-    pos, vel = np.asarray(msg.position, float), np.asarray(msg.velocity, float)
-    if pos.shape != (len(got),):
-        raise JointStateMessageError(f"{len(got)} names but {pos.size} positions")
-    if vel.size == 0 and not need_velocity:
-        vel = np.zeros(len(got))
-    elif vel.shape != (len(got),):
-        raise JointStateMessageError(f"{len(got)} names but {vel.size} velocities")
-    idx = [got.index(n) for n in names]
-    q, dq = pos[idx], vel[idx]
-    bad = [
-        n
-        for n, a, b in zip(names, q, dq, strict=True)
-        if not (math.isfinite(a) and math.isfinite(b))
-    ]
-    if bad:
-        raise JointStateMessageError(f"non-finite position/velocity of {bad}")
-    return q, dq
-
-
 def arm_state_from_msg(msg: JointState, names: Sequence[str]) -> ArmState:
     """JointState → :class:`ArmState` (time from the header stamp)."""
     q, dq = joint_state_to_arrays(msg, names)
     return ArmState(q=q, dq=dq, t=stamp_to_sec(msg.header.stamp))
-
-
-def joint_command_to_msg(
-    names: Sequence[str], q: FloatArray, dq: FloatArray, stamp: Time
-) -> JointState:
-    """Joint positions + velocities (rad, rad/s) → JointState command."""
-    q, dq = np.asarray(q, float), np.asarray(dq, float)
-    if q.shape != (len(names),) or dq.shape != (len(names),):
-        raise ValueError(f"{len(names)} joints but q {q.shape}, dq {dq.shape}")
-    return JointState(
-        header=Header(stamp=stamp), name=list(names), position=q.tolist(), velocity=dq.tolist()
-    )
 
 
 def pose_from_msg(msg: PoseStamped, frame: str) -> FloatArray:

@@ -1,16 +1,10 @@
-"""Errors of the avoidance ROS layer (rooted in :class:`hrc_perception.ros.errors.MessageError`)."""
+"""Errors of the avoidance ROS layer (rooted in :class:`hrc_ros.errors.MessageError`)."""
 
 from __future__ import annotations
 
-from hrc_perception.ros.errors import MessageError
+from hrc_ros.errors import MessageError
 
-__all__ = ["JointStateMessageError", "MessageError", "PoseMessageError"]
-
-
-class JointStateMessageError(MessageError):
-    """A JointState with missing/duplicate joint names, wrong lengths or non-finite values."""
-
-    msg_type = "sensor_msgs/JointState"
+__all__ = ["PoseMessageError"]
 
 
 class PoseMessageError(MessageError):

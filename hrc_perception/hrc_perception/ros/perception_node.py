@@ -11,8 +11,12 @@ import sys
 import time
 from typing import Any
 
+from hrc_ros.conversions import human_model_to_msg
+from hrc_ros.errors import MessageError, ParameterError
+from hrc_ros.params import Param, declare_params, positive
+from hrc_ros.spin import run_node
+from hrc_ros.stamps import cdr_header_stamp
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
@@ -21,15 +25,8 @@ from hrc_interfaces.msg import HumanModel as HumanModelMsg
 from hrc_perception.config import PerceptionConfig, load_config
 from hrc_perception.errors import PerceptionError
 from hrc_perception.pipeline import Perception
-from hrc_perception.ros.conversions import (
-    cdr_header_stamp,
-    cloud_from_msg,
-    human_markers,
-    human_model_to_msg,
-)
-from hrc_perception.ros.errors import MessageError, ParameterError
-from hrc_perception.ros.params import Param, declare_params, positive
-from hrc_perception.ros.spin import run_node
+from hrc_perception.ros.conversions import cloud_from_msg, human_markers
+from hrc_ros import topics
 
 PARAMS = (
     Param("config", "", "Perception preset name or YAML path (empty: built-in defaults).",
@@ -52,14 +49,12 @@ class PerceptionNode(Node):
             raise ParameterError(self.get_name(), [f"config: {exc}"]) from None
         self.perception = Perception(cfg)
         self.frames = self.dropped = self.stale = 0
-        qos = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
-                         durability=qos_profile_sensor_data.durability)  # fmt: skip
         # Raw: the stamp is read from the CDR bytes, and a stale 5 MB frame is never decoded.
         self.create_subscription(
-            PointCloud2, "/camera/camera/depth/color/points", self._on_raw, qos, raw=True
+            PointCloud2, topics.CLOUD, self._on_raw, topics.CLOUD_QOS, raw=True
         )
-        self.pub_model = self.create_publisher(HumanModelMsg, "/hrc/human_model", 2)
-        self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/human", 1)
+        self.pub_model = self.create_publisher(HumanModelMsg, topics.HUMAN_MODEL, 2)
+        self.pub_markers = self.create_publisher(MarkerArray, topics.MARKERS_HUMAN, 1)
         self.get_logger().info(f"perception with config {cfg.source!r}, base {cfg.base_frame}")
 
     def _on_raw(self, data: bytes) -> None:

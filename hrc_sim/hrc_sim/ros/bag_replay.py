@@ -17,9 +17,9 @@ from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
-from hrc_perception.ros.errors import ParameterError
-from hrc_perception.ros.params import Param, declare_params, in_range, positive, string_list
-from hrc_perception.ros.spin import run_node
+from hrc_ros.errors import ParameterError
+from hrc_ros.params import Param, declare_params, in_range, positive, string_list
+from hrc_ros.spin import run_node
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-from hrc_perception.ros.errors import MessageError
-
 from hrc_sim.errors import SimError
 
-__all__ = ["BagError", "MessageError"]
+__all__ = ["BagError"]
 
 
 class BagError(SimError):

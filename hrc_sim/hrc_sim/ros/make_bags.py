@@ -17,14 +17,16 @@ from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
-from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
+from hrc_ros.conversions import arrays_to_pointcloud2
+from hrc_ros.stamps import sec_to_stamp
 from rclpy.serialization import serialize_message
 
+from hrc_ros import topics
 from hrc_sim.ros.bags import BagMessage, BagRecorder
 
 __all__ = ["CLOUD_TOPIC", "make_five_people_bag", "make_synthetic_bag"]
 
-CLOUD_TOPIC = "/camera/camera/depth/color/points"
+CLOUD_TOPIC = topics.absolute(topics.CLOUD)
 _T0_NS = 1_000_000_000
 
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from hrc_perception.ros.errors import ParameterError
-from hrc_perception.ros.params import Param, declare_params, string_list
-from hrc_perception.ros.spin import run_node
+from hrc_ros.errors import ParameterError
+from hrc_ros.params import Param, declare_params, string_list
+from hrc_ros.spin import run_node
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 

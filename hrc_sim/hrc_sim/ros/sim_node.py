@@ -16,16 +16,17 @@ from collections import Counter, deque
 from typing import Any
 
 import numpy as np
-from hrc_avoidance.ros.conversions import joint_command_to_msg, joint_state_to_arrays
-from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
-from hrc_perception.ros.errors import MessageError, ParameterError
-from hrc_perception.ros.params import Param, declare_params, in_range
-from hrc_perception.ros.spin import run_node
+from hrc_ros.conversions import arrays_to_pointcloud2, joint_command_to_msg, joint_state_to_arrays
+from hrc_ros.errors import MessageError, ParameterError
+from hrc_ros.params import Param, declare_params, in_range
+from hrc_ros.spin import run_node
+from hrc_ros.stamps import sec_to_stamp
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState, PointCloud2
 
 from hrc_kinematics import load_robot
+from hrc_ros import topics
 from hrc_sim.arm import ArmLimits, DelayedArm
 
 PARAMS = (
@@ -62,9 +63,9 @@ class SimNode(Node):
         self.commands = self.dropped = 0
         self._new = 0  # commands since the last tick
         self.per_tick: deque[tuple[float, int]] = deque(maxlen=36_000)  # (tick time, new)
-        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
-        self.pub_js = self.create_publisher(JointState, "/joint_states", qos)
-        self.create_subscription(JointState, "/hrc/joint_command", self._on_command, qos)
+        qos = topics.COMMAND_QOS
+        self.pub_js = self.create_publisher(JointState, topics.JOINT_STATES, qos)
+        self.create_subscription(JointState, topics.JOINT_COMMAND, self._on_command, qos)
         self.create_timer(self.T, self._tick)
         if self.p["camera"]:
             self._setup_camera()
@@ -108,9 +109,7 @@ class SimNode(Node):
                                     fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
         self.camera = SyntheticD415(intrinsics=small, seed=0)
         self.scene = default_scene()
-        self.pub_cloud = self.create_publisher(
-            PointCloud2, "/camera/camera/depth/color/points", QoSProfile(depth=2)
-        )
+        self.pub_cloud = self.create_publisher(PointCloud2, topics.CLOUD, QoSProfile(depth=2))
         self.create_timer(1.0 / self.p["camera_rate_hz"], self._camera_tick)
 
     def _camera_tick(self) -> None:

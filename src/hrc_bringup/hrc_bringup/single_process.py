@@ -5,7 +5,7 @@
 module's node class (the one ``rclpy.node.Node`` subclass it defines) is built with the same
 ``--ros-args`` a separate process would get (params file, remaps), so both launch modes
 configure nodes identically. All nodes share one context (one DDS participant) and one
-executor (:func:`hrc_perception.ros.spin.make_executor`, the events executor by default).
+executor (:func:`hrc_ros.spin.make_executor`, the events executor by default).
 
 Exit code: 0 when a node with ``on_exit: shutdown`` sets ``done`` or on Ctrl-C; 2 when a node
 cannot be built; 1 when a callback raises.
@@ -42,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m hrc_bringup.single_process GRAPH.json", file=sys.stderr)
         return 2
     import rclpy
-    from hrc_perception.ros.spin import make_executor, spin_until_done
+    from hrc_ros.spin import make_executor, spin_until_done
     from rclpy.executors import ExternalShutdownException
 
     specs: list[dict[str, Any]] = json.loads(Path(argv[0]).read_text())

@@ -16,7 +16,7 @@ from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from hrc_perception.ros.errors import ParameterError
+from hrc_ros.errors import ParameterError
 
 __all__ = ["Param", "declare_params", "finite", "in_range", "one_of", "positive", "string_list"]
 

@@ -1,12 +1,18 @@
-"""Errors of the ROS layer: a received message that cannot be converted (logged and dropped).
+"""Errors of the ROS layers: a received message that cannot be converted (logged and dropped).
 
-:class:`MessageError` is the one root for the ROS shells of every hrc package (hrc_avoidance
-and hrc_sim subclass it), so a node catches one type around its conversions.
+:class:`MessageError` is the one root for the ROS shells of every hrc package (they subclass
+it), so a node catches one type around its conversions.
 """
 
 from __future__ import annotations
 
-__all__ = ["HumanModelMessageError", "MessageError", "ParameterError", "PointCloudMessageError"]
+__all__ = [
+    "HumanModelMessageError",
+    "JointStateMessageError",
+    "MessageError",
+    "ParameterError",
+    "PointCloudMessageError",
+]
 
 
 class MessageError(ValueError):
@@ -34,6 +40,12 @@ class HumanModelMessageError(MessageError):
     """An hrc_interfaces/HumanModel with non-finite, negative or inconsistent fields."""
 
     msg_type = "hrc_interfaces/HumanModel"
+
+
+class JointStateMessageError(MessageError):
+    """A JointState with missing/duplicate joint names, wrong lengths or non-finite values."""
+
+    msg_type = "sensor_msgs/JointState"
 
 
 class ParameterError(ValueError):

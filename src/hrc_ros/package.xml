@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>hrc_ros</name>
+  <version>0.1.0</version>
+  <description>What the ROS layers of the hrc packages share: parameters, spin/shutdown, message errors, stamps, conversions, topic and QoS constants.</description>
+  <maintainer email="hrc@example.org">hrc developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <exec_depend>hrc_kinematics</exec_depend>
+  <exec_depend>hrc_interfaces</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>shape_msgs</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,22 @@
+"""ament_python / pip install script for hrc_ros."""
+
+from setuptools import find_packages, setup
+
+package_name = "hrc_ros"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={package_name: ["py.typed"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=False,
+    maintainer="hrc developers",
+    maintainer_email="hrc@example.org",
+    description="What the hrc ROS layers share: parameters, spin, errors, stamps, topics.",
+    license="BSD-3-Clause",
+)
