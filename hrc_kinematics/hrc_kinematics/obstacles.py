@@ -26,6 +26,11 @@ class Seeding(StrEnum):
     GROUND_TRUTH = "ground_truth"  # scenario / synthetic ground truth, not perceived
 
 
+UNKNOWN_OBJECT = (
+    -1
+)  # HumanModel.person of a sphere on a foreground object not known to be a person
+
+
 def _readonly(a: FloatArray) -> FloatArray:
     a.setflags(write=False)
     return a
@@ -69,6 +74,10 @@ class HumanModel:
         frame: frame id of the coordinates (the robot base frame).
         seeding: how the person was found.
         timings_s: per-stage compute times of perception.
+        person: (k,) index of the detected person each sphere belongs to, or ``UNKNOWN_OBJECT``
+            (-1) for a sphere on a foreground object that is not known to be a person (a
+            carried box, a head with no torso in view); both are obstacles. Default: every
+            sphere belongs to person 0 (scripted and ground-truth models).
     """
 
     centers: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
@@ -80,6 +89,7 @@ class HumanModel:
     frame: str = "base_link"
     seeding: Seeding = Seeding.NONE
     timings_s: dict[str, float] = field(default_factory=dict)
+    person: NDArray[np.int64] | None = None
 
     def __post_init__(self) -> None:
         c = np.asarray(self.centers, dtype=float).reshape(-1, 3)
@@ -87,16 +97,20 @@ class HumanModel:
         k = c.shape[0]
         v = np.zeros((k, 3)) if self.velocities is None else np.asarray(self.velocities, float)
         ids = np.arange(k) if self.ids is None else np.asarray(self.ids, dtype=np.int64)
-        if r.shape != (k,) or v.shape != (k, 3) or ids.shape != (k,):
+        who = np.zeros(k, np.int64) if self.person is None else np.asarray(self.person, np.int64)
+        if r.shape != (k,) or v.shape != (k, 3) or ids.shape != (k,) or who.shape != (k,):
             raise ValueError(
                 f"human model arrays disagree: centers {c.shape}, radii {r.shape}, "
-                f"velocities {v.shape}, ids {ids.shape}"
+                f"velocities {v.shape}, ids {ids.shape}, person {who.shape}"
             )
+        if np.any(who < UNKNOWN_OBJECT):
+            raise ValueError(f"human model person indices must be >= -1, got {who[who < -1]}")
         if not (np.all(np.isfinite(c)) and np.all(np.isfinite(r)) and np.all(np.isfinite(v))):
             raise ValueError("human model has non-finite sphere centres, radii or velocities")
         if np.any(r < 0):
             raise ValueError(f"human model has negative sphere radii: {r[r < 0]}")
-        for name, arr in (("centers", c), ("radii", r), ("velocities", v), ("ids", ids)):
+        arrays = (("centers", c), ("radii", r), ("velocities", v), ("ids", ids), ("person", who))
+        for name, arr in arrays:
             object.__setattr__(self, name, _readonly(arr))
         object.__setattr__(self, "planes", tuple(self.planes))
         object.__setattr__(self, "seeding", Seeding(self.seeding))
@@ -109,6 +123,11 @@ class HumanModel:
     def predicted_centers(self, t: float) -> FloatArray:
         """Sphere centres predicted at time ``t`` with constant velocity (k, 3)."""
         return self.centers + self.velocities * (t - self.stamp)
+
+    @property
+    def is_person(self) -> NDArray[np.bool_]:
+        """(k,) True for the spheres of a detected person, False for unknown objects."""
+        return self.person >= 0
 
     @property
     def is_empty(self) -> bool:

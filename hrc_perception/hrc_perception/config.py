@@ -38,9 +38,21 @@ def _rpy(rpy: FloatArray) -> FloatArray:
     )
 
 
+# The generic default: no robot, no dataset. The base frame is the camera's own body frame
+# (``camera_link``, REP 103: x forward, y left, z up; the camera assumed level), the workspace the
+# 0.2–3 m ahead of it, ±1.5 m sideways and up/down. p_link = R · p_optical.
+_OPTICAL_TO_LINK = np.array(
+    [[0.0, 0.0, 1.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+)
+
+
 @dataclass(frozen=True)
 class PerceptionConfig:
     """Every parameter of :class:`hrc_perception.pipeline.Perception`.
+
+    The defaults describe no particular camera mount: the model is in the camera's own level
+    body frame ``camera_link`` and the workspace is the 0.2–3 m in front of it. A real set-up
+    gives its own extrinsic, workspace and base frame (README, "Configure your camera").
 
     Attributes:
         extrinsic: (4, 4) camera optical frame → robot base frame, ``p_base = T @ p_cam``.
@@ -99,14 +111,33 @@ class PerceptionConfig:
         track_meas_noise_m: measurement noise σ of a sphere centre (Kalman filter).
         track_accel_noise: white-acceleration spectral density (m/s²)²·s of the Kalman filter.
         background_dilate_voxels: background voxels are grown by this many cells.
+        background_min_fraction: a voxel is background when it is occupied in at least this
+            fraction of the empty frames it was learned from (flying pixels and D415 noise
+            outliers come and go; holes in a few frames do not remove a voxel).
+        obstacles: every foreground cluster that is not a person, not the robot and not the
+            static scene becomes spheres too (labelled ``UNKNOWN_OBJECT``). Off: only people
+            are reported (the thesis's behaviour; a missed head is then not avoided).
+        min_obstacle_voxels: smaller foreground components are noise (flying pixels).
+        max_obstacle_spheres: cap on the spheres of unknown objects (closest to the robot first).
+        support_planes: without a background model, large flat planes (floor, table, walls) in
+            the foreground are the static scene and are removed before the obstacles.
+        support_min_voxels: only clusters at least this big are searched for support planes.
+        support_min_extent_m: a support plane's inliers span at least this much in both
+            in-plane directions (5–95 %); a torso, a tray or a carried box is smaller.
+        support_band_m: voxels within this distance of a support plane belong to it.
+        support_max_tilt_deg: a support plane is within this angle of horizontal (floor, table
+            top) or of vertical (wall, partition).
+        unorganized_cell_points: an unorganized cloud keeps at most this many points per cell
+            of half a voxel edge (one pass, in the crop; the density a pixel stride gives an
+            organized cloud, without a grid).
         robot_margin_m: self-filter inflation of the robot's link capsules (m); covers the
             joint-state latency and the camera calibration error.
     """
 
-    extrinsic: FloatArray = field(default_factory=lambda: np.eye(4))
-    workspace_min: FloatArray = field(default_factory=lambda: np.array([-1.0, -1.0, 0.02]))
-    workspace_max: FloatArray = field(default_factory=lambda: np.array([1.0, 1.0, 1.5]))
-    base_frame: str = "elfin_base_link"
+    extrinsic: FloatArray = field(default_factory=lambda: _OPTICAL_TO_LINK.copy())
+    workspace_min: FloatArray = field(default_factory=lambda: np.array([0.2, -1.5, -1.5]))
+    workspace_max: FloatArray = field(default_factory=lambda: np.array([3.0, 1.5, 1.5]))
+    base_frame: str = "camera_link"
     pixel_stride: int = 2
     voxel_size_m: float = 0.02
     seeding: str = "auto"
@@ -146,6 +177,16 @@ class PerceptionConfig:
     track_meas_noise_m: float = 0.03
     track_accel_noise: float = 2.0
     background_dilate_voxels: int = 1
+    background_min_fraction: float = 0.2
+    obstacles: bool = True
+    min_obstacle_voxels: int = 4
+    max_obstacle_spheres: int = 60
+    support_planes: bool = True
+    support_min_voxels: int = 150
+    support_min_extent_m: float = 0.6
+    support_band_m: float = 0.025
+    support_max_tilt_deg: float = 15.0
+    unorganized_cell_points: int = 2
     robot_margin_m: float = 0.03
     source: str = "<defaults>"
 
@@ -186,6 +227,7 @@ class PerceptionConfig:
             "voxel_size_m", "max_skin_extent_m", "plane_threshold_m", "min_plane_extent_m",
             "sphere_radius_m", "track_gate_m", "track_meas_noise_m", "track_accel_noise",
             "split_smooth_m", "split_min_separation_m", "max_torso_width_m",
+            "support_min_extent_m", "support_band_m",
         )  # fmt: skip
         for name in positive:
             v = getattr(self, name)
@@ -205,15 +247,23 @@ class PerceptionConfig:
             "rg_k": 3,
             "plane_iterations": 1, "min_plane_inliers": 3, "sphere_min_voxels": 1,
             "max_spheres": 1, "track_max_missed": 0, "background_dilate_voxels": 0,
+            "min_obstacle_voxels": 1, "max_obstacle_spheres": 1, "support_min_voxels": 3,
+            "unorganized_cell_points": 1,
         }  # fmt: skip
         for name, lo_ in counts.items():
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo_:
                 raise InvalidConfig(src, name, f"must be an integer >= {lo_}, got {v!r}")
-        if not isinstance(self.require_torso, bool):
+        for name in ("require_torso", "obstacles", "support_planes"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidConfig(
+                    src, name, f"must be true or false, got {getattr(self, name)!r}"
+                )
+        if not (0 < self.background_min_fraction <= 1):
             raise InvalidConfig(
-                src, "require_torso", f"must be true or false, got {self.require_torso!r}"
-            )
+                src, "background_min_fraction",
+                f"must be in (0, 1], got {self.background_min_fraction}",
+            )  # fmt: skip
         if self.max_person_voxels < self.min_person_voxels:
             raise InvalidConfig(src, "max_person_voxels", "must be >= min_person_voxels")
         if self.cluster_gap_voxels not in (1, 2):
@@ -228,7 +278,7 @@ class PerceptionConfig:
             raise InvalidConfig(
                 src, "skin_min_fraction", f"must be in (0, 1], got {self.skin_min_fraction}"
             )
-        for name in ("rg_angle_deg", "max_plane_tilt_deg"):
+        for name in ("rg_angle_deg", "max_plane_tilt_deg", "support_max_tilt_deg"):
             v = getattr(self, name)
             if not (0 < v <= 90):
                 raise InvalidConfig(src, name, f"must be in (0, 90] degrees, got {v}")

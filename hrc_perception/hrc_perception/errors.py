@@ -6,6 +6,7 @@ from pathlib import Path
 
 __all__ = [
     "EmptyCloud",
+    "InvalidBackground",
     "InvalidCloud",
     "InvalidConfig",
     "InvalidRobotBody",
@@ -74,3 +75,11 @@ class PcdFormatError(PerceptionError):
         self.path = str(path)
         self.reason = reason
         super().__init__(f"{self.path}: {reason}")
+
+
+class InvalidBackground(PerceptionError):  # noqa: N818 (style guide naming)
+    """A background model file that cannot be read, or one learned for another camera or grid."""
+
+    def __init__(self, source: str | Path, reason: str) -> None:
+        self.source = str(source)
+        super().__init__(f"{self.source}: {reason}")

@@ -20,9 +20,10 @@ from typing import Any
 
 import numba
 import numpy as np
-from hrc_kinematics.obstacles import HumanModel, Plane, Seeding
+from hrc_kinematics.obstacles import UNKNOWN_OBJECT, HumanModel, Plane, Seeding
 from numpy.typing import NDArray
 
+from hrc_perception.background import Background, BackgroundCounts
 from hrc_perception.cloud import Cloud
 from hrc_perception.config import PerceptionConfig
 from hrc_perception.errors import InvalidCloud, InvalidRobotBody
@@ -33,10 +34,11 @@ from hrc_perception.skin import skin_mask
 from hrc_perception.spheres import fit_spheres
 from hrc_perception.split import split_by_columns
 from hrc_perception.tracking import SphereTracker
-from hrc_perception.voxels import VoxelGrid, components, dilate_ids, grid_dims, voxel_ids, voxelize
+from hrc_perception.voxels import VoxelGrid, components, grid_dims, voxel_ids, voxelize
 
 __all__ = [
     "Background",
+    "BackgroundCounts",
     "FrameDebug",
     "FrameResult",
     "Perception",
@@ -48,29 +50,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 _UP = np.array([0.0, 0.0, 1.0])  # REP 103 base frame: z up
-
-
-@dataclass(frozen=True)
-class Background:
-    """Workspace voxels occupied in empty frames (table, fixtures), dilated; removed from every frame.
-
-    Attributes:
-        ids: sorted linear voxel ids in the workspace grid of the config it was learned with.
-        voxel_size_m / workspace_min / workspace_max: the grid it belongs to.
-    """
-
-    ids: NDArray[np.int64]
-    voxel_size_m: float
-    workspace_min: tuple[float, float, float]
-    workspace_max: tuple[float, float, float]
-
-    def matches(self, cfg: PerceptionConfig) -> bool:
-        """True when ``cfg`` uses the same voxel grid."""
-        return (
-            self.voxel_size_m == cfg.voxel_size_m
-            and np.allclose(self.workspace_min, cfg.workspace_min)
-            and np.allclose(self.workspace_max, cfg.workspace_max)
-        )
 
 
 @dataclass(frozen=True)
@@ -95,6 +74,9 @@ class FrameDebug:
         oversize: indices of the people reported from a part bigger than
             ``max_person_voxels`` (merged people the split could not separate).
         robot_points: workspace points removed by the robot self-filter.
+        obstacle: (n,) voxels given to unknown-object spheres.
+        support: (n,) voxels explained by a fitted support plane (floor, table top, wall).
+        background_points: workspace points removed by the background model.
     """
 
     points: FloatArray
@@ -113,11 +95,18 @@ class FrameDebug:
     split: tuple[int, ...] = ()
     oversize: tuple[int, ...] = ()
     robot_points: int = 0
+    obstacle: NDArray[np.bool_] | None = None
+    support: NDArray[np.bool_] | None = None
+    background_points: int = 0
 
 
 @dataclass(frozen=True)
 class FrameResult:
-    """One frame's model (ids 0..k-1, zero velocities: no tracking) and its debug data."""
+    """One frame's model (ids 0..k-1, zero velocities: no tracking) and its debug data.
+
+    ``person_of_sphere`` equals ``model.person``: the person index of each sphere, -1 for
+    unknown objects.
+    """
 
     model: HumanModel
     debug: FrameDebug
@@ -158,6 +147,50 @@ def _crop_kernel(xyz, stride, T, lo, hi):  # type: ignore[no-untyped-def]  # pra
     return out[:n], idx[:n], n_valid
 
 
+@numba.njit(cache=True)
+def _crop_points_kernel(xyz, T, lo, hi, cell, dims, cap):  # type: ignore[no-untyped-def]  # pragma: no cover
+    """One pass over an unorganized (N, 3) cloud (any strides): transform, box test, thinning.
+
+    Keeps at most ``cap`` points per cell of edge ``cell`` (numba; a dense uint8 count table).
+    """
+    n_in = xyz.shape[0]
+    out = np.empty((n_in, 3))
+    idx = np.empty(n_in, dtype=np.int64)
+    counts = np.zeros(dims[0] * dims[1] * dims[2], dtype=np.uint8)
+    n = 0
+    n_valid = 0
+    inv = 1.0 / cell
+    for i in range(n_in):
+        x = xyz[i, 0]
+        y = xyz[i, 1]
+        z = xyz[i, 2]
+        if not (z > 0.0) or not (abs(x) < 1e6) or not (abs(y) < 1e6):  # NaN, inf, no depth
+            continue
+        n_valid += 1
+        pz = T[2, 0] * x + T[2, 1] * y + T[2, 2] * z + T[2, 3]
+        if pz < lo[2] or pz > hi[2]:
+            continue
+        px = T[0, 0] * x + T[0, 1] * y + T[0, 2] * z + T[0, 3]
+        if px < lo[0] or px > hi[0]:
+            continue
+        py = T[1, 0] * x + T[1, 1] * y + T[1, 2] * z + T[1, 3]
+        if py < lo[1] or py > hi[1]:
+            continue
+        kx = min(int((px - lo[0]) * inv), dims[0] - 1)
+        ky = min(int((py - lo[1]) * inv), dims[1] - 1)
+        kz = min(int((pz - lo[2]) * inv), dims[2] - 1)
+        k = (kx * dims[1] + ky) * dims[2] + kz
+        if counts[k] >= cap:
+            continue
+        counts[k] += 1
+        out[n, 0] = px
+        out[n, 1] = py
+        out[n, 2] = pz
+        idx[n] = i
+        n += 1
+    return out[:n], idx[:n], n_valid
+
+
 def crop_to_workspace(
     cloud: Cloud, cfg: PerceptionConfig
 ) -> tuple[FloatArray, NDArray[np.uint8] | None, int, NDArray[np.int64]]:
@@ -167,12 +200,23 @@ def crop_to_workspace(
     is each point's flat index in the strided grid (unorganized: in the point list). One numba
     pass: 0.48 ms with the colour gather for a 640×480 frame at stride 2; numpy took 2.8 ms (strided copy,
     three transformed columns, masks, gathers; ``xyz @ R.T`` alone took 22 ms because BLAS
-    sgemm is slow on NaN).
+    sgemm is slow on NaN). Unorganized clouds (realsense2_camera's default: height 1, ~296k
+    points at 640×480) have no grid to stride: the same pass keeps at most
+    ``cfg.unorganized_cell_points`` points per cell of half a voxel edge, so a dense cloud is
+    thinned to about the density of a strided one and a sparse one is kept whole.
     """
-    xyz = cloud.xyz if cloud.organized else cloud.xyz[None]
-    s = cfg.pixel_stride if cloud.organized else 1
     T = np.ascontiguousarray(cfg.extrinsic[:3])
-    pts, idx, n_valid = _crop_kernel(xyz, s, T, cfg.workspace_min, cfg.workspace_max)
+    if cloud.organized:
+        s = cfg.pixel_stride
+        pts, idx, n_valid = _crop_kernel(cloud.xyz, s, T, cfg.workspace_min, cfg.workspace_max)
+    else:
+        cell = 0.5 * cfg.voxel_size_m
+        ext = cfg.workspace_max - cfg.workspace_min
+        dims = (np.floor(ext / cell).astype(np.int64) + 1).astype(np.int64)
+        pts, idx, n_valid = _crop_points_kernel(
+            cloud.xyz, T, cfg.workspace_min, cfg.workspace_max, cell, dims,
+            cfg.unorganized_cell_points,
+        )  # fmt: skip
     rgb = None
     if cloud.rgb is not None:
         if cloud.organized:
@@ -186,19 +230,22 @@ def crop_to_workspace(
 
 
 def learn_background(clouds: Sequence[Cloud], cfg: PerceptionConfig) -> Background:
-    """Voxels occupied in any of the empty frames, dilated by ``cfg.background_dilate_voxels``."""
-    dims = grid_dims(cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
-    ids = [np.zeros(0, dtype=np.int64)]
+    """The static scene from empty frames (see :mod:`hrc_perception.background`).
+
+    Voxels occupied in ≥ ``background_min_fraction`` of them, dilated by
+    ``background_dilate_voxels``.
+    """
+    counts = BackgroundCounts(cfg)
     for c in clouds:
-        p, _, _, _ = crop_to_workspace(c, cfg)
-        ids.append(voxel_ids(p, cfg.workspace_min, cfg.voxel_size_m, dims))
-    all_ids = dilate_ids(np.unique(np.concatenate(ids)), dims, cfg.background_dilate_voxels)
-    return Background(
-        all_ids,
-        cfg.voxel_size_m,
-        tuple(float(v) for v in cfg.workspace_min),
-        tuple(float(v) for v in cfg.workspace_max),
-    )
+        counts.add(frame_voxel_ids(c, cfg))
+    return counts.model()
+
+
+def frame_voxel_ids(cloud: Cloud, cfg: PerceptionConfig) -> NDArray[np.int64]:
+    """Workspace voxel ids occupied by one cloud (for the background model)."""
+    dims = grid_dims(cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
+    p, _, _, _ = crop_to_workspace(cloud, cfg)
+    return voxel_ids(p, cfg.workspace_min, cfg.voxel_size_m, dims)
 
 
 def _split_oversize(
@@ -285,6 +332,57 @@ def _plane_width(
     return float(hi - lo)
 
 
+def _obstacle_voxels(
+    grid: VoxelGrid,
+    labels: NDArray[np.int64],
+    taken: NDArray[np.bool_],
+    find_support: bool,
+    cfg: PerceptionConfig,
+    rng: np.random.Generator,
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Foreground voxels that no person took and the static scene does not explain.
+
+    Without a background model (``find_support``), the static scene is the workspace box (already
+    cropped) plus the support planes fitted here: in every cluster of at least
+    ``support_min_voxels``, up to three MLESAC planes within ``support_max_tilt_deg`` of
+    horizontal (floor, table top) or vertical (wall, partition) whose inliers span at least
+    ``support_min_extent_m`` both ways. What is left is re-clustered; components smaller than
+    ``min_obstacle_voxels`` are noise. Returns (obstacle, support) masks over the voxels.
+    """
+    rest = ~taken
+    support = np.zeros(grid.n, dtype=bool)
+    if find_support and cfg.support_planes and rest.any():
+        sizes = np.bincount(labels[rest], minlength=int(labels.max()) + 1)
+        sin_t = np.sin(np.radians(cfg.support_max_tilt_deg))
+        for c in np.nonzero(sizes >= cfg.support_min_voxels)[0]:
+            idx = np.nonzero(rest & (labels == c))[0]
+            for _ in range(3):
+                if idx.size < cfg.support_min_voxels:
+                    break
+                fit = fit_plane_mlesac(grid.centroids[idx], cfg.support_band_m, 64, rng)
+                if fit is None:
+                    break
+                tilt = abs(float(fit.normal @ _UP))
+                flat = tilt >= np.cos(np.radians(cfg.support_max_tilt_deg)) or tilt <= sin_t
+                if not flat or float(fit.extent.min()) < cfg.support_min_extent_m:
+                    break
+                support[idx[fit.inliers]] = True
+                idx = idx[~fit.inliers]
+    obstacle = rest & ~support
+    if obstacle.any():
+        # Component sizes from the clusters; only clusters a support plane cut are re-clustered.
+        lab = labels.copy()
+        cut = np.unique(labels[support])
+        if cut.size:
+            sel = np.nonzero(obstacle & np.isin(labels, cut))[0]
+            if sel.size:
+                _, sub = components(grid.ids[sel], grid.dims, cfg.cluster_gap_voxels)
+                lab[sel] = int(labels.max()) + 1 + sub
+        size = np.bincount(lab[obstacle], minlength=int(lab.max()) + 1)
+        obstacle &= size[lab] >= cfg.min_obstacle_voxels
+    return obstacle, support
+
+
 def _resolve_seeding(cloud: Cloud, cfg: PerceptionConfig) -> Seeding:
     if cfg.seeding == "auto":
         return Seeding.SKIN if cloud.has_colour else Seeding.GEOMETRY
@@ -303,6 +401,7 @@ def perceive_frame(
     robot_margin_m: float | None = None,
     seed: int = 0,
     robot: RobotBody | None = None,
+    priors: FloatArray | None = None,
 ) -> FrameResult:
     """Run stages 1–6 on one cloud (pure: same inputs, same output).
 
@@ -318,6 +417,8 @@ def perceive_frame(
         seed: seed of the MLESAC sampler.
         robot: the robot's inflated link capsules (:class:`RobotBody`, e.g.
             ``RobotBody.from_state(robot.state(q))``); its points are removed before anything.
+        priors: (m, 3) visible sphere centres of the previous frame, predicted to this one;
+            Algorithm 3.2 starts from them first (steady spheres, see :func:`fit_spheres`).
 
     Returns:
         The model (ids 0..k-1, zero velocities) and the debug data.
@@ -345,9 +446,11 @@ def perceive_frame(
     t1 = clock()
     tm["crop"] = t1 - t0
     grid = voxelize(pts, cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
+    n_background = 0
     if background is not None and grid.n:
-        if not background.matches(cfg):
-            raise InvalidCloud("background model was learned on a different workspace grid")
+        why = background.mismatch(cfg)
+        if why is not None:
+            raise InvalidCloud(f"background model does not fit the config: {why}")
         pos = np.searchsorted(background.ids, grid.ids)
         pos = np.minimum(pos, max(background.ids.shape[0] - 1, 0))
         is_bg = (
@@ -357,6 +460,7 @@ def perceive_frame(
         )
         if is_bg.any():
             keep_pts = ~is_bg[grid.point_voxel]
+            n_background = int(pts.shape[0] - keep_pts.sum())
             pts, pix = pts[keep_pts], pix[keep_pts]
             rgb = None if rgb is None else rgb[keep_pts]
             grid = voxelize(pts, cfg.workspace_min, cfg.workspace_max, cfg.voxel_size_m)
@@ -447,17 +551,35 @@ def perceive_frame(
         sf = fit_spheres(
             Q, prio, cfg.camera_position, radius=cfg.sphere_radius_m,
             min_points=cfg.sphere_min_voxels, limb_radius=cfg.limb_radius_m,
-            margin=cfg.sphere_margin_m, max_spheres=cap,
+            margin=cfg.sphere_margin_m, max_spheres=cap, priors=priors,
         )  # fmt: skip
-        sphere_sets.append((sf.centers, sf.radii, sf.visible_centers, sf.dropped))
+        sphere_sets.append((sf.centers, sf.radii, sf.visible_centers, sf.dropped, len(people) - 1))
         tm["spheres"] = tm.get("spheres", 0.0) + clock() - tb
     tm["plane"] = t_plane
     tm.setdefault("spheres", 0.0)
+    tc = clock()
+    obstacle = np.zeros(grid.n, dtype=bool)
+    support = np.zeros(grid.n, dtype=bool)
+    if cfg.obstacles and grid.n:
+        obstacle, support = _obstacle_voxels(
+            grid, labels, person >= 0, background is None, cfg, rng
+        )
+        if obstacle.any():
+            Q = grid.centroids[obstacle]
+            sf = fit_spheres(
+                Q, -np.linalg.norm(Q - robot, axis=1), cfg.camera_position,
+                radius=cfg.sphere_radius_m, min_points=1, limb_radius=cfg.limb_radius_m,
+                margin=cfg.sphere_margin_m, max_spheres=cfg.max_obstacle_spheres, priors=priors,
+            )  # fmt: skip
+            sphere_sets.append(
+                (sf.centers, sf.radii, sf.visible_centers, sf.dropped, UNKNOWN_OBJECT)
+            )
+    tm["obstacles"] = clock() - tc
     if sphere_sets:
         centers = np.concatenate([s[0] for s in sphere_sets])
         radii = np.concatenate([s[1] for s in sphere_sets])
         vis = np.concatenate([s[2] for s in sphere_sets])
-        owner = np.concatenate([np.full(s[0].shape[0], i) for i, s in enumerate(sphere_sets)])
+        owner = np.concatenate([np.full(s[0].shape[0], s[4]) for s in sphere_sets])
         dropped = sum(s[3] for s in sphere_sets)
     else:
         centers, radii, vis = np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
@@ -466,13 +588,13 @@ def perceive_frame(
     found = Seeding.NONE if not people else mode
     model = HumanModel(
         centers=centers, radii=radii, planes=tuple(planes), stamp=cloud.stamp,
-        frame=cfg.base_frame, seeding=found, timings_s=tm,
+        frame=cfg.base_frame, seeding=found, timings_s=tm, person=owner,
     )  # fmt: skip
     debug = FrameDebug(
         pts, skin_pts, grid, labels, person, plane_inl, seed_vox, tuple(blobs), vis, n_valid,
         dropped, pix if cloud.organized else np.full(pts.shape[0], -1), cfg.pixel_stride,
         tuple(int(g.size) for g, parent in cands if parent is not None), tuple(oversize),
-        n_robot,
+        n_robot, obstacle, support, n_background,
     )  # fmt: skip
     return FrameResult(model, debug, owner.astype(np.int64))
 
@@ -482,12 +604,31 @@ class Perception:
 
     Attributes:
         config: the parameters.
-        background: voxels ignored in every frame (None: no background model).
+        background: the static scene removed from every frame (None: no background model; the
+            workspace box and fitted support planes are then the static scene).
         last: the previous frame's :class:`FrameResult` (for plots and diagnostics).
+        learning: frames still to be learned into the background (0: not learning).
     """
 
-    def __init__(self, config: PerceptionConfig, background: Background | None = None) -> None:
+    def __init__(
+        self,
+        config: PerceptionConfig,
+        background: Background | None = None,
+        *,
+        learn_background_frames: int = 0,
+        steady_spheres: bool = True,
+    ) -> None:
+        """Set up; optionally learn the background from the first frames.
+
+        ``learn_background_frames`` > 0: learn the background from the first frames (the
+        workspace must be empty then; those frames are still processed, without a model).
+        ``steady_spheres``: seed each frame's spheres at the last frame's (predicted) centres.
+        """
         self.config = config
+        if background is not None:
+            why = background.mismatch(config)
+            if why is not None:
+                raise InvalidCloud(f"background model does not fit the config: {why}")
         self.background = background
         self.tracker = SphereTracker(
             config.track_gate_m, config.track_max_missed, config.track_meas_noise_m,
@@ -495,6 +636,9 @@ class Perception:
         )  # fmt: skip
         self.last: FrameResult | None = None
         self.robot: RobotBody | None = None
+        self.steady_spheres = steady_spheres
+        self.learning = int(learn_background_frames)
+        self._counts = BackgroundCounts(config) if self.learning > 0 else None
         self._frame = 0
 
     def reset(self) -> None:
@@ -515,6 +659,14 @@ class Perception:
         self.robot = body
         return body
 
+    def _priors(self, stamp: float) -> FloatArray | None:
+        """Last frame's visible centres, predicted to ``stamp`` with the tracked velocities."""
+        last = self.last
+        if not self.steady_spheres or last is None or not last.model.n_spheres:
+            return None
+        dt = float(np.clip(stamp - last.model.stamp, 0.0, 0.2))
+        return last.debug.visible_centers + last.model.velocities * dt
+
     def process(
         self,
         cloud: Cloud,
@@ -533,8 +685,14 @@ class Perception:
         res = perceive_frame(
             cloud, self.config, background=self.background, robot_segments=robot_segments,
             robot_radii=robot_radii, seed=self._frame, robot=robot,
+            priors=self._priors(cloud.stamp),
         )  # fmt: skip
         self._frame += 1
+        if self._counts is not None:
+            self._counts.add(res.debug.grid.ids)
+            self.learning -= 1
+            if self.learning <= 0:
+                self.background, self._counts, self.learning = self._counts.model(), None, 0
         t0 = time.perf_counter()
         tr = self.tracker.update(res.model.centers, cloud.stamp)
         tm = dict(res.model.timings_s)
@@ -544,6 +702,7 @@ class Perception:
         model = HumanModel(
             centers=m.centers, radii=m.radii, velocities=tr.velocities, ids=tr.ids,
             planes=m.planes, stamp=m.stamp, frame=m.frame, seeding=m.seeding, timings_s=tm,
+            person=m.person,
         )  # fmt: skip
         self.last = FrameResult(model, res.debug, res.person_of_sphere)
         return model

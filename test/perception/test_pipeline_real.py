@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from hrc_kinematics.obstacles import Seeding
+from hrc_kinematics.obstacles import UNKNOWN_OBJECT, Seeding
 from hrc_perception.config import load_config
-from hrc_perception.pipeline import perceive_frame
+from hrc_perception.pipeline import learn_background, perceive_frame
 from hrc_perception.skin import skin_mask
 
 
@@ -41,7 +41,7 @@ def test_five_people_are_found_and_no_sphere_lands_off_a_person(
         assert len(d.split) == 2 and min(d.split) > 2500
     # Every plane's inliers lie on a person; every sphere's visible centre is inside a box.
     assert _inside(d.grid.centroids[d.plane_inlier], lo, hi).any(axis=1).all()
-    assert _inside(d.visible_centers, lo, hi).any(axis=1).all()  # 0 spheres off people
+    assert _inside(d.visible_centers[m.is_person], lo, hi).any(axis=1).all()  # 0 off people
     assert m.n_spheres >= 5 * 5
     # The people walk away from the camera (and the pretend robot): torso normals point back.
     assert all(p.normal[0] < -0.8 for p in m.planes)
@@ -58,7 +58,7 @@ def test_merged_people_the_split_cannot_separate_are_still_reported(five_people,
     assert _inside(merged, lo[2:4], hi[2:4]).any(axis=1).mean() > 0.99  # white + grey boxes
     sph = res.person_of_sphere == d.oversize[0]
     assert sph.sum() > cfg.max_spheres  # more spheres than one person may have
-    assert _inside(d.visible_centers, lo, hi).any(axis=1).all()
+    assert _inside(d.visible_centers[res.model.is_person], lo, hi).any(axis=1).all()
 
 
 def test_the_thesis_skin_rule_alone_would_mark_the_empty_desk(tum_desk):
@@ -71,7 +71,10 @@ def test_the_thesis_skin_rule_alone_would_mark_the_empty_desk(tum_desk):
 def test_the_empty_tum_desk_reports_no_human(tum_desk, colour, stride):
     cloud = tum_desk if colour else tum_desk.without_colour()
     res = perceive_frame(cloud, load_config("tum_desk").replace(pixel_stride=stride))
-    assert res.model.seeding is Seeding.NONE and res.model.is_empty
+    m = res.model
+    assert m.seeding is Seeding.NONE and not m.planes and not m.is_person.any()
+    # Without a background model the desk objects (bottles, globe, shelf) are obstacles.
+    assert m.n_spheres > 0 and (m.person == UNKNOWN_OBJECT).all()
     d = res.debug
     # The partition + desk cluster is over-size and gets split; every part's plane is a
     # piece of a plane wider than a torso (0.85–1.3 m) or it holds no plane at all.
@@ -95,7 +98,21 @@ def test_unorganized_input_gives_the_same_people(five_people):
     cfg = load_config("five_people")
     org = perceive_frame(five_people, cfg).model  # stride 2 on the grid
     strided = Cloud(five_people.xyz[::2, ::2], five_people.rgb[::2, ::2])
-    flat = perceive_frame(strided.unorganized(), cfg).model  # the same points, no grid
+    # The same points, no grid, none thinned (at 2–3 m the Kinect's points are sparse anyway).
+    flat = perceive_frame(strided.unorganized(), cfg.replace(unorganized_cell_points=255)).model
     assert len(org.planes) == len(flat.planes) == 5
     assert org.n_spheres == flat.n_spheres
     assert np.allclose(np.sort(org.radii), np.sort(flat.radii))
+    # The full unorganized cloud (307k points) thinned in the crop finds the same five people.
+    full = perceive_frame(five_people.unorganized(), cfg)
+    assert len(full.model.planes) == 5 and int(full.debug.person.max()) == 4
+
+
+@pytest.mark.parametrize("stride", [1, 2, 3])
+def test_with_a_background_model_learned_from_it_the_tum_desk_has_no_sphere(tum_desk, stride):
+    cfg = load_config("tum_desk").replace(pixel_stride=stride)
+    bg = learn_background([tum_desk], cfg)
+    for cloud in (tum_desk, tum_desk.without_colour()):
+        res = perceive_frame(cloud, cfg, background=bg)
+        assert res.model.n_spheres == 0 and not res.model.planes
+        assert res.debug.background_points > 10_000

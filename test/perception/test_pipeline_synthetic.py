@@ -67,15 +67,24 @@ def test_arm_capsules_are_enclosed_by_the_spheres_and_the_plane(camera, frames):
     assert min(upper_sphere_only) < 0.95  # why the plane clause is needed (measured 0.20)
 
 
-def test_no_sphere_is_far_from_the_person(camera, frames):
+def test_no_person_sphere_is_far_from_the_person(camera, frames):
     cfg = cell_config(camera)
+    scene = camera_mod.default_scene(distractor=True)
+    empty = camera_mod.Scene(objects=scene.objects, person=None)
+    bg = learn_background([_cloud(camera.render(empty, t=0.1 * k)) for k in range(3)], cfg)
     for fr in frames:
         m = perceive_frame(_cloud(fr), cfg).model
-        d = np.min(
-            [point_capsule_distance(m.centers, c.a, c.b, c.radius) for c in fr.truth], axis=0
-        )
-        assert d.max() <= 0.10, (fr.stamp, d.max())  # no false sphere (the distractor box)
+        c = m.centers[m.is_person]
+        d = np.min([point_capsule_distance(c, t.a, t.b, t.radius) for t in fr.truth], axis=0)
+        assert d.max() <= 0.10, (fr.stamp, d.max())  # no person sphere on the distractor box
         assert d.max() <= 0.02  # in fact every centre is at or inside a body capsule
+        assert (~m.is_person).sum() >= 4  # the table objects are obstacles (no background)
+        # With a background model of the empty cell, every sphere is on the person.
+        m = perceive_frame(_cloud(fr), cfg, background=bg).model
+        d = np.min(
+            [point_capsule_distance(m.centers, t.a, t.b, t.radius) for t in fr.truth], axis=0
+        )
+        assert m.n_spheres >= 5 and d.max() <= 0.02, (fr.stamp, d.max())
 
 
 def test_torso_normal_is_within_10_degrees_of_the_truth(camera, frames):
@@ -109,7 +118,8 @@ def test_background_model_from_empty_frames_removes_the_table_objects(camera):
     assert perceive_frame(_cloud(fr_empty), cfg).model.seeding is Seeding.GEOMETRY
     bg = learn_background([_cloud(camera.render(empty, t=0.1 * k)) for k in range(3)], cfg)
     later = camera.render(empty, t=1.0)  # new noise, new holes
-    assert perceive_frame(_cloud(later), cfg, background=bg).model.seeding is Seeding.NONE
+    m_later = perceive_frame(_cloud(later), cfg, background=bg).model
+    assert m_later.seeding is Seeding.NONE and m_later.n_spheres == 0
     fr = camera.render(scene, t=1.2)
     m = perceive_frame(_cloud(fr), cfg, background=bg).model
     assert m.seeding is Seeding.GEOMETRY and m.n_spheres >= 5

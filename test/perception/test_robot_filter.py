@@ -55,9 +55,12 @@ def test_no_sphere_is_put_on_the_robot_with_the_self_filter(scene_with_robot, co
     m = res.model
     assert m.seeding is (Seeding.SKIN if colour else Seeding.GEOMETRY)
     assert res.debug.robot_points > 500
-    to_person = _distance_to(m.centers, person)
-    assert to_person.max() <= 0.02  # every sphere centre is on the person
-    assert (_distance_to(m.centers, robot) > to_person).all()
+    c = m.centers[m.is_person]
+    to_person = _distance_to(c, person)
+    assert to_person.max() <= 0.02  # every person sphere's centre is on the person
+    assert (_distance_to(c, robot) > to_person).all()
+    # The table objects are unknown obstacles; none of them is a piece of the robot.
+    assert (_distance_to(m.centers[~m.is_person], robot) > 0.03).all()
     # The hand is still covered (the filter removes the robot, not the hand touching it).
     hand = next(c for c in fr.truth if c.name == "right_hand")
     assert np.min(np.linalg.norm(m.centers - hand.b, axis=1) - m.radii) < 0
