@@ -18,6 +18,7 @@ from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
+from hrc_perception.background import load_background
 from hrc_perception.config import PerceptionConfig, load_config
 from hrc_perception.errors import PerceptionError
 from hrc_perception.pipeline import Perception
@@ -32,8 +33,14 @@ from hrc_perception.ros.params import Param, declare_params, positive
 from hrc_perception.ros.spin import run_node
 
 PARAMS = (
-    Param("config", "", "Perception preset name or YAML path (empty: built-in defaults).",
+    Param("config", "", "Perception preset name or YAML path (empty: the generic camera-frame "
+          "default, base frame camera_link; give your camera's extrinsic and workspace).",
           read_only=True),
+    Param("background", "", "Background model .npz (hrc perceive --learn-background) removed "
+          "from every frame; empty: none (or learned, see learn_background_frames).",
+          read_only=True),
+    Param("learn_background_frames", 0, "Learn the background from the first N frames (the "
+          "workspace must be empty then); 0: do not learn.", read_only=True),
     Param("markers", True, "Publish MarkerArray /hrc/markers/human."),
     Param("max_frame_age", 0.1, "Skip camera frames already older than this on arrival (s): "
           "their model would be stale; skipping them drains a backlog at once.", positive),
@@ -50,7 +57,21 @@ class PerceptionNode(Node):
             cfg = load_config(self.p["config"]) if self.p["config"] else PerceptionConfig()
         except PerceptionError as exc:
             raise ParameterError(self.get_name(), [f"config: {exc}"]) from None
-        self.perception = Perception(cfg)
+        n_learn = self.p["learn_background_frames"]
+        if isinstance(n_learn, bool) or not isinstance(n_learn, int) or n_learn < 0:
+            raise ParameterError(
+                self.get_name(),
+                [f"learn_background_frames: must be an integer >= 0, got {n_learn!r}"],
+            )
+        try:
+            bg = load_background(self.p["background"], cfg) if self.p["background"] else None
+        except PerceptionError as exc:
+            raise ParameterError(self.get_name(), [f"background: {exc}"]) from None
+        if bg is not None and n_learn:
+            raise ParameterError(
+                self.get_name(), ["give either background or learn_background_frames, not both"]
+            )
+        self.perception = Perception(cfg, bg, learn_background_frames=n_learn)
         self.frames = self.dropped = self.stale = 0
         qos = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
                          durability=qos_profile_sensor_data.durability)  # fmt: skip
@@ -60,7 +81,14 @@ class PerceptionNode(Node):
         )
         self.pub_model = self.create_publisher(HumanModelMsg, "/hrc/human_model", 2)
         self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/human", 1)
-        self.get_logger().info(f"perception with config {cfg.source!r}, base {cfg.base_frame}")
+        static = (
+            f"background {self.p['background']!r}" if bg is not None
+            else f"background learned from the first {n_learn} frames" if n_learn
+            else "no background model (static scene = workspace box + support planes)"
+        )  # fmt: skip
+        self.get_logger().info(
+            f"perception with config {cfg.source!r}, base {cfg.base_frame}, {static}"
+        )
 
     def _on_raw(self, data: bytes) -> None:
         t0 = time.perf_counter()
