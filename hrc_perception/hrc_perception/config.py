@@ -177,7 +177,7 @@ class PerceptionConfig:
     track_meas_noise_m: float = 0.03
     track_accel_noise: float = 2.0
     background_dilate_voxels: int = 1
-    background_min_fraction: float = 0.2
+    background_min_fraction: float = 0.3
     obstacles: bool = True
     min_obstacle_voxels: int = 4
     max_obstacle_spheres: int = 60
