@@ -51,17 +51,19 @@ def _quat_z_to(n: NDArray[np.float64]) -> Quaternion:
 
 
 def human_markers(model: HumanModel, stamp: Time, *, ns: str = "human") -> MarkerArray:
-    """Spheres (orange) and torso planes (1 m × 1 m, 5 mm thin patches, blue) for RViz."""
+    """Spheres (orange: a person, grey: unknown objects) and torso planes (1 m × 1 m, blue)."""
     header = Header(frame_id=model.frame, stamp=stamp)
     markers = [Marker(header=header, ns=ns, action=Marker.DELETEALL)]
     life = Duration(sec=0, nanosec=500_000_000)
-    for k, (c, r) in enumerate(zip(model.centers, model.radii, strict=True)):
+    person_colour = ColorRGBA(r=1.0, g=0.5, b=0.1, a=0.6)
+    object_colour = ColorRGBA(r=0.6, g=0.6, b=0.6, a=0.6)
+    for k, (c, r, who) in enumerate(zip(model.centers, model.radii, model.person, strict=True)):
         d = float(2 * r)
         markers.append(
             Marker(
                 header=header, ns=ns, id=k + 1, type=Marker.SPHERE, action=Marker.ADD,
                 pose=Pose(position=Point(x=float(c[0]), y=float(c[1]), z=float(c[2]))),
-                scale=Vector3(x=d, y=d, z=d), color=ColorRGBA(r=1.0, g=0.5, b=0.1, a=0.6),
+                scale=Vector3(x=d, y=d, z=d), color=person_colour if who >= 0 else object_colour,
                 lifetime=life,
             )
         )  # fmt: skip
