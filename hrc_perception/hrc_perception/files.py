@@ -117,6 +117,13 @@ def read_pcd(path: str | Path, *, frame: str = "camera_color_optical_frame") -> 
         raise PcdFormatError(path, f"POINTS {n} != WIDTH {width} × HEIGHT {height}")
     if not {"x", "y", "z"} <= set(fields):
         raise PcdFormatError(path, f"needs fields x y z, has {fields}")
+    if len(set(fields)) != len(fields):
+        raise PcdFormatError(path, f"FIELDS repeats a name: {fields}")
+    if width < 1 or height < 1:
+        raise PcdFormatError(path, f"WIDTH {width} and HEIGHT {height} must be >= 1")
+    for f, c in zip(fields, counts, strict=True):
+        if c < 1 or (c != 1 and f in ("x", "y", "z", "rgb", "rgba")):
+            raise PcdFormatError(path, f"field {f!r}: COUNT {c} (x y z rgb need COUNT 1)")
     dtypes = []
     for f, s, t, c in zip(fields, sizes, types, counts, strict=True):
         dt = _TYPES.get((t.upper(), s))

@@ -26,7 +26,7 @@ from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import LinePoseReference, pose_error
 from numpy.typing import NDArray
 
-from hrc_kinematics import load_robot
+from hrc_kinematics import KinematicsError, load_robot
 from hrc_sim.arm import ArmLimits, DelayedArm
 from hrc_sim.errors import InvalidScenario
 from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached, surface_distance
@@ -92,7 +92,11 @@ def arm_limits(robot: Any, scenario: Scenario) -> ArmLimits:
         for k in ("lower", "upper", "velocity", "acceleration")
     }
     for k, v in scenario.limits.items():
-        base[k] = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+        v = np.asarray(v, dtype=float)
+        if v.size not in (1, n):
+            raise InvalidScenario(scenario.source, f"limits.{k}",
+                                  f"needs 1 or {n} values for {robot.name}, got {v.size}")  # fmt: skip
+        base[k] = np.broadcast_to(v.reshape(-1) if v.size == n else v.reshape(()), (n,)).copy()
     return ArmLimits(**base)
 
 
@@ -103,6 +107,10 @@ def start_configuration(robot: Any, scenario: Scenario, limits: ArmLimits) -> Fl
         if q0.size != robot.n:
             raise InvalidScenario(scenario.source, "task.start.q", f"needs {robot.n} angles")
     else:
+        if scenario.ik_seed is not None and np.size(scenario.ik_seed) != robot.n:
+            raise InvalidScenario(scenario.source, "task.ik_seed",
+                                  f"needs {robot.n} angles for {robot.name}, "
+                                  f"got {np.size(scenario.ik_seed)}")  # fmt: skip
         res = robot.ik(scenario.start_pose, q_seed=scenario.ik_seed)
         if not res.success or res.q is None:
             raise InvalidScenario(
@@ -137,9 +145,17 @@ def run_scenario(
         observe: maps the true obstacles (and the step index) to what the controller gets;
             default: the truth.
     """
-    robot = robot if robot is not None else load_robot(scenario.robot)
+    if robot is None:
+        try:
+            robot = load_robot(scenario.robot)
+        except KinematicsError as exc:
+            raise InvalidScenario(scenario.source, "robot", str(exc)) from None
     limits = arm_limits(robot, scenario)
     q0 = start_configuration(robot, scenario, limits)
+    goal_ik = robot.ik(scenario.goal_pose, q_seed=q0)
+    if not goal_ik.success:  # e.g. 5 m away: the run could only time out
+        raise InvalidScenario(scenario.source, "task.goal",
+                              f"goal pose has no IK solution (out of reach?): {goal_ik.message}")  # fmt: skip
     T, delay = scenario.period_s, scenario.delay_samples
     reference = LinePoseReference(robot.fk(q0), scenario.goal_pose, scenario.duration_s)
     if isinstance(controller, str):

@@ -107,16 +107,25 @@ def test_replay_refuses_a_bag_without_the_requested_topic_and_bad_rates(bag, ros
 @pytest.mark.ros
 def test_a_late_replay_publishes_only_the_newest_due_frame(bag, ros_context):
     replay = BagReplay(context=ros_context, parameter_overrides=[
-        Parameter("bag", value=str(bag)), Parameter("start_delay", value=0.0),
+        Parameter("bag", value=str(bag)), Parameter("start_delay", value=0.3),
         Parameter("topics", value=[TOPIC])])  # fmt: skip
+    pub = replay._pubs[TOPIC]
+    calls = []
+
+    def slow_first_publish(data):  # the replay thread loses 0.25 s (7 frames) once
+        calls.append(data)
+        pub.__class__.publish(pub, data)
+        if len(calls) == 1:
+            time.sleep(0.25)
+
+    pub.publish = slow_first_publish
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(replay)
-    ex.spin_once(timeout_sec=0.5)  # first frame out, the rest scheduled
-    time.sleep(0.25)  # the replay falls 7 frames behind
     deadline = time.monotonic() + 5
     while not replay.done and time.monotonic() < deadline:
         ex.spin_once(timeout_sec=0.05)
     ex.shutdown()
+    replay.close()
     replay.destroy_node()
     assert replay.done and replay.published + replay.skipped == N
     assert replay.skipped >= 5  # no burst of stale frames

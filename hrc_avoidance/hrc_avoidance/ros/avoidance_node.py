@@ -43,6 +43,7 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from hrc_avoidance.controllers import available_controllers, make_controller
+from hrc_avoidance.errors import AvoidanceError
 from hrc_avoidance.interface import ArmState, Command, Mode
 from hrc_avoidance.ros.conversions import (
     capsule_markers,
@@ -55,7 +56,7 @@ from hrc_avoidance.ros.safety import brake_step, clamp_command
 from hrc_avoidance.ros.schedule import PhaseLock, model_is_fresh
 from hrc_interfaces.msg import AvoidanceStatus
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
-from hrc_kinematics import load_robot
+from hrc_kinematics import KinematicsError, load_robot
 
 
 def _poses(v: Any) -> str | None:
@@ -99,15 +100,26 @@ class AvoidanceNode(Node):
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__("avoidance_node", **node_kwargs)
         self.p = declare_params(self, PARAMS)
-        self.robot = load_robot(self.p["robot"])
+        try:
+            self.robot = load_robot(self.p["robot"])
+        except KinematicsError as exc:
+            raise ParameterError(self.get_name(), [f"robot: {exc}"]) from None
         self.T = 1.0 / self.p["rate_hz"]
-        cfg = (
-            yaml.safe_load(open(self.p["controller_config"]))
-            if self.p["controller_config"]
-            else {}
-        )
-        self.ctrl = make_controller(self.p["controller"], self.robot, cfg or {}, period=self.T,
-                                    delay_samples=int(self.p["delay_samples"]))  # fmt: skip
+        cfg: Any = {}
+        if self.p["controller_config"]:
+            try:
+                with open(self.p["controller_config"]) as f:
+                    cfg = yaml.safe_load(f) or {}
+            except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+                reason = str(exc).replace("\n", " ")
+                raise ParameterError(self.get_name(), [f"controller_config: {reason}"]) from None
+            if not isinstance(cfg, dict):
+                raise ParameterError(self.get_name(), ["controller_config: must hold a mapping"])
+        try:
+            self.ctrl = make_controller(self.p["controller"], self.robot, cfg, period=self.T,
+                                        delay_samples=int(self.p["delay_samples"]))  # fmt: skip
+        except AvoidanceError as exc:
+            raise ParameterError(self.get_name(), [f"controller: {exc}"]) from None
         self.names = list(self.robot.joint_names)
         self.model, self.js, self.js_rx = None, None, -np.inf
         self.model_latency, self.model_rx = np.inf, -np.inf

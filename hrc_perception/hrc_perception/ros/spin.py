@@ -64,7 +64,8 @@ def run_node(
     ``close()`` method (the recorder) is closed before it is destroyed.
 
     Returns:
-        0, or ``fatal_code`` when building the node raised one of ``fatal`` (printed).
+        0, or ``fatal_code`` when building the node raised one of ``fatal`` (printed), or 1
+        when the node stopped itself with a ``failed`` reason (printed).
     """
     rclpy.init(args=args)
     node = executor = None
@@ -77,6 +78,10 @@ def run_node(
     except fatal as exc:
         print(f"{node.get_name() if node else factory.__name__}: {exc}", file=sys.stderr)
         return fatal_code
+    else:
+        if getattr(node, "failed", None):  # the node stopped itself on an error
+            print(f"{node.get_name()}: {node.failed}", file=sys.stderr)
+            return 1
     finally:
         if executor is not None:
             executor.shutdown(timeout_sec=1.0)

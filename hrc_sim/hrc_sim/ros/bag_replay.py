@@ -5,14 +5,24 @@ header stamp of stamped messages is set to the publish time, so downstream age c
 live camera. Loops if asked; otherwise exits when the bag is done.
 
 A looping replay keeps the decoded messages of the first pass in memory (up to
-``cache_mb``), so later passes cost no decompression; the timer is re-armed for the next
-message's due time instead of polling.
+``cache_mb``), so later passes cost no decompression.
+
+Messages go out from a thread of this node that sleeps until the next message is due (rclpy
+publishers are thread-safe), not from an executor timer. The timer used to be re-armed from its
+own callback (new period + ``reset()``) for each message; on the events executor that pattern
+ended in a flood of timer events: gdb on a stalled perception process (grouped launch, bag
+looping, other jobs loading the machine) showed the executor calling ``_tick`` back to back,
+each finding its message not yet due and re-arming, while the process grew ~2.5 MB/s (the
+event queue) and the perception subscription in the same process was never served again (no
+model, no warning). A thread has no executor events to pile up.
 """
 
 from __future__ import annotations
 
 import importlib
 import sys
+import threading
+from collections import deque
 from collections.abc import Iterator
 from typing import Any
 
@@ -70,6 +80,7 @@ class BagReplay(Node):
         self._stamped = {t: has_leading_header(topics[t][0]) for t in wanted}
         self.topics = wanted
         self.done = False
+        self.failed: str | None = None  # why the replay stopped early (run_node exits 1)
         self.published = self.skipped = 0
         self.passes = 0
         self._it: Iterator[BagMessage] | None = None
@@ -79,12 +90,18 @@ class BagReplay(Node):
         self._cache: list[BagMessage] | None = []  # first pass, None once over cache_mb
         self._cache_bytes = 0
         self._in_pass = 0
-        self.lateness_ns: list[int] = []  # publish time − due time of each message
-        self._timer = self.create_timer(max(self.p["start_delay"], 0.001), self._tick)
+        # publish time − due time of the last 100 000 messages (bounded: a soak runs for hours)
+        self.lateness_ns: deque[int] = deque(maxlen=100_000)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="bag_replay", daemon=True)
+        self._thread.start()
         self.get_logger().info(f"replaying {self.p['bag']}: {', '.join(wanted)}")
 
     def close(self) -> dict[str, float]:
-        """Log and return how late messages went out (publish time − due time, s)."""
+        """Stop the replay thread; log and return how late messages went out (publish − due, s)."""
+        self._stop.set()
+        if self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)
         late = np.asarray(self.lateness_ns, float) * 1e-9
         out = {"published": float(self.published), "skipped": float(self.skipped),
                "passes": float(self.passes),
@@ -120,19 +137,26 @@ class BagReplay(Node):
                     self._cache = None
             yield m
 
-    def _arm(self, due_ns: int, now_ns: int) -> None:
-        """Fire the timer again at ``due_ns`` (at least 1 ms from now)."""
-        self._timer.timer_period_ns = max(due_ns - now_ns, 1_000_000)
-        self._timer.reset()
+    def _run(self) -> None:
+        """The replay thread: publish what is due, sleep until the next message, repeat."""
+        try:
+            while not self._stop.is_set():
+                wait_ns = self._play(self.get_clock().now().nanoseconds)
+                if wait_ns is None:
+                    break
+                self._stop.wait(wait_ns * 1e-9)
+        except BagError as exc:  # e.g. a corrupt chunk mid-file: exit 1 with this one line
+            self.failed = str(exc)
+        except Exception as exc:
+            if self.context.ok():
+                self.failed = f"replay thread: {type(exc).__name__}: {exc}"
+        finally:
+            self.done = True
 
-    def _tick(self) -> None:
-        now = self.get_clock().now().nanoseconds
-        if self.done:
-            self._timer.cancel()
-            return
+    def _play(self, now: int) -> int | None:
+        """Publish every message due at ``now`` (ns); ns until the next one, None when done."""
         if now < self._t0_wall:
-            self._arm(self._t0_wall, now)
-            return
+            return self._t0_wall - now
         if self._it is None:
             self._start_pass(now)
         rate = self.get_parameter("rate").value
@@ -140,8 +164,7 @@ class BagReplay(Node):
             m = self._next
             due = self._t0_wall + int((m.t_ns - self._t0_bag) / rate)
             if due > now:
-                self._arm(due, now)
-                return
+                return due - now
             nxt = next(self._it, None)
             if (self.get_parameter("skip_late").value and nxt is not None
                     and nxt.topic == m.topic
@@ -166,10 +189,9 @@ class BagReplay(Node):
             span = m.t_ns - self._t0_bag
             gap = span // max(self._in_pass - 1, 1)
             self._start_pass(self._t0_wall + int((span + gap) / rate))
-            self._arm(self._t0_wall, now)
-        else:
-            self.get_logger().info(f"bag done: {self.published} messages published")
-            self.done = True
+            return max(self._t0_wall - now, 0)
+        self.get_logger().info(f"bag done: {self.published} messages published")
+        return None
 
 
 def main(args: list[str] | None = None) -> int:

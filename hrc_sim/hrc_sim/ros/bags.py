@@ -112,7 +112,18 @@ def read_bag(path: str | Path, topics: Sequence[str] | None = None) -> Iterator[
             if missing:
                 raise BagError(f"{path}: topics {missing} not in bag (has {sorted(have)})")
             conns = [c for c in conns if c.topic in topics]
-        for conn, t_ns, raw in reader.messages(connections=conns):
+        it = reader.messages(connections=conns)
+        n = 0
+        while True:
+            try:
+                item = next(it, None)
+            except Exception as exc:  # a corrupt chunk: zstd, struct, MCAP record errors
+                reason = f"{type(exc).__name__}: {exc}".splitlines()[0]
+                raise BagError(f"{path}: corrupt after {n} messages ({reason})") from None
+            if item is None:
+                break
+            conn, t_ns, raw = item
+            n += 1
             yield BagMessage(conn.topic, conn.msgtype, int(t_ns), bytes(raw))
     finally:
         reader.close()

@@ -60,6 +60,9 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 _PACKAGE = "hrc_sim.scenarios"
+# Longest run a scenario may ask for (s): the runner allocates its arrays up front, so 1e12 s
+# was a 218 TiB MemoryError; one hour of 30 Hz steps is 108 000 rows.
+MAX_TIME_S = 3600.0
 
 
 def rpy_matrix(rpy: Sequence[float]) -> FloatArray:
@@ -152,6 +155,10 @@ class Scenario:
                 )
             changes["delay_samples"] = int(delay_samples)
         if max_time_s is not None:
+            if not (math.isfinite(max_time_s) and self.period_s <= max_time_s <= MAX_TIME_S):
+                raise InvalidScenario(self.source, "max_time_s",
+                                      f"must be in [{self.period_s:g}, {MAX_TIME_S:g}] s, "
+                                      f"got {max_time_s}")  # fmt: skip
             changes["max_time_s"] = float(max_time_s)
         return dataclasses.replace(self, **changes)
 
@@ -346,8 +353,15 @@ def scenario_from_mapping(raw: Mapping[str, Any], source: str = "<mapping>") -> 
     tol = _mapping(rd, raw.get("goal_tolerance"), "goal_tolerance")
     tol_p = rd.number(tol.get("position_m", 1e-4), "goal_tolerance.position_m", lo=1e-9)
     tol_r = rd.number(tol.get("orientation_rad", 0.1), "goal_tolerance.orientation_rad", lo=1e-9)
-    max_time = rd.number(raw.get("max_time_s", 10 * duration), "max_time_s", lo=period)
-    smoke = rd.number(raw.get("smoke_time_s", min(max_time, 3.0)), "smoke_time_s", lo=period)
+    max_time = rd.number(
+        raw.get("max_time_s", min(10 * duration, MAX_TIME_S)),
+        "max_time_s",
+        lo=period,
+        hi=MAX_TIME_S,
+    )
+    smoke = rd.number(
+        raw.get("smoke_time_s", min(max_time, 3.0)), "smoke_time_s", lo=period, hi=MAX_TIME_S
+    )
     speed = raw.get("speed_mm_s")
     speed = None if speed is None else rd.number(speed, "speed_mm_s", lo=0.0)
 

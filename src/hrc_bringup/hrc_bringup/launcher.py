@@ -16,15 +16,23 @@ Config::
         on_exit: shutdown                     # shutdown (default): a clean exit ends the graph;
                                               # ignore: a clean exit is fine, the rest go on
         group: control                        # grouped mode: nodes of a group share a process
+        respawn: true                         # restart the process when it dies (exit code != 0
+                                              # or a signal; a stalled node exits itself, see
+                                              # hrc_perception.ros.spin), as ros2 launch does
+        respawn_delay: 1.0                    # seconds before the restart (default 1)
 
 Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
 localhost discovery). Ctrl-C is forwarded to every node (SIGINT), then SIGTERM/SIGKILL after
-a grace period. A node that exits non-zero ends the graph with exit code 1.
+a grace period. A node that exits non-zero ends the graph with exit code 1, unless it (or, in
+grouped/single mode, a node of its process) has ``respawn``: then its process is started again
+after ``respawn_delay`` and the restart is logged (``[launch] ... restarting``); the rest of the
+graph keeps running (the avoidance node brakes on the missing models meanwhile).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import signal
 import subprocess
 import sys
@@ -62,6 +70,8 @@ class NodeSpec:
     remap: dict[str, str] = field(default_factory=dict)
     on_exit: str = "shutdown"
     group: str | None = None
+    respawn: bool = False
+    respawn_delay: float = 1.0
 
 
 def partition(specs: list[NodeSpec], mode: str) -> list[tuple[str, list[NodeSpec]]]:
@@ -88,8 +98,11 @@ def load_graph(
         source = str(data)
         try:
             data = yaml.safe_load(Path(data).read_text())
-        except (OSError, yaml.YAMLError) as exc:
-            raise GraphConfigError(source, "<file>", str(exc)) from None
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            reason = str(exc).replace("\n", " ")  # YAML errors span lines: keep one
+            raise GraphConfigError(
+                source, "<file>", f"not a readable YAML file: {reason}"
+            ) from None
     if not isinstance(data, dict) or not isinstance(data.get("nodes"), list) or not data["nodes"]:
         raise GraphConfigError(source, "nodes", "must be a non-empty list")
     specs = []
@@ -97,7 +110,8 @@ def load_graph(
         where = f"nodes[{i}]"
         if not isinstance(n, dict) or not isinstance(n.get("module"), str):
             raise GraphConfigError(source, where, "needs a 'module' string")
-        unknown = set(n) - {"name", "module", "params", "remap", "on_exit", "group"}
+        unknown = set(n) - {"name", "module", "params", "remap", "on_exit", "group", "respawn",
+                            "respawn_delay"}  # fmt: skip
         if unknown:
             raise GraphConfigError(source, f"{where}.{sorted(unknown)[0]}", "unknown key")
         if n.get("on_exit", "shutdown") not in ("shutdown", "ignore"):
@@ -107,9 +121,16 @@ def load_graph(
         for key in ("params", "remap"):
             if not isinstance(n.get(key, {}), dict):
                 raise GraphConfigError(source, f"{where}.{key}", "must be a mapping")
+        if not isinstance(n.get("respawn", False), bool):
+            raise GraphConfigError(source, f"{where}.respawn", "must be true or false")
+        delay = n.get("respawn_delay", 1.0)
+        if (isinstance(delay, bool) or not isinstance(delay, int | float)
+                or not math.isfinite(delay) or not 0.0 <= delay <= 600.0):  # fmt: skip
+            raise GraphConfigError(source, f"{where}.respawn_delay", "must be in [0, 600] s")
         specs.append(NodeSpec(str(n.get("name", n["module"].rsplit(".", 1)[-1])), n["module"],
                               dict(n.get("params", {})), dict(n.get("remap", {})),
-                              n.get("on_exit", "shutdown"), n.get("group")))  # fmt: skip
+                              n.get("on_exit", "shutdown"), n.get("group"),
+                              n.get("respawn", False), float(delay)))  # fmt: skip
     dom = data.get("domain_id")
     if dom is not None and not isinstance(dom, int):
         raise GraphConfigError(source, "domain_id", f"must be an integer, got {dom!r}")
@@ -148,6 +169,7 @@ def run_graph(
     specs: list[NodeSpec], *, domain_id: int | None = None, timeout_s: float | None = None,
     grace_s: float = 5.0, log=print, mode: str | None = None,
     env_extra: dict[str, str] | None = None, on_start=None, dds_profile: bool = True,
+    restarts: dict[str, int] | None = None,
 ) -> int:  # fmt: skip
     """Run the graph until a node ends it, Ctrl-C, or ``timeout_s``; returns the exit code.
 
@@ -159,8 +181,10 @@ def run_graph(
         log: where launcher messages go.
         mode: ``process`` or ``single`` (default :data:`DEFAULT_MODE`).
         env_extra: extra environment variables for the node processes.
-        on_start: called with ``{label: pid}`` once every process runs (benchmarks).
+        on_start: called with ``{label: pid}`` once every process runs, and again after each
+            restart (benchmarks).
         dds_profile: load the shipped shared-memory Fast DDS profile (False: Fast DDS defaults).
+        restarts: filled with ``{label: restarts}`` of the respawned processes.
     """
     mode = mode or DEFAULT_MODE
     if mode not in MODES:
@@ -181,29 +205,52 @@ def run_graph(
         with tempfile.TemporaryDirectory(prefix="hrc-launch-") as tmp:
             # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
             # hrc_kinematics would shadow the installed package as a namespace package.
+            cmds: dict[str, list[str]] = {}
             supervised = []
             for label, members in partition(specs, mode):
                 d = Path(tmp) / label
                 d.mkdir()
                 if len(members) == 1 and mode != "single":
-                    cmd = node_command(members[0], d)
+                    cmds[label] = node_command(members[0], d)
                 else:
-                    cmd = single_process_command(members, d)
-                procs[label] = subprocess.Popen(cmd, env=env, cwd=tmp)
+                    cmds[label] = single_process_command(members, d)
+                procs[label] = subprocess.Popen(cmds[label], env=env, cwd=tmp)
                 names = ", ".join(m.name for m in members)
                 log(f"[launch] started {label} (pid {procs[label].pid}): {names}")
                 ends = any(m.on_exit == "shutdown" for m in members)
-                supervised.append(NodeSpec(label, "", on_exit="shutdown" if ends else "ignore"))
+                respawn = [m for m in members if m.respawn]
+                supervised.append(NodeSpec(label, "", on_exit="shutdown" if ends else "ignore",
+                                           respawn=bool(respawn),
+                                           respawn_delay=max((m.respawn_delay for m in respawn),
+                                                             default=1.0)))  # fmt: skip
             specs = supervised
+            if restarts is None:
+                restarts = {}
             if on_start is not None:
                 on_start({name: p.pid for name, p in procs.items()})
             t_end = None if timeout_s is None else time.monotonic() + timeout_s
+            due: dict[str, float] = {}  # label → when a respawning process starts again
             while not stop:
+                now = time.monotonic()
                 for s in specs:
+                    if s.name in due:
+                        if now >= due[s.name]:
+                            del due[s.name]
+                            procs[s.name] = subprocess.Popen(cmds[s.name], env=env, cwd=tmp)
+                            restarts[s.name] = restarts.get(s.name, 0) + 1
+                            log(f"[launch] restarted {s.name} (pid {procs[s.name].pid}), "
+                                f"restart {restarts[s.name]}")  # fmt: skip
+                            if on_start is not None:
+                                on_start({name: p.pid for name, p in procs.items()})
+                        continue
                     rc = procs[s.name].poll()
                     if rc is None:
                         continue
-                    if rc != 0:
+                    if rc != 0 and s.respawn:
+                        log(f"[launch] {s.name} died with exit code {rc}: restarting in "
+                            f"{s.respawn_delay:g} s")  # fmt: skip
+                        due[s.name] = now + s.respawn_delay
+                    elif rc != 0:
                         log(f"[launch] {s.name} died with exit code {rc}: stopping the graph")
                         code, stop = 1, True
                     elif s.on_exit == "shutdown":

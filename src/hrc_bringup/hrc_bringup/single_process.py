@@ -8,7 +8,7 @@ configure nodes identically. All nodes share one context (one DDS participant) a
 executor (:func:`hrc_perception.ros.spin.make_executor`, the events executor by default).
 
 Exit code: 0 when a node with ``on_exit: shutdown`` sets ``done`` or on Ctrl-C; 2 when a node
-cannot be built; 1 when a callback raises.
+cannot be built; 1 when a callback raises or a node stopped itself with a ``failed`` reason.
 """
 
 from __future__ import annotations
@@ -66,6 +66,10 @@ def main(argv: list[str] | None = None) -> int:
         executor = make_executor()
         print(f"[single] {len(nodes)} nodes on {type(executor).__name__}", file=sys.stderr)
         spin_until_done(nodes, executor, until=until)
+        for n in nodes:
+            if getattr(n, "failed", None):  # a node stopped itself on an error
+                print(f"{n.get_name()}: {n.failed}", file=sys.stderr)
+                code = 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:

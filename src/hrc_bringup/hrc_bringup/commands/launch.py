@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -11,7 +12,7 @@ def _run(args: argparse.Namespace) -> int:
     try:
         specs, dom = load_graph(args.config)
     except GraphConfigError as exc:
-        print(f"error: {exc}")
+        print(f"hrc launch: {exc}", file=sys.stderr)
         return 2
     return run_graph(specs, domain_id=args.domain_id if args.domain_id is not None else dom,
                      timeout_s=args.timeout, mode=args.mode)  # fmt: skip

@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     """Read the input, run one frame, write JSON / PNG, print a summary."""
     from hrc_perception.cloud import CameraIntrinsics
     from hrc_perception.config import load_config
-    from hrc_perception.errors import PerceptionError
+    from hrc_perception.errors import EmptyCloud, PerceptionError
     from hrc_perception.files import read_pcd, read_rgbd_pngs
     from hrc_perception.pipeline import Perception
 
@@ -91,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
             cloud = read_rgbd_pngs(first, rgb, intr)
         if args.no_colour:
             cloud = cloud.without_colour()
+        if not cloud.valid_mask().any():  # as perception_node rejects such a frame
+            raise EmptyCloud(f"{first}: no finite point with depth > 0")
         perception = Perception(cfg)
         model = perception.process(cloud)
     except PerceptionError as exc:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -26,7 +27,7 @@ def _show(args: argparse.Namespace) -> int:
     try:
         r = load_robot(args.name)
     except KinematicsError as exc:
-        print(f"error: {exc}")
+        print(f"hrc robot show: {exc}", file=sys.stderr)
         return 2
     st = r.state(np.zeros(r.n))
     lim = r.limits

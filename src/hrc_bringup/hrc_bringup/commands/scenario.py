@@ -24,13 +24,15 @@ def _run(args: argparse.Namespace) -> int:
     from hrc_sim.runner import run_scenario
     from hrc_sim.scenarios import load_scenario
 
+    from hrc_kinematics import KinematicsError
+
     try:
         scn = load_scenario(args.file or args.name)
         scn = scn.with_overrides(
             speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time
         )
         run = run_scenario(scn, args.controller)
-    except (SimError, AvoidanceError) as exc:
+    except (SimError, AvoidanceError, KinematicsError) as exc:
         print(f"hrc scenario run: {exc}", file=sys.stderr)
         return 2
     m = run.metrics.to_dict()
@@ -44,7 +46,14 @@ def _run(args: argparse.Namespace) -> int:
 
         for p in plot_run(run, args.plot):
             print(f"wrote {p}")
-    return 0 if m["limit_violations"] == 0 else 1
+    if m["limit_violations"]:
+        print(f"hrc scenario run: {m['limit_violations']} joint-limit violations", file=sys.stderr)
+        return 1
+    if not m["reached"]:
+        print(f"hrc scenario run: goal not reached within {scn.max_time_s:g} s (position error "
+              f"{m['position_error_m']:.4f} m)", file=sys.stderr)  # fmt: skip
+        return 1
+    return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:

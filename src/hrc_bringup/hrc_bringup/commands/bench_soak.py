@@ -1,0 +1,278 @@
+"""``hrc bench soak --minutes N [--json FILE]``: the demo graph for a long run, bag looping.
+
+The graph is ``graphs/demo.yaml`` as ``hrc demo`` runs it (default grouped launch, respawn as
+configured there), except that the arm keeps moving between two poses (``cycle``) and never ends
+the run. A probe node in this process (its own DDS participant) takes the arrival time of every
+``/hrc/joint_command`` and ``/hrc/human_model``; every ``--sample`` seconds the RSS and CPU of
+each launched process are read (psutil). Reported (one JSON like every bench):
+
+* ``soak_command_interval``: command intervals (median / p99 / max = the longest gap), mean
+  command rate over the run;
+* ``soak_model_interval``: the same for human models; ``stalls``: model gaps > ``--stall`` s
+  (1 s; the bag loops without a pause, so any such gap is a stall or a restart);
+* ``soak_rss_<process>``: RSS samples; growth = last − first sample after the warm-up, and
+  scaled to MB per 30 min;
+* restarts per process (the launcher's respawns).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import random
+import threading
+import time
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+GROUP = "bench"
+
+
+def soak_specs(bag: Path, rate: float = 1.0) -> list:
+    """The demo graph, with the arm cycling between two poses for ever."""
+    import yaml
+
+    from hrc_bringup.graph_bench import POSES
+    from hrc_bringup.launcher import load_graph
+
+    cfg_dir = Path(str(resources.files("hrc_bringup") / "config"))
+    text = Path(str(resources.files("hrc_bringup") / "graphs" / "demo.yaml")).read_text()
+    data = yaml.safe_load(text.replace("BAG", str(bag)).replace("CONFIG_DIR", str(cfg_dir)))
+    for n in data["nodes"]:
+        if n["name"] == "avoidance_node":
+            n["params"].update(poses=POSES, cycle=True, duration=3.0, exit_after_goal=-1.0)
+        if n["name"] == "bag_replay":
+            n["params"]["rate"] = float(rate)
+    specs, _ = load_graph(data, "demo.yaml")
+    return specs
+
+
+class _Probe:
+    """Arrival times (monotonic s) of commands and models, in a thread of this process."""
+
+    def __init__(self, domain_id: int) -> None:
+        self.cmd: list[float] = []
+        self.model: list[float] = []
+        self._domain = domain_id
+        self._stop = threading.Event()
+        self._ready = threading.Event()
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+
+    def _spin(self) -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+        from sensor_msgs.msg import JointState
+
+        from hrc_interfaces.msg import HumanModel
+
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=self._domain)
+        node = Node("soak_probe", context=ctx)
+        clock = time.monotonic
+        node.create_subscription(JointState, "/hrc/joint_command",
+                                 lambda _m: self.cmd.append(clock()), 10)  # fmt: skip
+        node.create_subscription(HumanModel, "/hrc/human_model",
+                                 lambda _m: self.model.append(clock()), 10)  # fmt: skip
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        self._ready.set()
+        try:
+            while not self._stop.is_set():
+                ex.spin_once(timeout_sec=0.1)
+        finally:
+            ex.shutdown(timeout_sec=1.0)
+            node.destroy_node()
+            ctx.try_shutdown()
+
+    def start(self) -> None:
+        self.thread.start()
+        self._ready.wait(30.0)
+
+    def stop(self) -> None:
+        self._stop.set()
+        self.thread.join(10.0)
+
+
+class _Sampler:
+    """RSS (MB) and CPU (% of one core) of the launched processes every ``period_s``."""
+
+    def __init__(self, period_s: float) -> None:
+        self.period_s = period_s
+        self.pids: dict[str, int] = {}
+        self.samples: list[dict[str, Any]] = []  # {"t": s, "rss_mb": {...}, "cpu": {...}}
+        self._stop = threading.Event()
+        self._t0 = time.monotonic()
+        self._cpu0: dict[str, tuple[int, float, float]] = {}
+        self.thread = threading.Thread(target=self._run, daemon=True)
+
+    def _sample(self) -> None:
+        import psutil
+
+        now = time.monotonic()
+        rss, cpu = {}, {}
+        for name, pid in dict(self.pids).items():
+            try:
+                p = psutil.Process(pid)
+                rss[name] = p.memory_info().rss / 1e6
+                t = p.cpu_times()
+                used = t.user + t.system
+            except psutil.Error:
+                continue
+            prev = self._cpu0.get(name)
+            if prev is not None and prev[0] == pid and now > prev[1]:
+                cpu[name] = 100.0 * (used - prev[2]) / (now - prev[1])
+            self._cpu0[name] = (pid, now, used)
+        self.samples.append({"t": now - self._t0, "rss_mb": rss, "cpu_percent": cpu,
+                             "pids": dict(self.pids)})  # fmt: skip
+
+    def _run(self) -> None:
+        while not self._stop.wait(self.period_s):
+            self._sample()
+
+    def start(self) -> None:
+        self._t0 = time.monotonic()
+        self.thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        self.thread.join(5.0)
+        self._sample()
+
+
+def summarize(cmd_t: list[float], model_t: list[float], samples: list[dict[str, Any]],
+              restarts: dict[str, int], *, t_lo: float, t_hi: float, stall_s: float,
+              period: float = 1 / 30.0) -> list[dict[str, Any]]:  # fmt: skip
+    """The result rows of one soak (arrival times and sample times relative to one origin)."""
+    import numpy as np
+
+    from hrc_bringup.bench import stats
+
+    rows: list[dict[str, Any]] = []
+    for name, times in (("command", cmd_t), ("model", model_t)):
+        t = np.asarray([x for x in times if t_lo <= x <= t_hi])
+        if t.size < 3:
+            rows.append({"name": f"soak_{name}_interval", "median_s": float("nan"),
+                         "p99_s": float("nan"), "max_s": float("inf"), "n": int(t.size),
+                         "rate_hz": 0.0, "gaps_over_stall": 1})  # fmt: skip
+            continue
+        dt = np.diff(t)
+        # A stall: a gap longer than stall_s, including before the first / after the last one.
+        edges = np.concatenate([[t[0] - t_lo], dt, [t_hi - t[-1]]])
+        rows.append(stats(dt, f"soak_{name}_interval",
+                          rate_hz=float((t.size - 1) / (t[-1] - t[0])),
+                          rate_error=float((t.size - 1) / (t[-1] - t[0]) * period - 1.0),
+                          longest_gap_s=float(edges.max()),
+                          gaps_over_50ms=int(np.sum(dt > 0.050)),
+                          gaps_over_stall=int(np.sum(edges > stall_s))))  # fmt: skip
+    names = sorted({k for s in samples for k in s["rss_mb"]})
+    for name in names:
+        pts = [(s["t"], s["rss_mb"][name], s["pids"].get(name)) for s in samples
+               if name in s["rss_mb"] and s["t"] >= t_lo]  # fmt: skip
+        if not pts:
+            continue
+        # Growth within the last process instance (a restart starts a new one).
+        last_pid = pts[-1][2]
+        own = [(t, r) for t, r, pid in pts if pid == last_pid]
+        rss = [r for _, r, _ in pts]
+        growth = own[-1][1] - own[0][1]
+        span = max(own[-1][0] - own[0][0], 1e-9)
+        cpu = [s["cpu_percent"][name] for s in samples
+               if name in s["cpu_percent"] and s["t"] >= t_lo]  # fmt: skip
+        rows.append({"name": f"soak_rss_{name}", "median_s": float("nan"), "p99_s": float("nan"),
+                     "n": len(rss), "rss_first_mb": own[0][1], "rss_last_mb": own[-1][1],
+                     "rss_max_mb": max(rss), "rss_growth_mb": growth,
+                     "rss_growth_mb_per_30min": growth / span * 1800.0 if span > 60 else None,
+                     "cpu_median_percent": float(np.median(cpu)) if cpu else None,
+                     "restarts": int(restarts.get(name, 0)),
+                     "series": [[round(t, 1), round(r, 2)] for t, r, _ in pts]})  # fmt: skip
+    return rows
+
+
+def _run(args: argparse.Namespace) -> int:
+    from hrc_bringup.bench import write_report
+    from hrc_bringup.launcher import run_graph
+    from hrc_bringup.ros_env import apply_ros_env
+
+    if not (args.minutes > 0 and args.minutes <= 24 * 60):
+        print(f"hrc bench soak: --minutes must be in (0, 1440], got {args.minutes}",
+              file=__import__("sys").stderr)  # fmt: skip
+        return 2
+    dom = (args.domain_id if args.domain_id is not None
+           else random.Random(os.getpid()).randrange(1, 100))  # fmt: skip
+    apply_ros_env(dom)
+    bag = Path(args.bag).expanduser().resolve()
+    specs = soak_specs(bag, args.rate)
+    seconds = args.minutes * 60.0
+    probe, sampler = _Probe(dom), _Sampler(args.sample)
+    restarts: dict[str, int] = {}
+    log_lines: list[str] = []
+
+    def log(line: str) -> None:
+        log_lines.append(f"{time.monotonic() - t0:8.1f} {line}")
+        print(line, flush=True)
+
+    def on_start(pids: dict[str, int]) -> None:
+        sampler.pids = dict(pids)
+
+    probe.start()
+    t0 = time.monotonic()
+    sampler._t0 = t0
+    sampler.start()
+    print(f"[bench soak] {args.minutes:g} min, {args.mode} launch, domain {dom}, bag {bag}")
+    code = run_graph(specs, domain_id=dom, timeout_s=seconds, mode=args.mode, log=log,
+                     on_start=on_start, restarts=restarts)  # fmt: skip
+    sampler.stop()
+    probe.stop()
+    rel = [t - t0 for t in probe.cmd], [t - t0 for t in probe.model]
+    rows = summarize(*rel, sampler.samples, restarts, t_lo=args.warmup, t_hi=seconds - 0.5,
+                     stall_s=args.stall)  # fmt: skip
+    by = {r["name"]: r for r in rows}
+    cmd, model = by["soak_command_interval"], by["soak_model_interval"]
+    stalls = model["gaps_over_stall"]
+    growth = {r["name"][9:]: r["rss_growth_mb_per_30min"] for r in rows
+              if r["name"].startswith("soak_rss_")}  # fmt: skip
+    verdict = {
+        "stalls": stalls,
+        "restarts": sum(restarts.values()),
+        "command_rate_hz": cmd.get("rate_hz"),
+        "longest_command_gap_s": cmd.get("longest_gap_s"),
+        "model_rate_hz": model.get("rate_hz"),
+        "rss_growth_mb_per_30min": growth,
+        "pass": bool(stalls == 0 and code == 0 and abs(cmd.get("rate_error", 1.0)) <= 0.01
+                     and cmd.get("longest_gap_s", 1.0) < 0.050
+                     and all(g is not None and g < 10.0 for g in growth.values())),
+    }  # fmt: skip
+    write_report(rows, args.json, minutes=args.minutes, mode=args.mode, bag=str(bag),
+                 rate=args.rate, graph_exit_code=code, verdict=verdict,
+                 goal={"stalls": 0, "rss_growth_mb_per_30min": 10.0, "command_rate_hz": [29.7, 30.3],
+                       "longest_command_gap_s": 0.050},
+                 launcher_log=log_lines)  # fmt: skip
+    print(f"[bench soak] commands {cmd.get('rate_hz', 0):.2f} Hz, longest gap "
+          f"{cmd.get('longest_gap_s', float('inf')) * 1e3:.0f} ms; models "
+          f"{model.get('rate_hz', 0):.2f} Hz; stalls {stalls}; restarts {restarts or 0}")  # fmt: skip
+    for name, g in growth.items():
+        print(f"[bench soak]   RSS {name}: {by['soak_rss_' + name]['rss_first_mb']:.0f} → "
+              f"{by['soak_rss_' + name]['rss_last_mb']:.0f} MB"
+              + (f" ({g:+.1f} MB / 30 min)" if g is not None else ""))  # fmt: skip
+    print(f"[bench soak] {'PASS' if verdict['pass'] else 'FAIL'}")
+    if args.json:
+        print(f"wrote {args.json}")
+    return 0 if code == 0 else 1
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``hrc bench soak``."""
+    p = sub.add_parser("soak", help="long run of the demo graph: stalls, RSS growth, command gaps")
+    p.add_argument("--minutes", type=float, default=30.0, help="run time (min)")
+    p.add_argument("--json", default=None, help="write the report here")
+    p.add_argument("--bag", default="bags/synthetic_reach", help="camera bag (looped)")
+    p.add_argument("--mode", choices=("grouped", "single", "process"), default="grouped")
+    p.add_argument("--rate", type=float, default=1.0, help="replay speed factor")
+    p.add_argument("--sample", type=float, default=30.0, help="RSS sampling period (s)")
+    p.add_argument("--warmup", type=float, default=10.0, help="not measured at the start (s)")
+    p.add_argument("--stall", type=float, default=1.0, help="a model gap longer than this (s)")
+    p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
+    p.set_defaults(func=_run)
