@@ -14,7 +14,6 @@ import sys
 from typing import Any
 
 import numpy as np
-import yaml
 from geometry_msgs.msg import PoseStamped
 from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
 from hrc_ros.conversions import human_model_from_msg, joint_command_to_msg, joint_state_to_arrays
@@ -27,15 +26,16 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.errors import AvoidanceError
 from hrc_avoidance.gates import DropReason, GateParams
 from hrc_avoidance.loop import AvoidanceLoop, Task
 from hrc_avoidance.ros import conversions as cv
-from hrc_avoidance.ros.avoidance_params import PARAMS
+from hrc_avoidance.ros.avoidance_params import PARAMS, load_controller_config
 from hrc_avoidance.ros.schedule import PhaseLock
 from hrc_avoidance.shield import ShieldParams
 from hrc_interfaces.msg import AvoidanceStatus
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
-from hrc_kinematics import load_robot
+from hrc_kinematics import KinematicsError, load_robot
 from hrc_ros import topics
 
 
@@ -45,11 +45,17 @@ class AvoidanceNode(Node):
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__("avoidance_node", **node_kwargs)
         p = self.p = declare_params(self, PARAMS)
-        self.robot = load_robot(p["robot"])
+        try:
+            self.robot = load_robot(p["robot"])
+        except KinematicsError as exc:
+            raise ParameterError(self.get_name(), [f"robot: {exc}"]) from None
         self.T = 1.0 / p["rate_hz"]
-        cfg = yaml.safe_load(open(p["controller_config"])) if p["controller_config"] else {}
-        self.ctrl = make_controller(p["controller"], self.robot, cfg or {}, period=self.T,
-                                    delay_samples=int(p["delay_samples"]))  # fmt: skip
+        cfg = load_controller_config(p["controller_config"])
+        try:
+            self.ctrl = make_controller(p["controller"], self.robot, cfg, period=self.T,
+                                        delay_samples=int(p["delay_samples"]))  # fmt: skip
+        except AvoidanceError as exc:
+            raise ParameterError(self.get_name(), [f"controller: {exc}"]) from None
         poses = np.asarray(p["poses"], float).reshape(-1, 6)
         task = Task(goals=tuple(homogeneous(rpy_to_matrix(x[3:]), x[:3]) for x in poses),
                     duration=p["duration"], cycle=p["cycle"],

@@ -5,6 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import yaml
+from hrc_ros.errors import ParameterError
 from hrc_ros.params import Param, in_range, one_of, positive
 
 from hrc_avoidance.controllers import available_controllers
@@ -52,3 +54,18 @@ PARAMS = (
     Param("exit_after_goal", -1.0, "End the node this many seconds after the final goal is "
           "reached (< 0: never; the demo uses it to end the run).", read_only=True),
 )  # fmt: skip
+
+
+def load_controller_config(path: str) -> dict[str, Any]:
+    """The ``controller_config`` YAML mapping ({} when no file is given); ParameterError if bad."""
+    if not path:
+        return {}
+    try:
+        with open(path) as f:
+            cfg = yaml.safe_load(f) or {}
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        reason = str(exc).replace("\n", " ")
+        raise ParameterError("avoidance_node", [f"controller_config: {reason}"]) from None
+    if not isinstance(cfg, dict):
+        raise ParameterError("avoidance_node", ["controller_config: must hold a mapping"])
+    return cfg
