@@ -79,7 +79,9 @@ def _dense_clearance(
             for pl in model.planes:
                 off = pl.offset - p.margin - plane_speed * (hi - model.stamp + p.latency)
                 moved = Plane(pl.normal, off)
-                best = min(best, float(capsule_plane(seg[:, 0], seg[:, 1], rc, moved).distance.min()))
+                best = min(
+                    best, float(capsule_plane(seg[:, 0], seg[:, 1], rc, moved).distance.min())
+                )
     return best
 
 
