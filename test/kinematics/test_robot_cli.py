@@ -19,7 +19,7 @@ def test_robot_list_names_every_shipped_model(capsys):
 
 def test_robot_show_reports_an_unknown_model(capsys):
     assert main(["robot", "show", "nope"]) == 2
-    assert "not a shipped model" in capsys.readouterr().out
+    assert "not a shipped model" in capsys.readouterr().err
 
 
 def test_bench_kinematics_writes_the_shared_json_shape(tmp_path):
