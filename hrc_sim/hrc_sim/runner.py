@@ -31,7 +31,7 @@ from hrc_kinematics.separation import separation
 from hrc_kinematics.trajectory import pose_error
 from numpy.typing import NDArray
 
-from hrc_kinematics import load_robot
+from hrc_kinematics import KinematicsError, load_robot
 from hrc_sim.arm import DelayedArm
 from hrc_sim.errors import InvalidScenario
 from hrc_sim.metrics import RunMetrics, count_limit_violations, goal_reached
@@ -109,6 +109,10 @@ def start_configuration(robot: Any, scenario: Scenario, limits: JointLimits) -> 
         if q0.size != robot.n:
             raise InvalidScenario(scenario.source, "task.start.q", f"needs {robot.n} angles")
     else:
+        if scenario.ik_seed is not None and np.size(scenario.ik_seed) != robot.n:
+            raise InvalidScenario(scenario.source, "task.ik_seed",
+                                  f"needs {robot.n} angles for {robot.name}, "
+                                  f"got {np.size(scenario.ik_seed)}")  # fmt: skip
         res = robot.ik(scenario.start_pose, q_seed=scenario.ik_seed)
         if not res.success or res.q is None:
             raise InvalidScenario(
@@ -151,9 +155,17 @@ def run_scenario(
         shield: ``off`` | ``tracked`` | ``worst_case`` or full :class:`ShieldParams`.
         trace: also keep the commands (``RunResult.q_cmd``) for ``--trace``.
     """
-    robot = robot if robot is not None else load_robot(scenario.robot)
+    if robot is None:
+        try:
+            robot = load_robot(scenario.robot)
+        except KinematicsError as exc:
+            raise InvalidScenario(scenario.source, "robot", str(exc)) from None
     limits = arm_limits(robot, scenario)
     q0 = start_configuration(robot, scenario, limits)
+    goal_ik = robot.ik(scenario.goal_pose, q_seed=q0)
+    if not goal_ik.success:  # e.g. 5 m away: the run could only time out
+        raise InvalidScenario(scenario.source, "task.goal",
+                              f"goal pose has no IK solution (out of reach?): {goal_ik.message}")  # fmt: skip
     T, delay = scenario.period_s, scenario.delay_samples
     if isinstance(controller, str):
         name = controller

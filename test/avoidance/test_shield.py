@@ -99,7 +99,7 @@ def test_an_accepted_command_never_meets_the_grown_occupancy_over_its_braking_in
 ):
     rng = np.random.default_rng(seed)
     sh = Shield(ELFIN, LIM, T, DELAY, ShieldParams(mode=mode))
-    sent, _, _ = _history(rng, sh.sent_needed + 1)
+    sent, _q_last, _v_last = _history(rng, sh.sent_needed + 1)
     q, v = sent[-1], (sent[-1] - sent[-2]) / T
     sent = sent[:-1][-sh.sent_needed :]
     tool = ELFIN.fk(q)[:3, 3]

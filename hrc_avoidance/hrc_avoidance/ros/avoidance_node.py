@@ -14,36 +14,30 @@ import sys
 from typing import Any
 
 import numpy as np
-import yaml
 from geometry_msgs.msg import PoseStamped
 from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
-from hrc_perception.ros.conversions import human_model_from_msg, sec_to_stamp, stamp_to_sec
-from hrc_perception.ros.errors import MessageError, ParameterError
-from hrc_perception.ros.params import declare_params
-from hrc_perception.ros.spin import run_node
+from hrc_ros.conversions import human_model_from_msg, joint_command_to_msg, joint_state_to_arrays
+from hrc_ros.errors import MessageError, ParameterError
+from hrc_ros.params import declare_params
+from hrc_ros.spin import run_node
+from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.errors import AvoidanceError
 from hrc_avoidance.gates import DropReason, GateParams
 from hrc_avoidance.loop import AvoidanceLoop, Task
 from hrc_avoidance.ros import conversions as cv
-from hrc_avoidance.ros.avoidance_params import PARAMS
+from hrc_avoidance.ros.avoidance_params import PARAMS, load_controller_config
 from hrc_avoidance.ros.schedule import PhaseLock
 from hrc_avoidance.shield import ShieldParams
 from hrc_interfaces.msg import AvoidanceStatus
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
-from hrc_kinematics import load_robot
-
-TOPIC_JOINT_STATES = "/joint_states"
-TOPIC_HUMAN_MODEL = "/hrc/human_model"
-TOPIC_GOAL = "/hrc/goal"
-TOPIC_COMMAND = "/hrc/joint_command"
-TOPIC_STATUS = "/hrc/status"
-TOPIC_MARKERS = "/hrc/markers/arm"
+from hrc_kinematics import KinematicsError, load_robot
+from hrc_ros import topics
 
 
 class AvoidanceNode(Node):
@@ -52,11 +46,17 @@ class AvoidanceNode(Node):
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__("avoidance_node", **node_kwargs)
         p = self.p = declare_params(self, PARAMS)
-        self.robot = load_robot(p["robot"])
+        try:
+            self.robot = load_robot(p["robot"])
+        except KinematicsError as exc:
+            raise ParameterError(self.get_name(), [f"robot: {exc}"]) from None
         self.T = 1.0 / p["rate_hz"]
-        cfg = yaml.safe_load(open(p["controller_config"])) if p["controller_config"] else {}
-        self.ctrl = make_controller(p["controller"], self.robot, cfg or {}, period=self.T,
-                                    delay_samples=int(p["delay_samples"]))  # fmt: skip
+        cfg = load_controller_config(p["controller_config"])
+        try:
+            self.ctrl = make_controller(p["controller"], self.robot, cfg, period=self.T,
+                                        delay_samples=int(p["delay_samples"]))  # fmt: skip
+        except AvoidanceError as exc:
+            raise ParameterError(self.get_name(), [f"controller: {exc}"]) from None
         poses = np.asarray(p["poses"], float).reshape(-1, 6)
         task = Task(goals=tuple(homogeneous(rpy_to_matrix(x[3:]), x[:3]) for x in poses),
                     duration=p["duration"], cycle=p["cycle"],
@@ -73,13 +73,12 @@ class AvoidanceNode(Node):
         self.sync = PhaseLock(self.T, max_adjust=p["sync_max_adjust"], margin_s=p["sync_margin"],
                               quantile=p["sync_quantile"], servo_guard_s=p["servo_guard"])  # fmt: skip
         self.done, self.mode, self.t_goal, self.errors = False, None, np.inf, 0
-        cmd_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
-        self.pub_cmd = self.create_publisher(JointState, TOPIC_COMMAND, cmd_qos)
-        self.pub_status = self.create_publisher(AvoidanceStatus, TOPIC_STATUS, 10)
-        self.pub_markers = self.create_publisher(MarkerArray, TOPIC_MARKERS, 1)
-        self.create_subscription(JointState, TOPIC_JOINT_STATES, self._on_js, cmd_qos)
-        self.create_subscription(HumanModelMsg, TOPIC_HUMAN_MODEL, self._on_model, 2, raw=True)
-        self.create_subscription(PoseStamped, TOPIC_GOAL, self._on_goal, 2)
+        self.pub_cmd = self.create_publisher(JointState, topics.JOINT_COMMAND, topics.COMMAND_QOS)
+        self.pub_status = self.create_publisher(AvoidanceStatus, topics.STATUS, 10)
+        self.pub_markers = self.create_publisher(MarkerArray, topics.MARKERS_ARM, 1)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_js, topics.COMMAND_QOS)
+        self.create_subscription(HumanModelMsg, topics.HUMAN_MODEL, self._on_model, 2, raw=True)
+        self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 2)
         self.timer = self.create_timer(self.T, self._on_timer)
         self.get_logger().info(f"{self.ctrl.name} at {p['rate_hz']} Hz on {self.robot.name}, "
                                f"shield {p['shield']}")  # fmt: skip
@@ -94,7 +93,7 @@ class AvoidanceNode(Node):
         now = self._now()
         self.sync.on_servo(now)
         try:
-            q, dq = cv.joint_state_to_arrays(msg, self.names)
+            q, dq = joint_state_to_arrays(msg, self.names)
         except MessageError as exc:
             return self._warn("joint state", self.loop.drop(DropReason.JOINT_INVALID) + f": {exc}")
         stamp = stamp_to_sec(msg.header.stamp) or now
@@ -136,7 +135,7 @@ class AvoidanceNode(Node):
         if out is None:
             return  # no joint state yet: nothing to hold
         st, stamp = out.status, sec_to_stamp(now)
-        self.pub_cmd.publish(cv.joint_command_to_msg(self.names, out.q, out.dq, stamp))
+        self.pub_cmd.publish(joint_command_to_msg(self.names, out.q, out.dq, stamp))
         self.sync.published(self._now())
         if st.controller_errors > self.errors:
             self.errors = st.controller_errors
