@@ -18,8 +18,8 @@ from hrc_avoidance.ros.avoidance_node import AvoidanceNode
 from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.separation import separation
 from hrc_ros.conversions import human_model_to_msg
-from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from hrc_ros.spin import make_executor
+from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from hrc_sim.ros.sim_node import SimNode
 from rclpy.node import Node
 from rclpy.parameter import Parameter
