@@ -56,8 +56,9 @@ FloatArray = NDArray[np.float64]
 #: loading the machine do not turn a run's solves into fallbacks (the ROS node keeps the
 #: wall clock, the NMPC's default).
 OFFLINE_PARAMS: dict[str, dict[str, Any]] = {"nmpc": {"budget_clock": "thread"}}
-#: Gates offline: scenario obstacles are ground truth (up to the speeds of the sweeps).
-OFFLINE_GATES = GateParams(max_sphere_speed=10.0, workspace_radius=10.0)
+#: Gates offline: scenario obstacles are ground truth (up to the speeds of the sweeps; a
+#: scripted sphere keeps going after it has passed, so no workspace bound).
+OFFLINE_GATES = GateParams(max_sphere_speed=10.0, workspace_radius=1e9)
 
 #: ``(q0, limits, period, delay) -> arm``: builds the simulated arm of a run.
 ArmFactory = Callable[[FloatArray, JointLimits, float, int], DelayedArm]
