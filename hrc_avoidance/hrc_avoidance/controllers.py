@@ -27,7 +27,21 @@ def register_controller(name: str, factory: Factory) -> None:
     _FACTORIES[name] = factory
 
 
-def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
+def _with_recovery(
+    make: Callable[[Mapping[str, Any]], Controller], robot: Any, params: Mapping[str, Any]
+) -> Controller:
+    """``make(params without "recovery")`` wrapped in :class:`GoalRecovery` unless disabled."""
+    from hrc_avoidance.recovery import GoalRecovery, RecoveryParams
+
+    rest = dict(params)
+    rec = RecoveryParams.from_mapping(rest.pop("recovery", None))
+    ctrl = make(rest)
+    if not rec.enabled:
+        return ctrl
+    return GoalRecovery(ctrl, robot, rec, joint_limits=params.get("joint_limits"))
+
+
+def _clikfr_plain(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Any:
     from hrc_avoidance.clikfr import CLIKFR, CLIKFRParams
 
     return CLIKFR(
@@ -39,12 +53,17 @@ def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) ->
     )
 
 
+def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
+    return _with_recovery(lambda p: _clikfr_plain(robot, p, period, delay), robot, params)
+
+
 def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
     from hrc_avoidance.clikfr.params import THESIS_PRESET
 
-    ctrl = _clikfr(robot, {**THESIS_PRESET, **params}, period, delay)
+    # The thesis's method has no recovery (its torso run was "stopped manually").
+    ctrl = _clikfr_plain(robot, {**THESIS_PRESET, **params}, period, delay)
     ctrl.name = "clikfr_thesis"
-    return ctrl
+    return ctrl  # type: ignore[no-any-return]
 
 
 def _none(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
@@ -62,7 +81,7 @@ def _none(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> C
 def _nmpc(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
     from hrc_avoidance.nmpc import make_nmpc  # type: ignore[import-not-found]
 
-    return make_nmpc(robot, params, period, delay)  # type: ignore[no-any-return]
+    return _with_recovery(lambda p: make_nmpc(robot, p, period, delay), robot, params)
 
 
 register_controller("clikfr", _clikfr)

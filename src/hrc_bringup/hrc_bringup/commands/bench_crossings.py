@@ -23,6 +23,7 @@ joint limits can get out of the way, even knowing the future (the safety shield'
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import multiprocessing as mp
 import sys
@@ -134,13 +135,38 @@ def _sphere_distance(robot: Any, q: Any, scn: Any, t: float, i: int) -> float:
     return float(np.min(r.distance))
 
 
+def parse_label(label: str) -> tuple[str, dict[str, Any]]:
+    """``"clikfr"``, ``"clikfr:recovery=false,sphere_gain=2"``, ``"nmpc:recovery.stall_s=0.3"``.
+
+    Returns (controller name, parameter overrides; a dotted key sets one field of a mapping).
+    """
+    import yaml
+
+    name, _, rest = label.partition(":")
+    over: dict[str, Any] = {}
+    for item in filter(None, rest.split(",")):
+        key, eq, val = item.partition("=")
+        if not eq:
+            raise ValueError(f"{label!r}: give key=value after the ':'")
+        head, dot, sub = key.strip().partition(".")
+        if dot:  # recovery.max_speed_m_s=0.5 → {"recovery": {"max_speed_m_s": 0.5}}
+            over.setdefault(head, {})[sub] = yaml.safe_load(val)
+        else:
+            over[head] = yaml.safe_load(val)
+    return name, over
+
+
 def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
     """One (file, controller) run: the numbers the tables need."""
     from hrc_sim.runner import between_samples_min_distance, run_scenario
     from hrc_sim.scenarios import load_scenario
 
-    path, controller, options = job
+    path, label, options = job
     scn = load_scenario(path)
+    controller, overrides = parse_label(label)
+    if overrides:
+        merged = {**scn.controllers.get(controller, {}), **overrides}
+        scn = dataclasses.replace(scn, controllers={**scn.controllers, controller: merged})
     run = run_scenario(scn, controller, robot=_robot(), **options)
     m = run.metrics
     extra = scn.extra
@@ -150,7 +176,7 @@ def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
     margin = np.minimum(run.q - lim.lower, lim.upper - run.q)
     return {
         "file": Path(path).name,
-        "controller": controller,
+        "controller": label,
         "min_separation_m": float(between_samples_min_distance(run)),
         "min_separation_samples_m": float(m.min_distance_m),
         "min_time_s": float(run.t[i_min]),
@@ -266,7 +292,12 @@ def _bench(args: argparse.Namespace) -> int:
 
     from hrc_bringup.bench import write_report
 
-    unknown = sorted(set(args.controllers) - set(available_controllers()))
+    try:
+        names = {parse_label(c)[0] for c in args.controllers}
+    except ValueError as exc:
+        print(f"hrc bench crossings: {exc}", file=sys.stderr)
+        return 2
+    unknown = sorted(names - set(available_controllers()))
     if unknown:
         print(f"hrc bench crossings: unknown controller(s) {unknown}", file=sys.stderr)
         return 2
@@ -389,7 +420,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("crossings", help="controllers on random crossing scenarios (per seed)")
     p.add_argument("--seed", type=int, nargs="+", default=[0], help="generator seed(s)")
     p.add_argument("--count", type=int, default=100, help="scenarios per seed")
-    p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS))
+    p.add_argument(
+        "--controllers",
+        nargs="+",
+        default=list(CONTROLLERS),
+        help="names, or NAME:key=value,... for a parameter variant (e.g. clikfr:recovery=false)",
+    )
     p.add_argument("--json", help="write the report here")
     p.add_argument("--dir", help="scenario cache (default out/crossings)")
     p.add_argument("--workers", type=int, default=MAX_WORKERS, help="processes (≤ 2)")

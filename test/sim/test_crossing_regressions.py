@@ -1,0 +1,42 @@
+"""Seeded crossing regression set: collision-free and goal reached (test/data/crossings/README.md)."""
+
+from pathlib import Path
+
+import pytest
+from hrc_sim.runner import between_samples_min_distance, run_scenario
+from hrc_sim.scenarios import load_scenario
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "crossings"
+FILES = sorted(DATA.glob("crossing_*.yaml"))
+NMPC = ("005", "006", "008", "011")
+
+
+def _check(path: Path, controller: str) -> None:
+    run = run_scenario(load_scenario(path), controller)
+    m = run.metrics
+    assert m.limit_violations == 0, path.name
+    assert between_samples_min_distance(run, substeps=4) >= 0.0, path.name
+    assert m.reached, (path.name, m.position_error_m)
+
+
+def test_the_set_is_there():
+    assert len(FILES) >= 10
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
+def test_clikfr_clears_and_reaches(path):
+    _check(path, "clikfr")
+
+
+@pytest.mark.parametrize("path", [f for f in FILES if f.stem[-3:] in NMPC], ids=lambda p: p.stem)
+def test_nmpc_clears_and_reaches(path):
+    _check(path, "nmpc")
+
+
+def test_recovery_is_what_reaches_the_stalled_goal():
+    """Without the recovery the stall case parks with a joint at its limit (the test can fail)."""
+    scn = load_scenario(DATA / "crossing_s1_008.yaml")
+    import dataclasses
+
+    off = dataclasses.replace(scn, controllers={**scn.controllers, "clikfr": {"recovery": False}})
+    assert not run_scenario(off, "clikfr").metrics.reached
