@@ -20,9 +20,10 @@ import pytest
 from hrc_avoidance.controllers import make_controller, register_controller
 from hrc_avoidance.interface import Command
 from hrc_avoidance.ros.avoidance_node import AvoidanceNode
-from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp, stamp_to_sec
 from hrc_perception.ros.perception_node import PerceptionNode
-from hrc_perception.ros.spin import make_executor
+from hrc_ros.conversions import arrays_to_pointcloud2
+from hrc_ros.spin import make_executor
+from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from hrc_sim.ros.bag_replay import BagReplay
 from hrc_sim.ros.sim_node import SimNode
 from rclpy.node import Node
@@ -126,7 +127,7 @@ def test_plain_tracking_runs_into_the_replayed_person(tmp_path, domain_id):
 
     out = tmp_path / "run"
     lines: list[str] = []
-    code = run_graph(_graph(BAG, "none", out, "grouped"), domain_id=domain_id,
+    code = run_graph(_graph(BAG, "none", out, "grouped", shield="off"), domain_id=domain_id,
                      timeout_s=60.0, log=lines.append)  # fmt: skip
     assert code == 0, lines
     s = summarize_run(load_run(out))

@@ -27,13 +27,15 @@ def _run(args: argparse.Namespace) -> int:
     from hrc_sim.runner import run_scenario
     from hrc_sim.scenarios import load_scenario
 
+    from hrc_kinematics import KinematicsError
+
     try:
         scn = load_scenario(args.file or args.name)
         scn = scn.with_overrides(
             speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time
         )
-        run = run_scenario(scn, args.controller)
-    except (SimError, AvoidanceError) as exc:
+        run = run_scenario(scn, args.controller, shield=args.shield, trace=bool(args.trace))
+    except (SimError, AvoidanceError, KinematicsError) as exc:
         print(f"hrc scenario run: {exc}", file=sys.stderr)
         return 2
     m = run.metrics.to_dict()
@@ -42,12 +44,23 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(m, indent=2) + "\n")
+    if args.trace:
+        from hrc_sim.trace import write_trace
+
+        print(f"wrote {write_trace(run, args.trace)}")
     if args.plot:
         from hrc_sim.plots import plot_run
 
         for p in plot_run(run, args.plot):
             print(f"wrote {p}")
-    return 0 if m["limit_violations"] == 0 else 1
+    if m["limit_violations"]:
+        print(f"hrc scenario run: {m['limit_violations']} joint-limit violations", file=sys.stderr)
+        return 1
+    if not m["reached"]:
+        print(f"hrc scenario run: goal not reached within {scn.max_time_s:g} s (position error "
+              f"{m['position_error_m']:.4f} m)", file=sys.stderr)  # fmt: skip
+        return 1
+    return 0
 
 
 def _generate(args: argparse.Namespace) -> int:
@@ -84,6 +97,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-time", type=float, default=None, help="time-out (s)")
     p.add_argument("--json", help="write the metrics here")
     p.add_argument("--plot", help="write distance/joint/snapshot PNGs into this directory")
+    p.add_argument("--shield", choices=("off", "tracked", "worst_case"), default="off",
+                   help="safety shield of the avoidance loop (default off)")  # fmt: skip
+    p.add_argument("--trace", metavar="OUT.npz",
+                   help="write every control sample (t, q, q_cmd, spheres, planes) here")  # fmt: skip
 
     def run(args: argparse.Namespace) -> int:
         if not (args.name or args.file):
