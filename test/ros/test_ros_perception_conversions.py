@@ -165,6 +165,7 @@ def _human() -> HumanModel:
         radii=np.array([0.1, 0.12, 0.08, 0.2]),
         velocities=RNG.uniform(-0.5, 0.5, (4, 3)),
         ids=np.array([3, 9, 11, 12]),
+        person=np.array([0, 0, -1, 1]),  # two people and an unknown object
         planes=(Plane(np.array([0.0, 1.0, 0.0]), -0.4, inliers=1234),),
         stamp=123.456789,
         frame="elfin_base_link",
@@ -176,8 +177,9 @@ def _human() -> HumanModel:
 def test_human_model_round_trips_through_its_message():
     model = _human()
     back = human_model_from_msg(human_model_to_msg(model))
-    for name in ("centers", "radii", "velocities", "ids"):
+    for name in ("centers", "radii", "velocities", "ids", "person"):
         np.testing.assert_array_equal(getattr(back, name), getattr(model, name))
+    assert back.is_person.tolist() == [True, True, False, True]
     assert back.planes[0].inliers == 1234
     np.testing.assert_array_equal(back.planes[0].normal, model.planes[0].normal)
     assert back.planes[0].offset == model.planes[0].offset
