@@ -150,21 +150,32 @@ def test_tracked_hand_velocity_is_within_20_percent_of_the_scripted_speed(camera
     assert len(set(ids)) <= max(2, len(ids) // 3)  # the hand sphere keeps its id
 
 
-def test_a_standing_person_reads_near_zero_velocity_without_drift(camera):
-    scene = camera_mod.default_scene(camera_mod.reaching_person(start_s=100.0))  # never moves
-    perc = Perception(cell_config(camera))
+@pytest.mark.parametrize(
+    ("seed", "position"), [(0, (0.85, 0.0)), (1, (0.80, -0.15)), (2, (0.90, 0.15))]
+)
+def test_a_standing_person_reads_near_zero_velocity_without_drift(seed, position):
+    cam = camera_mod.SyntheticD415(seed=seed)
+    person = camera_mod.reaching_person(start_s=100.0, position_xy=position)  # never moves
+    scene = camera_mod.default_scene(person)
     speeds, vels = [], []
-    for k in range(45):
-        fr = camera.render(scene, t=k / 30)
-        m = perc.process(_cloud(fr))
-        if k >= 10:
-            speeds.append(np.linalg.norm(m.velocities, axis=1))
-            vels.append(m.velocities)
-    sp, v = np.concatenate(speeds), np.concatenate(vels)
-    # Re-fitted spheres jitter by ~1 cm a frame: noise, not drift (measured over 50 frames:
-    # median 0.037, p90 0.10, p99 0.18, max 0.32 m/s; mean vector below 1 cm/s).
-    assert np.median(sp) <= 0.06 and np.percentile(sp, 90) <= 0.15, np.percentile(sp, [50, 90])
-    assert np.linalg.norm(v.mean(axis=0)) <= 0.02
+    for steady_spheres in (True, False):
+        perc = Perception(cell_config(cam), steady_spheres=steady_spheres)
+        sp, v = [], []
+        for k in range(45):
+            m = perc.process(_cloud(cam.render(scene, t=k / 30)))
+            if k >= 10:
+                sp.append(np.linalg.norm(m.velocities[m.is_person], axis=1))
+                v.append(m.velocities[m.is_person])
+        speeds.append(np.concatenate(sp))
+        vels.append(np.concatenate(v))
+    sp, v = speeds[0], vels[0]
+    # Steady spheres (seeded at last frame's centres), p90 over these three: 0.048, 0.068,
+    # 0.094 m/s; re-tiled every frame (thesis Algorithm 3.2 alone): 0.086, 0.092, 0.134.
+    assert np.median(sp) <= 0.03 and np.percentile(sp, 90) <= 0.10, np.percentile(sp, [50, 90])
+    assert np.percentile(sp, 90) < 0.8 * np.percentile(speeds[1], 90)
+    if seed == 0:  # the default scene: the goal, p90 <= 0.05 m/s
+        assert np.percentile(sp, 90) <= 0.05
+    assert np.linalg.norm(v.mean(axis=0)) <= 0.02  # no drift
 
 
 def test_thesis_region_growing_at_10_degrees_loses_most_of_the_person(camera, frames):

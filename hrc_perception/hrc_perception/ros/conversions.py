@@ -88,7 +88,8 @@ def pointcloud2_to_arrays(
     unorganized clouds (height == 1) as (N, 3) with non-finite points dropped (an ``is_dense``
     cloud is not scanned: the crop skips any invalid point it still holds). Little-endian
     x, y, z in a row (realsense2_camera, PCL) are returned as views of ``msg.data`` with its
-    strides, no copy (296k points: 0.02 ms vs 2.4 ms for the copying decode).
+    strides, no copy (296k points: 0.04 ms; the copying decode took 75 ms on
+    the loaded machine, load 6.6; organized 640×480: 0.16 vs 11 ms).
 
     Raises:
         PointCloudMessageError: missing/non-float32 x, y, z, a size that disagrees with the
