@@ -59,8 +59,9 @@ class PerceptionConfig:
         workspace_min: (3,) lower corner of the volume of interest, base frame (m).
         workspace_max: (3,) upper corner (m). Its floor is the "height above the table".
         base_frame: frame id of the output model.
-        pixel_stride: take every n-th row and column of an organized cloud (speed; the 20 mm
-            voxels are still oversampled: at 1 m a D415 pixel is 1.5 mm, stride 2 gives 3 mm).
+        pixel_stride: take every n-th row and column of an organized cloud, every n²-th point
+            of an unorganized one (speed; the 20 mm voxels are still oversampled: at 1 m a D415
+            pixel is 1.5 mm, stride 2 gives 3 mm).
         voxel_size_m: voxel edge (thesis: 20 mm).
         seeding: ``"auto"`` (skin when the cloud has colour, else geometry), ``"skin"`` or
             ``"geometry"``.
@@ -127,9 +128,7 @@ class PerceptionConfig:
         support_band_m: voxels within this distance of a support plane belong to it.
         support_max_tilt_deg: a support plane is within this angle of horizontal (floor, table
             top) or of vertical (wall, partition).
-        unorganized_cell_points: an unorganized cloud keeps at most this many points per cell
-            of half a voxel edge (one pass, in the crop; the density a pixel stride gives an
-            organized cloud, without a grid).
+
         robot_margin_m: self-filter inflation of the robot's link capsules (m); covers the
             joint-state latency and the camera calibration error.
     """
@@ -186,7 +185,6 @@ class PerceptionConfig:
     support_min_extent_m: float = 0.6
     support_band_m: float = 0.025
     support_max_tilt_deg: float = 15.0
-    unorganized_cell_points: int = 2
     robot_margin_m: float = 0.03
     source: str = "<defaults>"
 
@@ -248,7 +246,6 @@ class PerceptionConfig:
             "plane_iterations": 1, "min_plane_inliers": 3, "sphere_min_voxels": 1,
             "max_spheres": 1, "track_max_missed": 0, "background_dilate_voxels": 0,
             "min_obstacle_voxels": 1, "max_obstacle_spheres": 1, "support_min_voxels": 3,
-            "unorganized_cell_points": 1,
         }  # fmt: skip
         for name, lo_ in counts.items():
             v = getattr(self, name)

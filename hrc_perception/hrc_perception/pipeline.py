@@ -147,50 +147,6 @@ def _crop_kernel(xyz, stride, T, lo, hi):  # type: ignore[no-untyped-def]  # pra
     return out[:n], idx[:n], n_valid
 
 
-@numba.njit(cache=True)
-def _crop_points_kernel(xyz, T, lo, hi, cell, dims, cap):  # type: ignore[no-untyped-def]  # pragma: no cover
-    """One pass over an unorganized (N, 3) cloud (any strides): transform, box test, thinning.
-
-    Keeps at most ``cap`` points per cell of edge ``cell`` (numba; a dense uint8 count table).
-    """
-    n_in = xyz.shape[0]
-    out = np.empty((n_in, 3))
-    idx = np.empty(n_in, dtype=np.int64)
-    counts = np.zeros(dims[0] * dims[1] * dims[2], dtype=np.uint8)
-    n = 0
-    n_valid = 0
-    inv = 1.0 / cell
-    for i in range(n_in):
-        x = xyz[i, 0]
-        y = xyz[i, 1]
-        z = xyz[i, 2]
-        if not (z > 0.0) or not (abs(x) < 1e6) or not (abs(y) < 1e6):  # NaN, inf, no depth
-            continue
-        n_valid += 1
-        pz = T[2, 0] * x + T[2, 1] * y + T[2, 2] * z + T[2, 3]
-        if pz < lo[2] or pz > hi[2]:
-            continue
-        px = T[0, 0] * x + T[0, 1] * y + T[0, 2] * z + T[0, 3]
-        if px < lo[0] or px > hi[0]:
-            continue
-        py = T[1, 0] * x + T[1, 1] * y + T[1, 2] * z + T[1, 3]
-        if py < lo[1] or py > hi[1]:
-            continue
-        kx = min(int((px - lo[0]) * inv), dims[0] - 1)
-        ky = min(int((py - lo[1]) * inv), dims[1] - 1)
-        kz = min(int((pz - lo[2]) * inv), dims[2] - 1)
-        k = (kx * dims[1] + ky) * dims[2] + kz
-        if counts[k] >= cap:
-            continue
-        counts[k] += 1
-        out[n, 0] = px
-        out[n, 1] = py
-        out[n, 2] = pz
-        idx[n] = i
-        n += 1
-    return out[:n], idx[:n], n_valid
-
-
 def crop_to_workspace(
     cloud: Cloud, cfg: PerceptionConfig
 ) -> tuple[FloatArray, NDArray[np.uint8] | None, int, NDArray[np.int64]]:
@@ -201,22 +157,22 @@ def crop_to_workspace(
     pass: 0.48 ms with the colour gather for a 640×480 frame at stride 2; numpy took 2.8 ms (strided copy,
     three transformed columns, masks, gathers; ``xyz @ R.T`` alone took 22 ms because BLAS
     sgemm is slow on NaN). Unorganized clouds (realsense2_camera's default: height 1, ~296k
-    points at 640×480) have no grid to stride: the same pass keeps at most
-    ``cfg.unorganized_cell_points`` points per cell of half a voxel edge, so a dense cloud is
-    thinned to about the density of a strided one and a sparse one is kept whole.
+    points at 640×480) have no grid to stride: the pass reads every ``pixel_stride²``-th point
+    (a view, no copy): 0.3 ms for 296k points; capping the points per 10 mm cell in a dense
+    count table (density-adaptive, "voxel-first") took 4–6 ms, its random table accesses
+    missing the cache.
     """
     T = np.ascontiguousarray(cfg.extrinsic[:3])
     if cloud.organized:
         s = cfg.pixel_stride
         pts, idx, n_valid = _crop_kernel(cloud.xyz, s, T, cfg.workspace_min, cfg.workspace_max)
     else:
-        cell = 0.5 * cfg.voxel_size_m
-        ext = cfg.workspace_max - cfg.workspace_min
-        dims = (np.floor(ext / cell).astype(np.int64) + 1).astype(np.int64)
-        pts, idx, n_valid = _crop_points_kernel(
-            cloud.xyz, T, cfg.workspace_min, cfg.workspace_max, cell, dims,
-            cfg.unorganized_cell_points,
-        )  # fmt: skip
+        # Every k-th point, k = pixel_stride²: the density a pixel stride gives an organized
+        # cloud (realsense2_camera lists the valid pixels row by row), read in the same pass.
+        k = cfg.pixel_stride**2
+        xyz = cloud.xyz[None, ::k]
+        pts, idx, n_valid = _crop_kernel(xyz, 1, T, cfg.workspace_min, cfg.workspace_max)
+        idx = idx * k
     rgb = None
     if cloud.rgb is not None:
         if cloud.organized:
@@ -354,8 +310,12 @@ def _obstacle_voxels(
     if find_support and cfg.support_planes and rest.any():
         sizes = np.bincount(labels[rest], minlength=int(labels.max()) + 1)
         sin_t = np.sin(np.radians(cfg.support_max_tilt_deg))
+        min_cells = cfg.support_min_extent_m / cfg.voxel_size_m
         for c in np.nonzero(sizes >= cfg.support_min_voxels)[0]:
             idx = np.nonzero(rest & (labels == c))[0]
+            span = np.sort(np.ptp(grid.keys[idx], axis=0))
+            if span[1] < min_cells:  # no plane 0.6 m × 0.6 m fits in its bounding box
+                continue
             for _ in range(3):
                 if idx.size < cfg.support_min_voxels:
                     break

@@ -98,12 +98,12 @@ def test_unorganized_input_gives_the_same_people(five_people):
     cfg = load_config("five_people")
     org = perceive_frame(five_people, cfg).model  # stride 2 on the grid
     strided = Cloud(five_people.xyz[::2, ::2], five_people.rgb[::2, ::2])
-    # The same points, no grid, none thinned (at 2–3 m the Kinect's points are sparse anyway).
-    flat = perceive_frame(strided.unorganized(), cfg.replace(unorganized_cell_points=255)).model
+    # The same points, no grid (stride 1: the points are strided already).
+    flat = perceive_frame(strided.unorganized(), cfg.replace(pixel_stride=1)).model
     assert len(org.planes) == len(flat.planes) == 5
     assert org.n_spheres == flat.n_spheres
     assert np.allclose(np.sort(org.radii), np.sort(flat.radii))
-    # The full unorganized cloud (307k points) thinned in the crop finds the same five people.
+    # The full unorganized cloud (every 4th of its points at stride 2): the same five people.
     full = perceive_frame(five_people.unorganized(), cfg)
     assert len(full.model.planes) == 5 and int(full.debug.person.max()) == 4
 

@@ -2,7 +2,9 @@
 
 Frames: the synthetic D415 (hrc_sim.camera) at 640×480 and 1280×720 over a 0.5 m/s reach, plus
 the real five_people capture (Kinect, 5 people, 12k voxels) as a heavy case. Cost growth: the
-same frames with pixel strides 1–4 (points in the volume ∝ 1/stride²). One core, one process.
+same frames with pixel strides 1–4 (points in the volume ∝ 1/stride²). Unorganized rows:
+realsense2_camera's default output (height 1, dense, ~296k points at 640×480), as PointCloud2
+messages decoded in the timed loop (``decode``). One core, one process.
 """
 
 from __future__ import annotations
@@ -16,7 +18,10 @@ import numpy as np
 from hrc_bringup.bench import print_table, stats, write_report
 
 GROUP = "bench"
-STAGES = ("crop", "voxelize", "skin", "cluster", "seed", "plane", "spheres", "track", "total")
+STAGES = (
+    "decode", "crop", "voxelize", "skin", "cluster", "seed", "plane", "spheres", "obstacles",
+    "track", "total",
+)  # fmt: skip
 _CELL_MIN = np.array([-0.45, -0.85, 0.02])  # the shared cell of hrc_sim: robot at the origin
 _CELL_MAX = np.array([1.10, 0.85, 1.20])
 
@@ -59,9 +64,28 @@ def _synthetic(intr_name: str, n: int, robot_state: Any = None) -> tuple[list[An
     return clouds, cam.T_base_camera
 
 
+def _messages(clouds: list[Any]) -> list[Any]:
+    """The clouds as unorganized dense PointCloud2 (x, y, z, rgb; realsense2_camera's layout)."""
+    from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
+
+    out = []
+    for c in clouds:
+        ok = c.valid_mask()
+        out.append(
+            arrays_to_pointcloud2(
+                c.xyz[ok], None if c.rgb is None else c.rgb[ok],
+                frame_id="camera_color_optical_frame", stamp=sec_to_stamp(c.stamp),
+            )
+        )  # fmt: skip
+    return out
+
+
 def _run_frames(
     clouds: list[Any], cfg: Any, repeat: int, name: str, robot_state: Any = None
 ) -> list[dict[str, Any]]:
+    """Time the pipeline on clouds, or on PointCloud2 messages (decode timed too)."""
+    import time
+
     from hrc_perception.pipeline import Perception
 
     samples: dict[str, list[float]] = {s: [] for s in STAGES}
@@ -69,14 +93,23 @@ def _run_frames(
     perc = Perception(cfg)
     if robot_state is not None:
         perc.set_robot_state(robot_state)
+    decode = None
+    if not hasattr(clouds[0], "xyz"):
+        from hrc_perception.ros.conversions import cloud_from_msg as decode
     for _ in range(2):  # warm-up (numba, caches)
-        perc.process(clouds[0])
+        perc.process(clouds[0] if decode is None else decode(clouds[0]))
     for r in range(repeat):
         perc.reset()
         for k, c in enumerate(clouds):
+            t0 = time.perf_counter()
+            if decode is not None:
+                c = decode(c)
+            t_dec = time.perf_counter() - t0
             m = perc.process(c)
+            tm = dict(m.timings_s, decode=t_dec)
+            tm["total"] += t_dec
             for s in STAGES:
-                samples[s].append(m.timings_s.get(s, 0.0))
+                samples[s].append(tm.get(s, 0.0))
             if r == 0 and perc.last is not None:
                 pts.append(perc.last.debug.points.shape[0])
                 vox.append(perc.last.debug.grid.n)
@@ -126,6 +159,9 @@ def run(args: argparse.Namespace) -> int:
                 results += rows
             else:
                 results.append(tot)
+        # realsense2_camera's default: unorganized, dense, decoded from PointCloud2 each frame.
+        msgs = _messages(clouds)
+        results += _run_frames(msgs, base, args.repeat, f"{label}/unorganized")
     from hrc_kinematics.robot import load_robot
 
     state = load_robot("elfin5").state(_Q_AT_HAND)
@@ -146,7 +182,11 @@ def run(args: argparse.Namespace) -> int:
     report = write_report(
         results,
         args.json_out,
-        goal={"median_s": 0.010, "p99_s": 0.020, "frames": "synthetic_640x480/stride2"},
+        goal={
+            "median_s": 0.010,
+            "p99_s": 0.020,
+            "frames": ["synthetic_640x480/stride2", "synthetic_640x480/unorganized"],
+        },
         growth=growth,
         growth_fit={"seconds_per_point": float(slope), "intercept_s": float(icpt)},
     )
