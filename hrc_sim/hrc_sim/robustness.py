@@ -218,6 +218,7 @@ def run_case(
     robot: Any = None,
     max_time_s: float | None = None,
     observe: Observer | None = None,
+    shield: str = "off",
 ) -> RunResult:
     """One closed-loop run of ``scenario`` with ``case`` applied (reproducible by ``seed``).
 
@@ -249,25 +250,18 @@ def run_case(
         robot=robot,
         arm_factory=make_arm,
         observe=seen if chain else None,
+        shield=shield,
     )
 
 
 def closest_capsule(result: RunResult) -> tuple[str, float]:
     """Name of the capsule nearest an obstacle at the closest sample, and that time (s)."""
-    from hrc_kinematics.geometry import capsule_plane, capsule_sphere
+    from hrc_kinematics.separation import separation
 
     i = int(np.argmin(result.distance))
-    st = result.robot.state(result.q[i])
     obs = result.scenario.obstacles_at(float(result.t[i]))
-    seg = st.capsule_segments
-    best = np.full(seg.shape[0], np.inf)
-    if obs.n_spheres:
-        d = capsule_sphere(seg[:, 0], seg[:, 1], st.capsule_radii, obs.centers, obs.radii)
-        best = np.minimum(best, d.distance.reshape(seg.shape[0], -1).min(axis=1))
-    for pl in obs.planes:
-        best = np.minimum(best, capsule_plane(seg[:, 0], seg[:, 1], st.capsule_radii, pl).distance)
-    names = [c.name for c in result.robot.capsules]
-    return names[int(np.argmin(best))], float(result.t[i])
+    sep = separation(result.robot.state(result.q[i]), obs)
+    return result.robot.capsules[max(sep.capsule, 0)].name, float(result.t[i])
 
 
 def _summary(
@@ -294,6 +288,10 @@ def _summary(
         "reached_runs": len(reached),
         "limit_violations": int(max(m.limit_violations for m in ms)),
         "fallbacks": int(max(m.fallbacks for m in ms)),
+        "contact_while_moving_runs": int(sum(m.contact_while_moving > 0 for m in ms)),
+        "contact_speed_m_s": float(max(m.contact_speed_m_s for m in ms)),
+        "shield_interventions": int(max(m.shield_interventions for m in ms)),
+        "time_stopped_s": float(np.median([m.time_stopped_s for m in ms])),
         "step_time_p50_s": float(np.median([m.step_time_p50_s for m in ms])),
         "step_time_p99_s": float(np.median([m.step_time_p99_s for m in ms])),
     }
@@ -311,6 +309,7 @@ def sweep(
     substeps: int = 10,
     progress: Callable[[str], None] | None = None,
     variants: dict[str, VariantFactory] | None = None,
+    shield: str = "off",
 ) -> list[dict[str, Any]]:
     """Every (controller, speed, case) cell: medians over ``seeds`` for random cases.
 
@@ -339,6 +338,7 @@ def sweep(
                         seed=s,
                         robot=robot,
                         max_time_s=max_time_s,
+                        shield=shield,
                     )
                     for s in used
                 ]
@@ -347,6 +347,7 @@ def sweep(
                     "controller": label,
                     "speed_mm_s": float(v),
                     "case": case.name,
+                    "shield": shield,
                     "seeds": list(used),
                     **_summary(res, betw, used),
                 }
@@ -421,7 +422,7 @@ def explain_closest(
     (velocity error). Distances in mm; ``arm_error_mm`` is the largest capsule end-point
     offset between the expected and the actual arm.
     """
-    from hrc_kinematics.geometry import capsule_sphere
+    from hrc_kinematics.separation import separation
 
     from hrc_kinematics import load_robot
 
@@ -443,15 +444,8 @@ def explain_closest(
     predicted = seen.centers + seen.velocities * (t - seen.stamp)
 
     def dist(q: FloatArray, centers: FloatArray) -> float:
-        st = robot.state(q)
-        seg = st.capsule_segments
-        return float(
-            np.min(
-                capsule_sphere(
-                    seg[:, 0], seg[:, 1], st.capsule_radii, centers, true.radii
-                ).distance
-            )
-        )
+        spheres = HumanModel(centers=centers, radii=true.radii)
+        return separation(robot.state(q), spheres).distance
 
     expected_q = rec.commands[j]
     actual = float(res.distance[k])

@@ -13,13 +13,15 @@ from perception_helpers import cell_config, sample_capsule_surface
 
 camera_mod = pytest.importorskip("hrc_sim.camera")
 conv = pytest.importorskip("hrc_perception.ros.conversions")
+ros_conv = pytest.importorskip("hrc_ros.conversions")
+stamps = pytest.importorskip("hrc_ros.stamps")
 
 
 def _unorganized_msg(fr):
     ok = fr.valid
-    return conv.arrays_to_pointcloud2(
+    return ros_conv.arrays_to_pointcloud2(
         fr.xyz[ok], fr.rgb[ok], frame_id="camera_color_optical_frame",
-        stamp=conv.sec_to_stamp(fr.stamp),
+        stamp=stamps.sec_to_stamp(fr.stamp),
     )  # fmt: skip
 
 
@@ -61,8 +63,8 @@ def test_an_unorganized_realsense_cloud_is_decoded_as_a_view_and_finds_the_perso
 def test_a_non_dense_unorganized_cloud_drops_its_invalid_points():
     fr = camera_mod.SyntheticD415(seed=0).render(camera_mod.default_scene(), t=1.0)
     xyz = fr.xyz.reshape(-1, 3)
-    msg = conv.arrays_to_pointcloud2(
-        xyz, fr.rgb.reshape(-1, 3), frame_id="c", stamp=conv.sec_to_stamp(1.0)
+    msg = ros_conv.arrays_to_pointcloud2(
+        xyz, fr.rgb.reshape(-1, 3), frame_id="c", stamp=stamps.sec_to_stamp(1.0)
     )
     assert not msg.is_dense
     cloud = conv.cloud_from_msg(msg)

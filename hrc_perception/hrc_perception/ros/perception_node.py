@@ -11,8 +11,12 @@ import sys
 import time
 from typing import Any
 
+from hrc_ros.conversions import human_model_to_msg
+from hrc_ros.errors import MessageError, ParameterError
+from hrc_ros.params import Param, declare_params, positive
+from hrc_ros.spin import run_node
+from hrc_ros.stamps import cdr_header_stamp
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
@@ -22,15 +26,8 @@ from hrc_perception.background import load_background
 from hrc_perception.config import PerceptionConfig, load_config
 from hrc_perception.errors import PerceptionError
 from hrc_perception.pipeline import Perception
-from hrc_perception.ros.conversions import (
-    cdr_header_stamp,
-    cloud_from_msg,
-    human_markers,
-    human_model_to_msg,
-)
-from hrc_perception.ros.errors import MessageError, ParameterError
-from hrc_perception.ros.params import Param, declare_params, positive
-from hrc_perception.ros.spin import run_node
+from hrc_perception.ros.conversions import cloud_from_msg, human_markers
+from hrc_ros import topics
 
 PARAMS = (
     Param("config", "", "Perception preset name or YAML path (empty: the generic camera-frame "
@@ -73,14 +70,12 @@ class PerceptionNode(Node):
             )
         self.perception = Perception(cfg, bg, learn_background_frames=n_learn)
         self.frames = self.dropped = self.stale = 0
-        qos = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
-                         durability=qos_profile_sensor_data.durability)  # fmt: skip
         # Raw: the stamp is read from the CDR bytes, and a stale 5 MB frame is never decoded.
         self.create_subscription(
-            PointCloud2, "/camera/camera/depth/color/points", self._on_raw, qos, raw=True
+            PointCloud2, topics.CLOUD, self._on_raw, topics.CLOUD_QOS, raw=True
         )
-        self.pub_model = self.create_publisher(HumanModelMsg, "/hrc/human_model", 2)
-        self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/human", 1)
+        self.pub_model = self.create_publisher(HumanModelMsg, topics.HUMAN_MODEL, 2)
+        self.pub_markers = self.create_publisher(MarkerArray, topics.MARKERS_HUMAN, 1)
         static = (
             f"background {self.p['background']!r}" if bg is not None
             else f"background learned from the first {n_learn} frames" if n_learn

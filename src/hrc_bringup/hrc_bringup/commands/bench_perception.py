@@ -66,7 +66,8 @@ def _synthetic(intr_name: str, n: int, robot_state: Any = None) -> tuple[list[An
 
 def _messages(clouds: list[Any]) -> list[Any]:
     """The clouds as unorganized dense PointCloud2 (x, y, z, rgb; realsense2_camera's layout)."""
-    from hrc_perception.ros.conversions import arrays_to_pointcloud2, sec_to_stamp
+    from hrc_ros.conversions import arrays_to_pointcloud2
+    from hrc_ros.stamps import sec_to_stamp
 
     out = []
     for c in clouds:

@@ -141,7 +141,7 @@ def _bag_clouds(path: Path, topic: str, max_frames: int) -> Any:
     """Clouds of one PointCloud2 topic of a bag (at most ``max_frames``)."""
     from hrc_perception.errors import InvalidCloud
     from hrc_perception.ros.conversions import cloud_from_msg
-    from hrc_perception.ros.errors import MessageError
+    from hrc_ros.errors import MessageError
     from hrc_sim.ros.bags import read_bag
     from hrc_sim.ros.errors import BagError
     from rclpy.serialization import deserialize_message
@@ -163,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
     """Read the input, run one frame, write JSON / PNG, print a summary."""
     from hrc_perception.background import load_background
     from hrc_perception.cloud import CameraIntrinsics
-    from hrc_perception.errors import PerceptionError
+    from hrc_perception.errors import EmptyCloud, PerceptionError
     from hrc_perception.files import read_pcd, read_rgbd_pngs
     from hrc_perception.pipeline import Perception
 
@@ -195,6 +195,8 @@ def run(args: argparse.Namespace) -> int:
             cloud = read_rgbd_pngs(first, rgb, intr)
         if args.no_colour:
             cloud = cloud.without_colour()
+        if not cloud.valid_mask().any():  # as perception_node rejects such a frame
+            raise EmptyCloud(f"{first}: no finite point with depth > 0")
         bg = None if args.background is None else load_background(args.background, cfg)
         perception = Perception(cfg, bg)
         model = perception.process(cloud)
