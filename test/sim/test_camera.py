@@ -252,3 +252,32 @@ def test_a_moving_reach_is_visible_in_the_rendered_frames():
     assert len(p0) > 50 and len(p1) > 50
     moved = np.linalg.norm(p1.mean(axis=0) - p0.mean(axis=0))
     assert 0.15 < moved < 0.5  # 0.8 m/s for 0.4 s, seen through a visible-surface centroid
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_obstacle_scene_families_show_their_obstacle_and_their_empty_scene_does_not(seed):
+    from hrc_sim.camera import SyntheticD415
+    from hrc_sim.camera.obstacle_scenes import KINDS, obstacle_case
+
+    cam = SyntheticD415(seed=seed)
+    for kind in KINDS:
+        case = obstacle_case(kind, seed)
+        fr, fr0 = cam.render(case.scene, t=0.5), cam.render(case.empty, t=0.5)
+        seen = sum(int((fr.label_mask(p) & fr.valid).sum()) for p in case.obstacle)
+        gone = sum(int(fr0.label_mask(p).sum()) for p in case.obstacle)
+        if kind == "moved_chair":  # the empty scene has the chair elsewhere
+            moved = fr.label_mask("chair/") != fr0.label_mask("chair/")
+            assert seen > 500 and moved.sum() > 500, (kind, seen)
+        else:
+            assert seen > 500 and gone == 0, (kind, seen, gone)
+        if kind == "arm_from_outside":  # the shoulder end of the arm is outside the image
+            names = [n for n in fr.label_names if n.startswith("person/")]
+            assert "person/upper_arm" in names and "person/torso" not in fr.label_names
+            a = next(o for o in case.scene.objects if o.name == "person/upper_arm").a
+            T = np.linalg.inv(cam.T_base_camera)
+            p = T[:3, :3] @ a + T[:3, 3]
+            K = cam.intrinsics
+            u = K.fx * p[0] / p[2] + K.cx
+            assert p[2] <= 0 or not (0 <= u < K.width), u
+    with pytest.raises(ValueError, match="unknown obstacle case"):
+        obstacle_case("ghost", 0)

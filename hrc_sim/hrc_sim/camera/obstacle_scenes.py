@@ -5,7 +5,8 @@ shared cell of :func:`hrc_sim.camera.default_scene` (robot on the table top at t
 
 - ``leaning_head``: head, neck, shoulders and upper arms of someone leaning in over the table;
   the torso (leaning 50–75° from vertical) is beyond the workspace, so no torso is in view;
-- ``arm_from_outside``: an arm reaching in from beyond the image's side (no body in view);
+- ``arm_from_outside``: an arm reaching in from beyond the left edge of the default camera's
+  image (no body in view);
 - ``occluded_person``: a reaching person half hidden behind a tall box on the table;
 - ``carried_box``: a person holding a box in front of them at the table;
 - ``moved_chair``: a chair on the floor beside the table, at another place in ``empty``
@@ -24,7 +25,7 @@ from numpy.typing import NDArray
 
 from hrc_sim.camera.colours import CARDBOARD, SHIRT, SKIN, TABLE, WHITE, Material
 from hrc_sim.camera.person import static_arm_person
-from hrc_sim.camera.scene import Scene, default_objects
+from hrc_sim.camera.scene import Scene, default_camera_pose, default_objects
 from hrc_sim.camera.shapes import Box, Capsule, Shape
 
 __all__ = ["FLOOR_WORKSPACE", "KINDS", "ObstacleCase", "chair", "obstacle_case"]
@@ -103,12 +104,21 @@ def _leaning_head(rng: np.random.Generator, z0: float) -> list[Shape]:
 
 
 def _arm_from_outside(rng: np.random.Generator, z0: float) -> list[Shape]:
-    """Upper arm, forearm and hand reaching in from beyond the +y side of the image."""
-    S = np.array([rng.uniform(0.3, 0.8), rng.uniform(1.15, 1.35), z0 + rng.uniform(0.35, 0.6)])
-    W = np.array([rng.uniform(0.25, 0.6), rng.uniform(-0.15, 0.3), z0 + rng.uniform(0.12, 0.35)])
+    """Upper arm, forearm and hand reaching in from beyond the left edge of the default view.
+
+    The shoulder is placed left of the image of the default camera (``default_camera_pose``:
+    ``x / z`` of the optical frame below −0.48 = −cx / fx); the wrist 0.55–0.65 m from it,
+    toward the workspace centre.
+    """
+    T = default_camera_pose()
+    eye, right, fwd = T[:3, 3], T[:3, 0], T[:3, 2]
+    depth = rng.uniform(1.0, 1.3)
+    S = eye + depth * fwd - depth * rng.uniform(0.65, 0.85) * right
+    S[2] = max(S[2], z0 + 0.3)
+    goal = np.array([rng.uniform(0.3, 0.5), rng.uniform(-0.1, 0.2), z0 + rng.uniform(0.15, 0.3)])
+    W = S + rng.uniform(0.55, 0.65) * (goal - S) / np.linalg.norm(goal - S)
     d = W - S
-    L = float(np.linalg.norm(d))
-    u = d / L
+    u = d / float(np.linalg.norm(d))
     E = S + 0.52 * d + np.array([0.0, 0.0, -0.04])
     return [
         Capsule("person/upper_arm", S, E, 0.05, SHIRT),
