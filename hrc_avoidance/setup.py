@@ -23,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "avoidance_node = hrc_avoidance.ros.avoidance_node:main",
+            "arm_adapter = hrc_avoidance.ros.arm_adapter:main",
         ],
     },
 )

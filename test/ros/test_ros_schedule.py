@@ -178,16 +178,19 @@ def test_commands_stay_clear_of_the_servo_ticks_so_each_servo_period_gets_one(of
         assert min(bad[0.0]) > 0  # unguarded, jitter flips commands between servo periods
 
 
-def test_a_servo_at_another_rate_does_not_move_the_steps():
+@pytest.mark.parametrize("servo_hz", [50.0, 100.0, 125.0, 250.0])
+def test_a_servo_at_another_rate_does_not_move_the_steps_and_the_models_lock(servo_hz):
+    """Joint states at the driver's rate (Elfin: 50 Hz; ros2_control setups 125-250 Hz)."""
     rng = np.random.default_rng(6)
     arrivals = _camera(rng)
     a = PhaseLock(T)
     b = PhaseLock(T)
     steps_a = _simulate(a, arrivals, 6.0, rng=np.random.default_rng(0))
-    steps_b = _simulate(b, arrivals, 6.0, servo=np.arange(0, 6.0, 0.01),
-                        rng=np.random.default_rng(0))  # fmt: skip
+    ticks = 0.0007 + np.arange(0, 6.0, 1 / servo_hz)
+    steps_b = _simulate(b, arrivals, 6.0, servo=ticks, rng=np.random.default_rng(0))
     assert not b.servo.locked(6.0)
     np.testing.assert_allclose(steps_a, steps_b)
+    assert b.locked and _lock_time(steps_b, arrivals) < 3.0
 
 
 def test_max_adjust_zero_is_a_plain_timer():

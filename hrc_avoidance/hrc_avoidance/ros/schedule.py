@@ -28,6 +28,15 @@ So the loop keeps the nominal period T and only nudges its phase, each period wi
   expected publish time falls within ``servo_guard_s`` of a tick is moved just past it (a few
   ms later), so that clock jitter cannot flip it between two servo periods.
 
+The keep-out needs the servo at 1/T. Han's Robot's driver publishes joint states at its
+controller's 50 Hz, ros2_control setups often at 125-250 Hz: then the servo tracker never
+locks and the keep-out is off, on purpose. 30 Hz commands on a 50 Hz servo fall on three
+phases of its period (0, 6.7, 13.3 ms mod 20 ms), so no single command phase keeps all of
+them 3 ms from a tick; and a trajectory controller interpolates each one-point trajectory
+over its ``time_from_start``, so a command that moves by one fast servo tick (4-8 ms) shifts
+its segment by that tick, not by a set-point. The model lock itself does not depend on the
+joint-state rate (tested at 30, 50, 125 and 250 Hz).
+
 Camera and arm clocks that drift apart cannot both be followed: then the step follows the
 camera and, each time the drift carries a servo tick across the command phase, the arm sees
 one repeated or skipped set-point (at the end of the keep-out zone, not jitter-driven flicker).

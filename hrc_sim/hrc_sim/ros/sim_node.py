@@ -6,6 +6,15 @@ is published on ``/joint_states``. Like a real servo it only samples the newest 
 counts how many new commands each of its periods got (``per_tick``: 1 each for a regular
 stream, 0 = a repeated set-point, 2+ = a skipped one), logged when the node closes. Optionally a synthetic D415 renders the scripted person and
 publishes organized PointCloud2 frames (decimated like the RealSense decimation filter).
+
+``interface`` makes it stand in for a real arm's controller behind hrc_avoidance's
+``arm_adapter`` (the same three interfaces): ``joint_state`` (``/hrc/joint_command``
+directly), ``joint_trajectory`` (like a JointTrajectoryController on
+``elfin_arm_controller/joint_trajectory``: the set-point moves linearly from where it was to
+the point over its ``time_from_start``; it also publishes the Elfin driver's
+``enable_state``/``fault_state``) or ``forward_position`` (``Float64MultiArray`` in ``joints``
+order: the set-point itself). ``rate_hz`` is the servo rate, the rate of ``/joint_states``
+(the Elfin's controller runs at 50 Hz).
 """
 
 from __future__ import annotations
@@ -16,14 +25,22 @@ from collections import Counter, deque
 from typing import Any
 
 import numpy as np
-from hrc_ros.conversions import arrays_to_pointcloud2, joint_command_to_msg, joint_state_to_arrays
+from hrc_ros.conversions import (
+    arrays_to_pointcloud2,
+    forward_position_from_msg,
+    joint_command_to_msg,
+    joint_state_to_arrays,
+    joint_trajectory_from_msg,
+)
 from hrc_ros.errors import MessageError, ParameterError
-from hrc_ros.params import Param, declare_params, in_range
+from hrc_ros.params import Param, declare_params, in_range, one_of, string_list
 from hrc_ros.spin import run_node
 from hrc_ros.stamps import sec_to_stamp
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState, PointCloud2
+from std_msgs.msg import Bool, Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
 
 from hrc_kinematics import load_robot
 from hrc_ros import topics
@@ -40,6 +57,10 @@ PARAMS = (
     Param("camera_decimation", 4, "Pixel decimation of the 640x480 camera (1, 2, 4).", read_only=True,
           check=lambda v: None if v in (1, 2, 4) else f"must be 1, 2 or 4, got {v!r}"),
     Param("camera_frame", "camera_color_optical_frame", "frame_id of the clouds.", read_only=True),
+    Param("interface", "joint_state", "Command interface: " + ", ".join(topics.ARM_INTERFACES),
+          one_of(*topics.ARM_INTERFACES), read_only=True),
+    Param("joints", [], "Joint order of forward_position commands (empty: the robot's).",
+          string_list, read_only=True),
 )  # fmt: skip
 
 
@@ -65,7 +86,23 @@ class SimNode(Node):
         self.per_tick: deque[tuple[float, int]] = deque(maxlen=36_000)  # (tick time, new)
         qos = topics.COMMAND_QOS
         self.pub_js = self.create_publisher(JointState, topics.JOINT_STATES, qos)
-        self.create_subscription(JointState, topics.JOINT_COMMAND, self._on_command, qos)
+        self.interface = self.p["interface"]
+        self.order = [self.names.index(n) for n in self.p["joints"] or self.names
+                      if n in self.names]  # fmt: skip
+        if sorted(self.order) != list(range(len(self.names))):
+            raise ParameterError(self.get_name(), [
+                f"joints: need each of {self.names} once, got {self.p['joints']}"])  # fmt: skip
+        self._segment: tuple[float, np.ndarray, np.ndarray, float] | None = None
+        if self.interface == "joint_state":
+            self.create_subscription(JointState, topics.JOINT_COMMAND, self._on_command, qos)
+        elif self.interface == "joint_trajectory":
+            self.create_subscription(JointTrajectory, topics.ARM_TRAJECTORY, self._on_trajectory,
+                                     qos)  # fmt: skip
+            self.pub_enable = self.create_publisher(Bool, topics.ENABLE_STATE, 1)
+            self.pub_fault = self.create_publisher(Bool, topics.FAULT_STATE, 1)
+            self.create_timer(0.5, self._driver_status)
+        else:
+            self.create_subscription(Float64MultiArray, topics.ARM_FORWARD, self._on_forward, qos)
         self.create_timer(self.T, self._tick)
         if self.p["camera"]:
             self._setup_camera()
@@ -81,9 +118,45 @@ class SimNode(Node):
         self.commands += 1
         self._new += 1
 
-    def _tick(self) -> None:
-        state = self.arm.step(self.q_target)
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        try:
+            q, lead = joint_trajectory_from_msg(msg, self.names)
+        except MessageError as exc:
+            self.dropped += 1
+            self.get_logger().warning(f"dropped command: {exc}", throttle_duration_sec=1.0)
+            return
         now = self.get_clock().now().nanoseconds * 1e-9
+        self._segment = (now, self._target(now), q, lead)
+        self.commands += 1
+        self._new += 1
+
+    def _on_forward(self, msg: Float64MultiArray) -> None:
+        try:
+            q = forward_position_from_msg(msg, len(self.names))
+        except MessageError as exc:
+            self.dropped += 1
+            self.get_logger().warning(f"dropped command: {exc}", throttle_duration_sec=1.0)
+            return
+        self.q_target = np.empty_like(q)
+        self.q_target[self.order] = q
+        self.commands += 1
+        self._new += 1
+
+    def _target(self, now: float) -> np.ndarray:
+        """The set-point now: a trajectory segment is followed linearly over its lead."""
+        if self._segment is None:
+            return self.q_target
+        t0, a, b, lead = self._segment
+        s = 1.0 if lead <= 0 else min(max((now - t0) / lead, 0.0), 1.0)
+        return a + s * (b - a)
+
+    def _driver_status(self) -> None:
+        self.pub_enable.publish(Bool(data=True))
+        self.pub_fault.publish(Bool(data=False))
+
+    def _tick(self) -> None:
+        now = self.get_clock().now().nanoseconds * 1e-9
+        state = self.arm.step(self._target(now))
         if self.commands:  # from the first command on
             self.per_tick.append((now, self._new))
         self._new = 0

@@ -12,25 +12,35 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from builtin_interfaces.msg import Time
+from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Point, Vector3
 from hrc_kinematics.obstacles import HumanModel, Plane, Seeding
 from numpy.typing import NDArray
 from sensor_msgs.msg import JointState, PointCloud2, PointField
 from shape_msgs.msg import Plane as PlaneMsg
-from std_msgs.msg import Header
+from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from hrc_interfaces.msg import HumanModel as HumanModelMsg
 from hrc_interfaces.msg import HumanSphere
-from hrc_ros.errors import HumanModelMessageError, JointStateMessageError, PointCloudMessageError
+from hrc_ros.errors import (
+    HumanModelMessageError,
+    JointStateMessageError,
+    PointCloudMessageError,
+    TrajectoryMessageError,
+)
 from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 
 __all__ = [
     "arrays_to_pointcloud2",
+    "forward_position_from_msg",
+    "forward_position_to_msg",
     "human_model_from_msg",
     "human_model_to_msg",
     "joint_command_to_msg",
     "joint_state_to_arrays",
+    "joint_trajectory_from_msg",
+    "joint_trajectory_to_msg",
     "pointcloud2_to_arrays",
 ]
 
@@ -260,3 +270,75 @@ def joint_command_to_msg(
     return JointState(
         header=Header(stamp=stamp), name=list(names), position=q.tolist(), velocity=dq.tolist()
     )
+
+
+def joint_trajectory_to_msg(
+    names: Sequence[str], q: FloatArray, dq: FloatArray, lead_s: float
+) -> JointTrajectory:
+    """One-point trajectory: reach ``q`` with velocity ``dq`` ``lead_s`` after receipt.
+
+    The header stamp is zero, which a JointTrajectoryController reads as "start now": the
+    command does not depend on the clocks of the two machines agreeing.
+    """
+    q, dq = np.asarray(q, float), np.asarray(dq, float)
+    if q.shape != (len(names),) or dq.shape != (len(names),):
+        raise ValueError(f"{len(names)} joints but q {q.shape}, dq {dq.shape}")
+    if not (math.isfinite(lead_s) and lead_s > 0):
+        raise ValueError(f"lead must be a finite time > 0 s, got {lead_s}")
+    sec = math.floor(lead_s)
+    point = JointTrajectoryPoint(
+        positions=q.tolist(),
+        velocities=dq.tolist(),
+        time_from_start=Duration(sec=sec, nanosec=round((lead_s - sec) * 1e9)),
+    )
+    return JointTrajectory(header=Header(), joint_names=list(names), points=[point])
+
+
+def joint_trajectory_from_msg(
+    msg: JointTrajectory, names: Sequence[str]
+) -> tuple[FloatArray, float]:
+    """The last point's positions of ``names`` and its time_from_start (s), validated.
+
+    Raises:
+        TrajectoryMessageError: no point, a joint of ``names`` missing, wrong lengths,
+            non-finite positions or a negative time_from_start.
+    """
+    got = list(msg.joint_names)
+    missing = [n for n in names if n not in got]
+    if not msg.points or missing or len(set(got)) != len(got):
+        raise TrajectoryMessageError(
+            f"{len(msg.points)} points, joints {got} (need {list(names)})"
+        )
+    p = msg.points[-1]
+    pos = np.asarray(p.positions, float)
+    if pos.shape != (len(got),) or not np.isfinite(pos).all():
+        raise TrajectoryMessageError(f"{len(got)} joints but positions {list(p.positions)}")
+    t = p.time_from_start.sec + p.time_from_start.nanosec * 1e-9
+    if t < 0:
+        raise TrajectoryMessageError(f"negative time_from_start {t} s")
+    return pos[[got.index(n) for n in names]], t
+
+
+def forward_position_to_msg(
+    order: Sequence[str], names: Sequence[str], q: FloatArray
+) -> Float64MultiArray:
+    """Positions ``q`` (by ``names``) as a Float64MultiArray in the controller's joint ``order``."""
+    idx = {n: i for i, n in enumerate(names)}
+    missing = [n for n in order if n not in idx]
+    if missing:
+        raise ValueError(f"joints {missing} not in the command (has {list(names)})")
+    data = [float(q[idx[n]]) for n in order]
+    dim = MultiArrayDimension(label="joints", size=len(order), stride=len(order))
+    return Float64MultiArray(layout=MultiArrayLayout(dim=[dim]), data=data)
+
+
+def forward_position_from_msg(msg: Float64MultiArray, n: int) -> FloatArray:
+    """A forward position controller's command: ``n`` finite positions.
+
+    Raises:
+        TrajectoryMessageError: another length or a non-finite value.
+    """
+    q = np.asarray(msg.data, float)
+    if q.shape != (n,) or not np.isfinite(q).all():
+        raise TrajectoryMessageError(f"need {n} finite positions, got {list(msg.data)}")
+    return q

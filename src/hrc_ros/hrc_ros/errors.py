@@ -12,6 +12,7 @@ __all__ = [
     "MessageError",
     "ParameterError",
     "PointCloudMessageError",
+    "TrajectoryMessageError",
 ]
 
 
@@ -46,6 +47,12 @@ class JointStateMessageError(MessageError):
     """A JointState with missing/duplicate joint names, wrong lengths or non-finite values."""
 
     msg_type = "sensor_msgs/JointState"
+
+
+class TrajectoryMessageError(MessageError):
+    """A JointTrajectory / Float64MultiArray command the arm cannot take."""
+
+    msg_type = "trajectory_msgs/JointTrajectory"
 
 
 class ParameterError(ValueError):

@@ -10,9 +10,15 @@ from __future__ import annotations
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 __all__ = [
+    "ARM_FORWARD",
+    "ARM_INTERFACES",
+    "ARM_JOINT_STATE",
+    "ARM_TRAJECTORY",
     "CLOUD",
     "CLOUD_QOS",
     "COMMAND_QOS",
+    "ENABLE_STATE",
+    "FAULT_STATE",
     "GOAL",
     "HUMAN_MODEL",
     "JOINT_COMMAND",
@@ -31,6 +37,20 @@ GOAL = "hrc/goal"
 STATUS = "hrc/status"
 MARKERS_ARM = "hrc/markers/arm"
 MARKERS_HUMAN = "hrc/markers/human"
+
+# The arm behind an adapter (hrc_avoidance's arm_adapter; hrc_sim's sim_node takes the same).
+# Han's Robot's elfin_robot_ros2: a JointTrajectoryController named elfin_arm_controller
+# (position command interface, 50 Hz), and the EtherCAT driver's servo/fault flags.
+ARM_TRAJECTORY = "elfin_arm_controller/joint_trajectory"  # trajectory_msgs/JointTrajectory
+ARM_FORWARD = "forward_position_controller/commands"  # std_msgs/Float64MultiArray (ros2_control)
+ARM_JOINT_STATE = "arm/joint_command"  # sensor_msgs/JointState, for a driver that takes it
+ENABLE_STATE = "enable_state"  # std_msgs/Bool: servos enabled
+FAULT_STATE = "fault_state"  # std_msgs/Bool: a fault is active
+ARM_INTERFACES = {
+    "joint_trajectory": ARM_TRAJECTORY,
+    "forward_position": ARM_FORWARD,
+    "joint_state": ARM_JOINT_STATE,
+}
 
 # Only the newest camera frame (sensor-data reliability/durability, depth 1): while one frame is
 # processed older ones are overwritten rather than queued.
