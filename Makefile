@@ -51,9 +51,13 @@ $(VENV)/.stamp-pkgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs $(PKG_FILES)
 MSG_PKG := src/hrc_interfaces
 MSG_FILES := $(MSG_PKG)/CMakeLists.txt $(MSG_PKG)/package.xml $(wildcard $(MSG_PKG)/msg/*.msg)
 MSG_TOOLS := src/hrc_bringup/scripts/build_interfaces.sh src/hrc_bringup/scripts/venv_wheel_fixups.cmake
+# tf2_msgs has no wheel either: its messages (src/tf2_msgs, from ros2/geometry2) are built the same way.
+TF_PKG := src/tf2_msgs
+MSG_FILES += $(TF_PKG)/CMakeLists.txt $(TF_PKG)/package.xml $(wildcard $(TF_PKG)/msg/*.msg)
 $(VENV)/.stamp-msgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs requirements-msgs.lock $(MSG_FILES) $(MSG_TOOLS)
 	$(PIP) install -q -r requirements-msgs.lock
 	bash src/hrc_bringup/scripts/build_interfaces.sh $(VENV) $(MSG_PKG) build/hrc_interfaces
+	bash src/hrc_bringup/scripts/build_interfaces.sh $(VENV) $(TF_PKG) build/tf2_msgs
 	@touch $@
 
 test: setup

@@ -23,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "perception_node = hrc_perception.ros.perception_node:main",
+            "tf_publisher = hrc_perception.ros.tf_publisher:main",
         ],
     },
 )

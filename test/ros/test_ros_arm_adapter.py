@@ -162,6 +162,12 @@ def test_the_graph_reaches_its_goal_behind_each_arm_interface(tmp_path, domain_i
     lines: list[str] = []
     code = run_graph(specs, domain_id=domain_id, timeout_s=60.0, log=lines.append)
     assert code == 0, lines
+    # The recording replays in RViz/Foxglove: TF (links + latched camera) and the markers.
+    from hrc_sim.ros.bags import bag_topics
+
+    held = bag_topics(out)
+    for t in ("/tf", "/tf_static", "/hrc/markers/human", "/hrc/markers/arm"):
+        assert held[t][1] > 0, (t, held)
     rows = load_run(out)
     s = summarize_run(rows)
     assert s["goal_reached"] == 1.0, lines

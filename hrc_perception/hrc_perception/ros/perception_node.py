@@ -32,6 +32,8 @@ PARAMS = (
     Param("config", "", "Perception preset name or YAML path (empty: built-in defaults).",
           read_only=True),
     Param("markers", True, "Publish MarkerArray /hrc/markers/human."),
+    Param("camera_frame", "", "Drop clouds whose frame_id is not this one (the frame the "
+          "config's extrinsic places; empty: not checked).", read_only=True),
     Param("max_frame_age", 0.1, "Skip camera frames already older than this on arrival (s): "
           "their model would be stale; skipping them drains a backlog at once.", positive),
 )  # fmt: skip
@@ -76,6 +78,13 @@ class PerceptionNode(Node):
 
     def _on_cloud(self, msg: PointCloud2, t0: float, transport: float) -> None:
         """One fresh frame; ``transport``: camera stamp → this callback (DDS + executor wait)."""
+        want = self.p["camera_frame"]
+        if want and msg.header.frame_id != want:
+            self.dropped += 1
+            self.get_logger().warning(
+                f"dropped frame: cloud frame_id {msg.header.frame_id!r}, the extrinsic is of "
+                f"{want!r}", throttle_duration_sec=1.0)  # fmt: skip
+            return
         try:
             cloud = cloud_from_msg(msg)
             model = self.perception.process(cloud)

@@ -14,7 +14,7 @@ from hrc_ros.errors import ParameterError
 from hrc_ros.params import Param, declare_params, string_list
 from hrc_ros.spin import run_node
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from hrc_sim.ros.bag_replay import message_class
 from hrc_sim.ros.bags import BagRecorder
@@ -51,8 +51,13 @@ class Recorder(Node):
             if not (pubs and types):
                 continue
             reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in pubs)
+            # Latched topics (/tf_static): transient local, or the one message is missed.
+            latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                          for i in pubs)  # fmt: skip
             qos = QoSProfile(depth=self.p["depth"], reliability=ReliabilityPolicy.RELIABLE
-                             if reliable else ReliabilityPolicy.BEST_EFFORT)  # fmt: skip
+                             if reliable else ReliabilityPolicy.BEST_EFFORT,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                             else DurabilityPolicy.VOLATILE)  # fmt: skip
             self.bag.add_topic(topic, types[0])
             self.create_subscription(
                 message_class(types[0]), topic, self._writer(topic), qos, raw=True

@@ -38,6 +38,8 @@ __all__ = [
 ]
 
 RUN_TOPICS = ["/hrc/status", "/hrc/joint_command", "/joint_states", "/hrc/human_model"]
+# Also recorded by hrc demo, for RViz/Foxglove replay (not read by the summary).
+VIEW_TOPICS = ["/tf", "/tf_static", "/hrc/markers/human", "/hrc/markers/arm"]
 
 
 def _sec(stamp: Any) -> float:

@@ -7,7 +7,7 @@ resolved names (:func:`absolute`).
 
 from __future__ import annotations
 
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 __all__ = [
     "ARM_FORWARD",
@@ -25,7 +25,10 @@ __all__ = [
     "JOINT_STATES",
     "MARKERS_ARM",
     "MARKERS_HUMAN",
+    "STATIC_QOS",
     "STATUS",
+    "TF",
+    "TF_STATIC",
     "absolute",
 ]
 
@@ -37,6 +40,8 @@ GOAL = "hrc/goal"
 STATUS = "hrc/status"
 MARKERS_ARM = "hrc/markers/arm"
 MARKERS_HUMAN = "hrc/markers/human"
+TF = "tf"  # tf2_msgs/TFMessage: the arm's links
+TF_STATIC = "tf_static"  # the camera → base transform (latched)
 
 # The arm behind an adapter (hrc_avoidance's arm_adapter; hrc_sim's sim_node takes the same).
 # Han's Robot's elfin_robot_ros2: a JointTrajectoryController named elfin_arm_controller
@@ -58,6 +63,9 @@ CLOUD_QOS = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
                        durability=qos_profile_sensor_data.durability)  # fmt: skip
 # Joint commands and joint states: reliable, only the newest (a servo samples the newest).
 COMMAND_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+# /tf_static as tf2 expects it: reliable, transient local (a late subscriber gets it).
+STATIC_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
 
 
 def absolute(name: str, namespace: str = "/") -> str:

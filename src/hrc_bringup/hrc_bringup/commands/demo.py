@@ -19,7 +19,7 @@ DEFAULT_BAG = REPO / "bags" / "synthetic_reach"
 
 def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
     from hrc_bringup.launcher import NodeSpec, load_graph
-    from hrc_bringup.run_report import RUN_TOPICS
+    from hrc_bringup.run_report import RUN_TOPICS, VIEW_TOPICS
 
     cfg_dir = Path(str(resources.files("hrc_bringup") / "config"))
     text = (Path(str(resources.files("hrc_bringup") / "graphs" / "demo.yaml"))).read_text()
@@ -30,7 +30,7 @@ def _graph(bag: Path, controller: str, out: Path, mode: str) -> list:
             n["params"]["controller"] = controller
     specs, _ = load_graph(data, "demo.yaml")
     rec = NodeSpec("bag_record", "hrc_sim.ros.recorder",
-                   {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore",
+                   {"output": str(out), "topics": RUN_TOPICS + VIEW_TOPICS}, on_exit="ignore",
                    group="control")  # fmt: skip
     return [rec, *specs]
 

@@ -11,8 +11,12 @@ nodes:
     group: perception
   - name: perception_node
     module: hrc_perception.ros.perception_node
-    params: {config: CONFIG_DIR/perception_synthetic.yaml}
+    params: {config: CONFIG_DIR/perception_synthetic.yaml, camera_frame: camera_color_optical_frame}
     group: perception
+  - name: tf_publisher
+    module: hrc_perception.ros.tf_publisher
+    params: {config: CONFIG_DIR/perception_synthetic.yaml}
+    group: control
   - name: avoidance_node
     module: hrc_avoidance.ros.avoidance_node
     params:
