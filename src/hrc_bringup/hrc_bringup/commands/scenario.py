@@ -1,4 +1,7 @@
-"""``hrc scenario list`` and ``hrc scenario run NAME``: one offline closed-loop run."""
+"""``hrc scenario list``, ``run NAME`` (one offline closed-loop run), ``generate crossings``.
+
+``generate crossings`` writes random crossing scenario files (:mod:`hrc_sim.crossings`).
+"""
 
 from __future__ import annotations
 
@@ -24,13 +27,15 @@ def _run(args: argparse.Namespace) -> int:
     from hrc_sim.runner import run_scenario
     from hrc_sim.scenarios import load_scenario
 
+    from hrc_kinematics import KinematicsError
+
     try:
         scn = load_scenario(args.file or args.name)
         scn = scn.with_overrides(
             speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time
         )
-        run = run_scenario(scn, args.controller)
-    except (SimError, AvoidanceError) as exc:
+        run = run_scenario(scn, args.controller, shield=args.shield, trace=bool(args.trace))
+    except (SimError, AvoidanceError, KinematicsError) as exc:
         print(f"hrc scenario run: {exc}", file=sys.stderr)
         return 2
     m = run.metrics.to_dict()
@@ -39,16 +44,44 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(m, indent=2) + "\n")
+    if args.trace:
+        from hrc_sim.trace import write_trace
+
+        print(f"wrote {write_trace(run, args.trace)}")
     if args.plot:
         from hrc_sim.plots import plot_run
 
         for p in plot_run(run, args.plot):
             print(f"wrote {p}")
-    return 0 if m["limit_violations"] == 0 else 1
+    if m["limit_violations"]:
+        print(f"hrc scenario run: {m['limit_violations']} joint-limit violations", file=sys.stderr)
+        return 1
+    if not m["reached"]:
+        print(f"hrc scenario run: goal not reached within {scn.max_time_s:g} s (position error "
+              f"{m['position_error_m']:.4f} m)", file=sys.stderr)  # fmt: skip
+        return 1
+    return 0
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from hrc_sim.crossings import iter_crossings, write
+
+    if args.count < 1:
+        print("hrc scenario generate: --count must be ≥ 1", file=sys.stderr)
+        return 2
+    it = iter_crossings(args.seed)
+    for i in range(args.count):
+        raw = next(it)
+        path = write(raw, args.out)
+        sys.stderr.write(f"\r{i + 1}/{args.count} {path.name}")
+        sys.stderr.flush()
+    sys.stderr.write("\n")
+    print(f"wrote {args.count} scenario(s) to {args.out}")
+    return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``scenario list`` and ``scenario run``."""
+    """Add ``scenario list``, ``scenario run`` and ``scenario generate``."""
     p = sub.add_parser("list", help="shipped scenario files")
     p.set_defaults(func=_list)
     p = sub.add_parser(
@@ -64,6 +97,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-time", type=float, default=None, help="time-out (s)")
     p.add_argument("--json", help="write the metrics here")
     p.add_argument("--plot", help="write distance/joint/snapshot PNGs into this directory")
+    p.add_argument("--shield", choices=("off", "tracked", "worst_case"), default="off",
+                   help="safety shield of the avoidance loop (default off)")  # fmt: skip
+    p.add_argument("--trace", metavar="OUT.npz",
+                   help="write every control sample (t, q, q_cmd, spheres, planes) here")  # fmt: skip
 
     def run(args: argparse.Namespace) -> int:
         if not (args.name or args.file):
@@ -71,3 +108,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         return _run(args)
 
     p.set_defaults(func=run)
+
+    p = sub.add_parser("generate", help="write generated scenario files (family: crossings)")
+    p.add_argument("family", choices=["crossings"], help="scenario family")
+    p.add_argument("--seed", type=int, default=0, help="generator seed")
+    p.add_argument("--count", type=int, default=10, help="number of scenarios")
+    p.add_argument("--out", required=True, help="directory for the YAML files")
+    p.set_defaults(func=_generate)
