@@ -18,7 +18,7 @@ Config::
         group: control                        # grouped mode: nodes of a group share a process
         respawn: true                         # restart the process when it dies (exit code != 0
                                               # or a signal; a stalled node exits itself, see
-                                              # hrc_perception.ros.spin), as ros2 launch does
+                                              # hrc_ros.spin), as ros2 launch does
         respawn_delay: 1.0                    # seconds before the restart (default 1)
 
 Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
