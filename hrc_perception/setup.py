@@ -1,13 +1,15 @@
 """ament_python / pip install script for hrc_perception."""
 
-from setuptools import find_packages, setup
+from setuptools import find_namespace_packages, setup
 
 package_name = "hrc_perception"
 
 setup(
     name=package_name,
     version="0.1.0",
-    packages=find_packages(exclude=["test"]),
+    # Namespace packages: the data folders (no __init__.py) are packages too, so package_data
+    # installs them without the "absent from packages" deprecation of setuptools.
+    packages=find_namespace_packages(include=[package_name, package_name + ".*"]),
     package_data={package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf"]},
     include_package_data=True,
     data_files=[

@@ -13,6 +13,14 @@
   <exec_depend>hrc_perception</exec_depend>
   <exec_depend>hrc_sim</exec_depend>
 
+  <exec_depend>hrc_interfaces</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-psutil</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+
   <test_depend>python3-pytest</test_depend>
 
   <export>

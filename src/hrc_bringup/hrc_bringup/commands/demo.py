@@ -11,11 +11,10 @@ from pathlib import Path
 
 import yaml
 
-import hrc_bringup
+from hrc_bringup.share import data_path
 
-# src/hrc_bringup/hrc_bringup/__init__.py → the repository (editable install, as `make setup`).
-REPO = Path(hrc_bringup.__file__).resolve().parents[3]
-DEFAULT_BAG = REPO / "bags" / "synthetic_reach"
+# Installed with hrc_bringup (share/hrc_bringup/bags); the checkout's bags/ for an editable install.
+DEFAULT_BAG = data_path("hrc_bringup", "bags/synthetic_reach", checkout="bags/synthetic_reach")
 
 
 def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "tracked") -> list:
