@@ -10,7 +10,9 @@ setup(
     # Namespace packages: the data folders (no __init__.py) are packages too, so package_data
     # installs them without the "absent from packages" deprecation of setuptools.
     packages=find_namespace_packages(include=[package_name, package_name + ".*"]),
-    package_data={package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf"]},
+    package_data={
+        package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf", "**/*.npz"]
+    },
     include_package_data=True,
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),

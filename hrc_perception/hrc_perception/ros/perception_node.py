@@ -27,6 +27,7 @@ from hrc_perception.config import PerceptionConfig, load_config
 from hrc_perception.errors import PerceptionError
 from hrc_perception.pipeline import Perception
 from hrc_perception.ros.conversions import cloud_from_msg, human_markers
+from hrc_perception.warmup import warm_up
 from hrc_ros import topics
 
 PARAMS = (
@@ -41,6 +42,8 @@ PARAMS = (
     Param("markers", True, "Publish MarkerArray /hrc/markers/human."),
     Param("camera_frame", "", "Drop clouds whose frame_id is not this one (the frame the "
           "config's extrinsic places; empty: not checked).", read_only=True),
+    Param("warm_up", True, "Compile the kernels on a shipped frame before subscribing "
+          "(hrc_perception.warmup).", read_only=True),
     Param("max_frame_age", 0.1, "Skip camera frames already older than this on arrival (s): "
           "their model would be stale; skipping them drains a backlog at once.", positive),
 )  # fmt: skip
@@ -72,6 +75,9 @@ class PerceptionNode(Node):
             )
         self.perception = Perception(cfg, bg, learn_background_frames=n_learn)
         self.frames = self.dropped = self.stale = 0
+        # Before subscribing: a fresh clone's first frame compiled every kernel in the callback
+        # (8.8 s to the first model of make demo); the disk cache makes later starts fast.
+        warm = warm_up(cfg) if self.p["warm_up"] else 0.0
         # Raw: the stamp is read from the CDR bytes, and a stale 5 MB frame is never decoded.
         self.create_subscription(
             PointCloud2, topics.CLOUD, self._on_raw, topics.CLOUD_QOS, raw=True
@@ -83,8 +89,10 @@ class PerceptionNode(Node):
             else f"background learned from the first {n_learn} frames" if n_learn
             else "no background model (static scene = workspace box + support planes)"
         )  # fmt: skip
+        self.ready = True  # kernels compiled, subscribed
         self.get_logger().info(
-            f"perception with config {cfg.source!r}, base {cfg.base_frame}, {static}"
+            f"ready: perception with config {cfg.source!r}, base {cfg.base_frame}, {static} "
+            f"(warm-up {warm:.2f} s)"
         )
 
     def _on_raw(self, data: bytes) -> None:
