@@ -56,5 +56,24 @@ def test_a_wheel_of_hrc_bringup_installs_launch_config_and_the_demo_bag_into_sha
     share = "hrc_bringup-0.1.0.data/data/share/hrc_bringup/"
     for f in ["launch/demo.launch.py", "launch/real_elfin.launch.py", "config/demo.params.yaml",
               "config/real_elfin.params.yaml", "config/perception_synthetic.yaml",
-              "bags/synthetic_reach/synthetic_reach.mcap", "bags/synthetic_reach/metadata.yaml"]:  # fmt: skip
+              "bags/synthetic_reach/synthetic_reach.mcap", "bags/synthetic_reach/metadata.yaml",
+              "rviz/hrc.rviz", "foxglove/hrc_layout.json"]:  # fmt: skip
         assert share + f in names, f
+
+
+def test_the_rviz_config_and_foxglove_layout_show_the_graphs_topics():
+    import json
+
+    from hrc_ros import topics
+
+    rviz = yaml.safe_load((PKG_DIR / "rviz" / "hrc.rviz").read_text())
+    vm = rviz["Visualization Manager"]
+    assert vm["Global Options"]["Fixed Frame"] == "elfin_base_link"
+    shown = {d["Topic"]["Value"] for d in vm["Displays"] if "Topic" in d}
+    want = {topics.absolute(t) for t in (topics.MARKERS_ARM, topics.MARKERS_HUMAN, topics.CLOUD)}
+    assert shown == want
+    assert "rviz_default_plugins/TF" in {d["Class"] for d in vm["Displays"]}
+    fox = json.loads((PKG_DIR / "foxglove" / "hrc_layout.json").read_text())
+    assert set(fox["configById"]["3D!hrc"]["topics"]) == want
+    paths = [p["value"] for c in fox["configById"].values() for p in c.get("paths", [])]
+    assert "/hrc/status.min_distance" in paths

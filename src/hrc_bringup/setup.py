@@ -35,6 +35,9 @@ setup(
                 ]
             ),
         ),
+        # Looking at a run: RViz config and Foxglove layout.
+        (f"share/{package_name}/rviz", ["rviz/hrc.rviz"]),
+        (f"share/{package_name}/foxglove", ["foxglove/hrc_layout.json"]),
         # The demo bag (hrc demo's default), from the repository's bags/ (built in-tree).
         *[
             (f"share/{package_name}/bags/{b}", sorted(str(f) for f in (BAGS / b).iterdir()))
