@@ -1,6 +1,7 @@
 """ros2 launch files and parameter files: generated from the graphs hrc launch runs, installed."""
 
 import ast
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -46,9 +47,11 @@ def test_the_real_elfin_launch_starts_the_camera_driver_and_the_adapter_for_elfi
 
 @pytest.mark.slow
 def test_a_wheel_of_hrc_bringup_installs_launch_config_and_the_demo_bag_into_share(tmp_path):
+    shutil.rmtree(PKG_DIR / "build", ignore_errors=True)  # in-tree build: no stale files
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
                         "--no-build-isolation", "-w", str(tmp_path), str(PKG_DIR)],
                        capture_output=True, text=True)  # fmt: skip
+    shutil.rmtree(PKG_DIR / "build", ignore_errors=True)
     assert r.returncode == 0, r.stderr
     assert "absent from the `packages`" not in r.stderr  # no deprecated data path
     (whl,) = tmp_path.glob("hrc_bringup-*.whl")
