@@ -23,7 +23,9 @@ for m in hrc_interfaces tf2_msgs; do
 done
 wheels=$build/wheels
 for p in hrc_kinematics src/hrc_ros hrc_avoidance hrc_perception hrc_sim src/hrc_bringup; do
+  rm -rf "$repo/$p/build"  # in-tree build: no stale files from an earlier build
   "$venv/bin/pip" wheel -q --no-deps --no-build-isolation -w "$wheels" "$repo/$p"
+  rm -rf "$repo/$p/build"
 done
 "$venv/bin/pip" install -q --no-deps "$wheels"/*.whl
 out=$(mktemp -d /tmp/hrc-wheel-run-XXXXXX)
