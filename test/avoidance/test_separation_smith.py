@@ -18,6 +18,9 @@ from hrc_kinematics import HumanModel, LinePoseReference, load_robot
 
 ELFIN = load_robot("elfin5")
 T_S = 1.0 / 30.0
+# VM NMPC with a budget no load can overrun: identical runs take identical solver paths (a loaded
+# machine turned one solve of one run into a budget fallback, and the runs differed by 1e-3 rad).
+_NMPC_EXACT = {"codegen": False, "time_budget_s": 60.0}
 
 
 def _task() -> tuple[np.ndarray, LinePoseReference]:
@@ -106,7 +109,7 @@ def test_the_smith_correction_is_zero_for_an_exact_arm_and_commands_are_identica
     c0 = ref.sample(1.0).pose[:3, 3] + [0.0, 0.0, 0.02] - v
     runs = []
     for feedback in (False, True):
-        prm = {"measured_feedback": feedback, **({"codegen": False} if name == "nmpc" else {})}
+        prm = {"measured_feedback": feedback, **(_NMPC_EXACT if name == "nmpc" else {})}
         ctrl = make_controller(name, ELFIN, prm, period=T_S, delay_samples=2)
         arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=2)
         ctrl.reset(arm.state)
@@ -127,7 +130,7 @@ def test_the_smith_correction_is_zero_for_an_exact_arm_and_commands_are_identica
 @pytest.mark.parametrize("name", ["clikfr", "nmpc"])
 def test_the_smith_correction_sees_a_servo_lag(name: str) -> None:
     q0, ref = _task()
-    prm = {"measured_feedback": True, **({"codegen": False} if name == "nmpc" else {})}
+    prm = {"measured_feedback": True, **(_NMPC_EXACT if name == "nmpc" else {})}
     ctrl = make_controller(name, ELFIN, prm, period=T_S, delay_samples=2)
     arm = DelayedArm(
         q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=2, mismatch=ServoMismatch(lag_s=0.05)
