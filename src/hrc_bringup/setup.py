@@ -8,7 +8,9 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf"]},
+    package_data={
+        package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf", "**/*.npz"]
+    },
     include_package_data=True,
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),

@@ -39,6 +39,7 @@ pytestmark = pytest.mark.ros
 
 BAG = Path(__file__).resolve().parents[2] / "bags" / "synthetic_reach"
 CONFIG = Path(str(resources.files("hrc_bringup") / "config" / "perception_synthetic.yaml"))
+BACKGROUND = CONFIG.parent / "background_synthetic.npz"  # the empty cell: table objects static
 # The demo task: the tool crosses the table (y -0.4 → +0.4 m) where the person reaches in.
 GOAL = [0.35, 0.4, 0.3, math.pi, 0.0, math.pi / 2]
 Q0 = [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]
@@ -84,7 +85,10 @@ class Graph:
         self.replay = BagReplay(context=context, parameter_overrides=_params(
             bag=str(BAG), loop=True, start_delay=0.2))  # fmt: skip
         self.perception = PerceptionNode(
-            context=context, parameter_overrides=_params(config=str(CONFIG), markers=False)
+            context=context,
+            parameter_overrides=_params(
+                config=str(CONFIG), markers=False, background=str(BACKGROUND)
+            ),
         )
         self.avoidance = AvoidanceNode(context=context, parameter_overrides=_params(
             poses=GOAL, duration=4.0, **avoidance))  # fmt: skip

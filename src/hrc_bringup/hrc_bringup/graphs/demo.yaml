@@ -11,7 +11,10 @@ nodes:
     group: perception
   - name: perception_node
     module: hrc_perception.ros.perception_node
-    params: {config: CONFIG_DIR/perception_synthetic.yaml}
+    # background: the empty synthetic cell (src/hrc_bringup/scripts/make_synthetic_background.py),
+    # so the table objects are the static scene, not obstacles.
+    params: {config: CONFIG_DIR/perception_synthetic.yaml,
+             background: CONFIG_DIR/background_synthetic.npz}
     group: perception
   - name: avoidance_node
     module: hrc_avoidance.ros.avoidance_node
