@@ -23,6 +23,7 @@ joint limits can get out of the way, even knowing the future (the safety shield'
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import multiprocessing as mp
 import sys
@@ -134,13 +135,41 @@ def _sphere_distance(robot: Any, q: Any, scn: Any, t: float, i: int) -> float:
     return float(np.min(r.distance))
 
 
+def parse_label(label: str) -> tuple[str, dict[str, Any]]:
+    """``"clikfr"``, ``"clikfr:recovery=false,sphere_gain=2"``, ``"nmpc:recovery.stall_s=0.3"``.
+
+    Returns (controller name, parameter overrides; a dotted key sets one field of a mapping).
+    """
+    import yaml
+
+    name, _, rest = label.partition(":")
+    over: dict[str, Any] = {}
+    for item in filter(None, rest.split(",")):
+        key, eq, val = item.partition("=")
+        if not eq:
+            raise ValueError(f"{label!r}: give key=value after the ':'")
+        head, dot, sub = key.strip().partition(".")
+        if dot:  # recovery.max_speed_m_s=0.5 → {"recovery": {"max_speed_m_s": 0.5}}
+            over.setdefault(head, {})[sub] = yaml.safe_load(val)
+        else:
+            over[head] = yaml.safe_load(val)
+    return name, over
+
+
 def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
     """One (file, controller) run: the numbers the tables need."""
     from hrc_sim.runner import between_samples_min_distance, run_scenario
     from hrc_sim.scenarios import load_scenario
 
-    path, controller, options = job
+    path, label, options = job
     scn = load_scenario(path)
+    spec, _, shield = label.partition("@")  # "nmpc@tracked": with the safety shield
+    if shield:
+        options = {**options, "shield": shield}
+    controller, overrides = parse_label(spec)  # "nmpc:key=value": parameter overrides
+    if overrides:
+        merged = {**scn.controllers.get(controller, {}), **overrides}
+        scn = dataclasses.replace(scn, controllers={**scn.controllers, controller: merged})
     run = run_scenario(scn, controller, robot=_robot(), **options)
     m = run.metrics
     extra = scn.extra
@@ -150,7 +179,7 @@ def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
     margin = np.minimum(run.q - lim.lower, lim.upper - run.q)
     return {
         "file": Path(path).name,
-        "controller": controller,
+        "controller": label,
         "min_separation_m": float(between_samples_min_distance(run)),
         "min_separation_samples_m": float(m.min_distance_m),
         "min_time_s": float(run.t[i_min]),
@@ -159,6 +188,10 @@ def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
         "position_error_m": float(m.position_error_m),
         "limit_violations": int(m.limit_violations),
         "fallbacks": int(m.fallbacks),
+        "contact_while_moving": int(m.contact_while_moving),
+        "contact_speed_m_s": float(m.contact_speed_m_s),
+        "shield_interventions": int(m.shield_interventions),
+        "time_stopped_s": float(m.time_stopped_s),
         "final_min_joint_margin_rad": float(margin[-1].min()),
         "final_joint_at_limit": int(np.argmin(margin[-1])) + 1,
         "step_times_s": [float(x) for x in run.step_time_s],
@@ -222,6 +255,10 @@ def summarize(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "median_normalized_time": float(np.median(nt)) if nt else None,
         "limit_violations": int(sum(r["limit_violations"] for r in rows)),
         "fallbacks": int(sum(r["fallbacks"] for r in rows)),
+        "contact_while_moving_runs": int(sum(r.get("contact_while_moving", 0) > 0 for r in rows)),
+        "max_contact_speed_m_s": float(max(r.get("contact_speed_m_s", 0.0) for r in rows)),
+        "shield_interventions": int(sum(r.get("shield_interventions", 0) for r in rows)),
+        "median_time_stopped_s": float(np.median([r.get("time_stopped_s", 0.0) for r in rows])),
         "step_p50_s": float(np.median(steps)),
         "step_p99_s": float(np.percentile(steps, 99)),
     }
@@ -251,13 +288,14 @@ def _fmt(s: dict[str, Any]) -> str:
         f"{s['n']:4d} {100 * s['collision_free']:5.1f}% {100 * s['clear_20mm']:5.1f}% "
         f"{s['min_mm']:7.1f} {s['p5_mm']:7.1f} {s['median_mm']:6.1f} "
         f"{100 * s['goal_reached']:5.1f}% {f'{nt:.2f}' if nt else ' n/a':>5s} "
-        f"{s['limit_violations']:3d} {1e6 * s['step_p50_s']:7.0f} {1e6 * s['step_p99_s']:7.0f}"
+        f"{s['limit_violations']:3d} {1e6 * s['step_p50_s']:7.0f} {1e6 * s['step_p99_s']:7.0f} "
+        f"{s['contact_while_moving_runs']:4d} {s['median_time_stopped_s']:6.2f}"
     )
 
 
 HEADER = (
     f"{'':26s}{'n':>4s} {'free':>6s} {'≥20mm':>6s} {'min':>7s} {'p5':>7s} {'median':>6s} "
-    f"{'goal':>6s} {'t/T':>5s} {'lim':>3s} {'p50 µs':>7s} {'p99 µs':>7s}"
+    f"{'goal':>6s} {'t/T':>5s} {'lim':>3s} {'p50 µs':>7s} {'p99 µs':>7s} {'cwm':>4s} {'stop s':>6s}"
 )
 
 
@@ -266,13 +304,22 @@ def _bench(args: argparse.Namespace) -> int:
 
     from hrc_bringup.bench import write_report
 
-    unknown = sorted(set(args.controllers) - set(available_controllers()))
+    try:
+        names = {parse_label(c)[0] for c in args.controllers}
+    except ValueError as exc:
+        print(f"hrc bench crossings: {exc}", file=sys.stderr)
+        return 2
+    unknown = sorted(names - set(available_controllers()))
     if unknown:
         print(f"hrc bench crossings: unknown controller(s) {unknown}", file=sys.stderr)
         return 2
     if args.count < 1:
         print("hrc bench crossings: --count must be ≥ 1", file=sys.stderr)
         return 2
+    # one label per (controller, shield mode): "nmpc" (shield off), "nmpc@tracked", …
+    args.controllers = [
+        c if m == "off" else f"{c}@{m}" for m in args.shield for c in args.controllers
+    ]
     t0 = time.perf_counter()
 
     def progress(i: int, n: int, label: str) -> None:
@@ -389,7 +436,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("crossings", help="controllers on random crossing scenarios (per seed)")
     p.add_argument("--seed", type=int, nargs="+", default=[0], help="generator seed(s)")
     p.add_argument("--count", type=int, default=100, help="scenarios per seed")
-    p.add_argument("--controllers", nargs="+", default=list(CONTROLLERS))
+    p.add_argument(
+        "--controllers",
+        nargs="+",
+        default=list(CONTROLLERS),
+        help="names, or NAME:key=value,... for a parameter variant (e.g. clikfr:recovery=false)",
+    )
     p.add_argument("--json", help="write the report here")
     p.add_argument("--dir", help="scenario cache (default out/crossings)")
     p.add_argument("--workers", type=int, default=MAX_WORKERS, help="processes (≤ 2)")
@@ -397,4 +449,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--feasibility", action="store_true", help="also classify by the escape-feasibility bound"
     )
+    p.add_argument("--shield", nargs="+", choices=("off", "tracked", "worst_case"), default=["off"],
+                   help="safety shield mode(s); each controller runs in each (cwm: runs with a "
+                   "contact while the arm moves; stop s: median time stopped)")  # fmt: skip
     p.set_defaults(func=_bench)
