@@ -114,7 +114,10 @@ class Graph:
 
 @pytest.fixture
 def graph(ros_context):
-    g = Graph(ros_context)
+    # These tests are about the ROS path (rates, dropout, malformed input, the servo stream), so
+    # the arm must move past the replayed person freely: shield off. The shield's graph tests
+    # are in test_ros_hostile.py; its offline sweeps in hrc bench crossings / thesis.
+    g = Graph(ros_context, shield="off")
     yield g
     g.close()
 
@@ -149,7 +152,7 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
 
     out = tmp_path / "run"
     lines: list[str] = []
-    code = run_graph(_graph(BAG, "clikfr", out, "grouped"), domain_id=domain_id,
+    code = run_graph(_graph(BAG, "clikfr", out, "grouped", shield="off"), domain_id=domain_id,
                      timeout_s=60.0, log=lines.append)  # fmt: skip
     assert code == 0, lines
     rows = load_run(out)
@@ -322,7 +325,7 @@ def test_a_failing_controller_is_logged_braked_within_limits_counted_and_survive
 ):
     register_controller("flaky", lambda robot, params, period, delay: FlakyController(
         make_controller("clikfr", robot, params, period=period, delay_samples=delay)))  # fmt: skip
-    g = Graph(ros_context, controller="flaky")
+    g = Graph(ros_context, controller="flaky", shield="off")
     try:
         p = g.probe
         assert g.spin_until(lambda: g.avoidance.ctrl.steps > 50, 30.0), "controller not run"
