@@ -265,7 +265,7 @@ def test_malformed_clouds_and_joint_states_are_dropped_and_the_nodes_keep_publis
     # Depth-1 queues: a good message arriving before the callback may replace a bad one, so
     # not every bad message is seen (6 clouds, 8 joint states, 8 commands were sent).
     assert g.perception.dropped >= 2
-    assert g.avoidance.dropped["/joint_states"] >= 2
+    assert g.avoidance.loop.inputs.drops["joint_invalid"] >= 2
     assert g.sim.dropped >= 2
     err = capfd.readouterr().err  # logged (rcutils, stderr), throttled to one per second
     assert "dropped frame: sensor_msgs/PointCloud2" in err
