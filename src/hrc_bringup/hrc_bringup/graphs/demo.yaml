@@ -13,10 +13,9 @@ nodes:
     module: hrc_perception.ros.perception_node
     params: {config: CONFIG_DIR/perception_synthetic.yaml, camera_frame: camera_color_optical_frame}
     group: perception
-  - name: tf_publisher
+  - name: tf_publisher  # its own process: FK + /tf at the joint-state rate stay off the control loop
     module: hrc_perception.ros.tf_publisher
     params: {config: CONFIG_DIR/perception_synthetic.yaml}
-    group: control
   - name: avoidance_node
     module: hrc_avoidance.ros.avoidance_node
     params:
