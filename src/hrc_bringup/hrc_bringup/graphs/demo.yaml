@@ -16,10 +16,9 @@ nodes:
     params: {config: CONFIG_DIR/perception_synthetic.yaml, camera_frame: camera_color_optical_frame,
              background: CONFIG_DIR/background_synthetic.npz}
     group: perception
-  - name: tf_publisher
+  - name: tf_publisher  # its own process: FK + /tf at the joint-state rate stay off the control loop
     module: hrc_perception.ros.tf_publisher
     params: {config: CONFIG_DIR/perception_synthetic.yaml}
-    group: control
   - name: avoidance_node
     module: hrc_avoidance.ros.avoidance_node
     params:
