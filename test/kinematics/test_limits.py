@@ -94,9 +94,11 @@ def test_an_out_of_limit_state_is_brought_back_inside_at_bounded_speed():
     v0=st.lists(st.floats(-0.5, 0.5), min_size=3, max_size=3),
 )
 def test_the_braking_trajectory_stays_within_every_limit_and_ends_at_rest(q0, v0):
-    q, v = np.array(q0), np.array(v0)
-    # a state the clamp could have produced: respects the braking bound toward each limit
-    q, v = clamp_command(q + v * T, q, v, LIM, T)
+    # a state the loop can reach: from rest, a few clamped commands toward a target (a state
+    # that breaks the braking bound, e.g. v_max just short of a limit, cannot stop in time)
+    q, v = np.array(q0), np.zeros(3)
+    for _ in range(12):
+        q, v = clamp_command(q + np.array(v0) * 4 * T, q, v, LIM, T)
     path = braking_trajectory(q, v, LIM, T)
     vel = np.diff(np.vstack([q, path]), axis=0) / T
     acc = np.diff(np.vstack([v, vel]), axis=0) / T
