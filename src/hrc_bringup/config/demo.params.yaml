@@ -2,7 +2,8 @@
 bag_replay:
   ros__parameters: {bag: $(var bag), loop: true, restamp: true, start_delay: 1.5}
 perception_node:
-  ros__parameters: {config: $(find-pkg-share hrc_bringup)/config/perception_synthetic.yaml, camera_frame: camera_color_optical_frame}
+  ros__parameters: {config: $(find-pkg-share hrc_bringup)/config/perception_synthetic.yaml, camera_frame: camera_color_optical_frame,
+    background: $(find-pkg-share hrc_bringup)/config/background_synthetic.npz}
 tf_publisher:
   ros__parameters: {config: $(find-pkg-share hrc_bringup)/config/perception_synthetic.yaml}
 avoidance_node:
