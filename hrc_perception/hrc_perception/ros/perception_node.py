@@ -7,7 +7,9 @@ The robot's own points are not removed here (the synthetic camera does not rende
 
 from __future__ import annotations
 
+import os
 import sys
+import threading
 import time
 from typing import Any
 
@@ -30,6 +32,7 @@ from hrc_perception.ros.conversions import (
 from hrc_perception.ros.errors import MessageError, ParameterError
 from hrc_perception.ros.params import Param, declare_params, positive
 from hrc_perception.ros.spin import run_node
+from hrc_perception.ros.watchdog import EXIT_STALLED, Verdict, WatchState, check
 
 PARAMS = (
     Param("config", "", "Perception preset name or YAML path (empty: built-in defaults).",
@@ -37,6 +40,13 @@ PARAMS = (
     Param("markers", True, "Publish MarkerArray /hrc/markers/human."),
     Param("max_frame_age", 0.1, "Skip camera frames already older than this on arrival (s): "
           "their model would be stale; skipping them drains a backlog at once.", positive),
+    Param("watchdog_timeout", 1.0, "Frames arriving but no model for this long (s): logged as "
+          "an error, the camera subscription is re-created.", positive, read_only=True),
+    Param("stall_timeout", 2.0, "A matched camera that was sending silent for this long (s): "
+          "logged as an error (a stalled executor; see ros/watchdog.py).", positive,
+          read_only=True),
+    Param("stall_exit", False, "On a stall, end the process with exit code 75 so that "
+          "hrc launch's respawn restarts it (graphs/demo.yaml sets it).", read_only=True),
 )  # fmt: skip
 
 
@@ -55,14 +65,68 @@ class PerceptionNode(Node):
         qos = QoSProfile(depth=1, reliability=qos_profile_sensor_data.reliability,
                          durability=qos_profile_sensor_data.durability)  # fmt: skip
         # Raw: the stamp is read from the CDR bytes, and a stale 5 MB frame is never decoded.
-        self.create_subscription(
-            PointCloud2, "/camera/camera/depth/color/points", self._on_raw, qos, raw=True
-        )
+        self._qos = qos
+        self.sub = self._subscribe()
+        clock = time.monotonic
+        self.watch = WatchState(clock(), -float("inf"), -float("inf"), 0, 0)
+        self.watchdog_errors = {v.value: 0 for v in Verdict if v is not Verdict.OK}
+        self.create_timer(0.25, self._check_models)
+        self._watch_stop = threading.Event()
+        threading.Thread(target=self._watch_stall, name="perception_watchdog", daemon=True).start()
         self.pub_model = self.create_publisher(HumanModelMsg, "/hrc/human_model", 2)
         self.pub_markers = self.create_publisher(MarkerArray, "/hrc/markers/human", 1)
         self.get_logger().info(f"perception with config {cfg.source!r}, base {cfg.base_frame}")
 
+    def _subscribe(self) -> Any:
+        return self.create_subscription(
+            PointCloud2, "/camera/camera/depth/color/points", self._on_raw, self._qos, raw=True
+        )
+
+    def _check_models(self) -> None:
+        """Executor timer: frames but no models for ``watchdog_timeout``: error, re-subscribe."""
+        verdict, lasted = check(self.watch._replace(publishers=0), time.monotonic(),
+                                self.p["watchdog_timeout"], float("inf"))  # fmt: skip
+        if verdict is Verdict.NO_MODELS:
+            self.watchdog_errors[verdict.value] += 1
+            self.get_logger().error(
+                f"watchdog: frames arriving but no model for {lasted:.1f} s ({self.stale} stale, "
+                f"{self.dropped} dropped so far): re-creating the camera subscription")  # fmt: skip
+            self.destroy_subscription(self.sub)
+            self.sub = self._subscribe()
+            self.watch = self.watch._replace(started=time.monotonic(), last_model=-float("inf"))
+
+    def _watch_stall(self) -> None:
+        """Plain thread: a camera that was sending and is matched, but no frame callback."""
+        while not self._watch_stop.wait(0.25):
+            try:
+                pubs = self.sub.get_publisher_count()
+            except Exception:
+                return
+            verdict, lasted = check(self.watch._replace(publishers=pubs), time.monotonic(),
+                                    self.p["watchdog_timeout"], self.p["stall_timeout"])  # fmt: skip
+            if verdict is not Verdict.STALLED:
+                continue
+            self.watchdog_errors[verdict.value] += 1
+            msg = (f"watchdog: no camera frame handled for {lasted:.1f} s though {pubs} "
+                   f"publisher(s) are matched: the executor is stalled")  # fmt: skip
+            if self.p["stall_exit"]:
+                print(f"perception_node: {msg}; exiting with code {EXIT_STALLED} for a restart",
+                      file=sys.stderr, flush=True)  # fmt: skip
+                os._exit(EXIT_STALLED)
+            self.get_logger().error(msg, throttle_duration_sec=5.0)
+
+    def close(self) -> None:
+        """Stop the watchdog thread."""
+        self._watch_stop.set()
+
     def _on_raw(self, data: bytes) -> None:
+        self.watch = self.watch._replace(busy_since=time.monotonic(), frames=self.watch.frames + 1)
+        try:
+            self._on_frame(data)
+        finally:
+            self.watch = self.watch._replace(last_frame=time.monotonic(), busy_since=None)
+
+    def _on_frame(self, data: bytes) -> None:
         t0 = time.perf_counter()
         now = self.get_clock().now().nanoseconds * 1e-9
         try:
@@ -92,6 +156,7 @@ class PerceptionNode(Node):
         out.timing_names.extend(["transport", "node_total"])
         out.timing_values.extend([transport, time.perf_counter() - t0])
         self.pub_model.publish(out)
+        self.watch = self.watch._replace(last_model=time.monotonic())
         self.frames += 1
         if self.get_parameter("markers").value:
             self.pub_markers.publish(human_markers(model, msg.header.stamp))

@@ -3,16 +3,22 @@
 # while the person in the bag reaches to (0.40, 0, 0.22) m: into the path.
 # Groups (hrc launch's default grouped mode): the camera clouds stay inside the perception
 # process; the control loop runs apart, so a slow perception frame cannot delay a command.
+# Respawn: the perception process is restarted if it dies or stalls (perception_node's watchdog
+# ends it with code 75 when its camera subscription is no longer served); meanwhile the
+# avoidance node brakes on the missing models. The control process is not respawned: a new sim
+# would start from q0, not where the arm is.
 nodes:
   - name: bag_replay
     module: hrc_sim.ros.bag_replay
     params: {bag: BAG, loop: true, restamp: true, start_delay: 1.5}
     on_exit: shutdown
     group: perception
+    respawn: true
   - name: perception_node
     module: hrc_perception.ros.perception_node
-    params: {config: CONFIG_DIR/perception_synthetic.yaml}
+    params: {config: CONFIG_DIR/perception_synthetic.yaml, stall_exit: true}
     group: perception
+    respawn: true
   - name: avoidance_node
     module: hrc_avoidance.ros.avoidance_node
     params:

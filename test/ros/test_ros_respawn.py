@@ -1,0 +1,140 @@
+"""hrc launch respawns a dead or stalled process; the arm stays stopped meanwhile.
+
+The stalled process is the perception group with a helper node that blocks the executor (as the
+issue-13 stall did: the camera subscription is never served again); perception_node's watchdog
+thread sees a matched camera but no frame handled, and ends the process with code 75.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hrc_bringup.launcher import GraphConfigError, NodeSpec, load_graph, run_graph
+from hrc_bringup.run_report import RUN_TOPICS, load_run
+from hrc_sim.ros.bags import read_bag
+
+pytestmark = pytest.mark.ros
+
+REPO = Path(__file__).resolve().parents[2]
+BAG = REPO / "bags" / "synthetic_reach"
+HELPERS = Path(__file__).resolve().parent / "helpers"
+CONFIG = Path(str(resources.files("hrc_bringup") / "config" / "perception_synthetic.yaml"))
+TOPIC = "/camera/camera/depth/color/points"
+
+
+def test_respawn_fields_are_parsed_and_checked():
+    specs, _ = load_graph({"nodes": [{"module": "a.b", "respawn": True, "respawn_delay": 0.5}]})
+    assert specs[0].respawn and specs[0].respawn_delay == 0.5
+    assert not load_graph({"nodes": [{"module": "a.b"}]})[0][0].respawn
+    for bad in ({"respawn": "yes"}, {"respawn_delay": -1}, {"respawn_delay": float("nan")}):
+        with pytest.raises(GraphConfigError, match="respawn"):
+            load_graph({"nodes": [{"module": "a.b", **bad}]})
+    demo, _ = load_graph(Path(str(resources.files("hrc_bringup") / "graphs" / "demo.yaml")))
+    assert {s.name for s in demo if s.respawn} == {"bag_replay", "perception_node"}
+
+
+def _corrupt_bag(tmp_path: Path) -> Path:
+    out = tmp_path / "corrupt"
+    shutil.copytree(BAG, out)
+    f = next(out.glob("*.mcap"))
+    with open(f, "r+b") as fh:
+        fh.seek(f.stat().st_size // 2)
+        fh.write(os.urandom(4096))
+    return out
+
+
+def test_a_dead_node_with_respawn_is_restarted_and_the_graph_goes_on(tmp_path, domain_id):
+    bag = _corrupt_bag(tmp_path)  # the replay dies (exit 1) after ~44 frames, each time
+    specs = [
+        NodeSpec("bag_record", "hrc_sim.ros.recorder",
+                 {"output": str(tmp_path / "out"), "topics": [TOPIC]}, on_exit="ignore",
+                 group="rec"),
+        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": str(bag), "start_delay": 1.0},
+                 group="cam", respawn=True, respawn_delay=0.2),
+    ]  # fmt: skip
+    lines: list[str] = []
+    restarts: dict[str, int] = {}
+    code = run_graph(specs, domain_id=domain_id, timeout_s=24, log=lines.append,
+                     restarts=restarts)  # fmt: skip
+    assert code == 0, lines  # ended by the timeout, not by the deaths
+    assert restarts.get("cam", 0) >= 1, lines
+    assert any("cam died with exit code 1: restarting" in line for line in lines)
+    assert any("restarted cam" in line for line in lines)
+    # Every incarnation published its ~44 good frames: more than one pass reached the recorder.
+    assert len(list(read_bag(tmp_path / "out"))) > 50
+
+
+def test_a_stalled_perception_is_restarted_while_the_arm_stays_stopped(tmp_path, domain_id):
+    marker = tmp_path / "stalled_once"
+    q0 = [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]
+    specs = [
+        NodeSpec("bag_record", "hrc_sim.ros.recorder",
+                 {"output": str(tmp_path / "out"), "topics": RUN_TOPICS}, on_exit="ignore",
+                 group="control"),
+        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay",
+                 {"bag": str(BAG), "loop": True, "start_delay": 1.0}, group="perception",
+                 respawn=True, respawn_delay=0.5),
+        NodeSpec("perception_node", "hrc_perception.ros.perception_node",
+                 {"config": str(CONFIG), "stall_exit": True, "markers": False},
+                 group="perception", respawn=True, respawn_delay=0.5),
+        NodeSpec("stall_node", "stall_node", {"after_s": 5.0, "marker": str(marker)},
+                 group="perception", respawn=True, respawn_delay=0.5),
+        NodeSpec("avoidance_node", "hrc_avoidance.ros.avoidance_node",
+                 {"poses": [0.35, 0.4, 0.3, np.pi, 0.0, np.pi / 2,
+                            0.35, -0.4, 0.3, np.pi, 0.0, np.pi / 2],
+                  "cycle": True, "duration": 3.0}, group="control"),
+        NodeSpec("sim_node", "hrc_sim.ros.sim_node", {"q0": q0}, group="control"),
+    ]  # fmt: skip
+    lines: list[str] = []
+    restarts: dict[str, int] = {}
+    pythonpath = os.pathsep.join(p for p in (str(HELPERS), os.environ.get("PYTHONPATH")) if p)
+    code = run_graph(specs, domain_id=domain_id, timeout_s=40, log=lines.append,
+                     restarts=restarts, env_extra={"PYTHONPATH": pythonpath})  # fmt: skip
+    assert code == 0, lines
+    assert marker.exists(), lines  # the helper did block the perception process executor
+    assert restarts == {"perception": 1}, lines
+    assert any("perception died with exit code 75: restarting" in line for line in lines)
+    rows = load_run(tmp_path / "out")
+    models = np.array([t for t, _ in rows["/hrc/human_model"]])
+    status = [(t, s.mode) for t, s in rows["/hrc/status"]]
+    # The model gap is the stall plus the restart; models come back after it.
+    gaps = np.diff(models)
+    i = int(np.argmax(gaps))
+    assert gaps[i] > 2.0, (lines, models[0], models[-1], marker.read_text())
+    t_lost, t_back = models[i], models[i + 1]
+    assert (models > t_back).sum() > 30  # the restarted perception runs at ~30 Hz again
+    # From max_model_age + 200 ms after the last model until the next, the arm is stopped.
+    held = [m for t, m in status if t_lost + 0.3 < t < t_back]
+    assert held and set(held) <= {"stopping", "stopped"}, set(held)
+    assert held[-1] == "stopped"
+    cmds = [(t, np.asarray(c.velocity)) for t, c in rows["/hrc/joint_command"]]
+    still = [v for t, v in cmds if t_lost + 1.0 < t < t_back]
+    assert still and max(np.abs(v).max() for v in still) < 1e-9
+
+
+def test_the_watchdog_verdicts():
+    from hrc_perception.ros.watchdog import BUSY_LIMIT_S, Verdict, WatchState, check
+
+    inf = float("inf")
+    fresh = WatchState(started=0.0, last_frame=9.9, last_model=9.8, frames=300, publishers=1)
+    assert check(fresh, 10.0, 1.0, 2.0)[0] is Verdict.OK
+    # frames keep coming, every one stale or dropped: no model for 1.5 s
+    v, lasted = check(fresh._replace(last_model=8.5), 10.0, 1.0, 2.0)
+    assert v is Verdict.NO_MODELS and lasted == pytest.approx(1.5)
+    # a matched camera that was sending, no callback for 2.5 s: the executor is stalled
+    v, lasted = check(fresh._replace(last_frame=7.5, last_model=7.5), 10.0, 1.0, 2.0)
+    assert v is Verdict.STALLED and lasted == pytest.approx(2.5)
+    # the same silence without a publisher: a camera that went away, not a stall
+    assert check(fresh._replace(last_frame=7.5, publishers=0), 10.0, 1.0, 2.0)[0] is Verdict.OK
+    # never a frame yet (start-up): nothing to say
+    start = WatchState(0.0, -inf, -inf, 0, 1)
+    assert check(start, 10.0, 1.0, 2.0)[0] is Verdict.OK
+    # inside a long first callback (numba compiling): OK until BUSY_LIMIT_S
+    busy = fresh._replace(last_frame=1.0, busy_since=1.0)
+    assert check(busy, 1.0 + BUSY_LIMIT_S - 1, 1.0, 2.0)[0] is Verdict.OK
+    assert check(busy, 1.0 + BUSY_LIMIT_S + 1, 1.0, 2.0)[0] is Verdict.STALLED
