@@ -140,6 +140,8 @@ def pointcloud2_to_arrays(
         raise PointCloudMessageError(f"no finite point among {h * w}")
     if h == 1:
         xyz, rgb = xyz[0][finite[0]], (None if rgb is None else rgb[0][finite[0]])
+    elif not finite.all():  # a pixel with a finite z but x or y inf/NaN is invalid as a whole
+        xyz = np.where(finite[..., None], xyz, np.float32(np.nan))
     return xyz, rgb
 
 

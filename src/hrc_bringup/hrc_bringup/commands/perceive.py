@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``perceive`` subcommand."""
@@ -91,8 +93,8 @@ def run(args: argparse.Namespace) -> int:
             cloud = read_rgbd_pngs(first, rgb, intr)
         if args.no_colour:
             cloud = cloud.without_colour()
-        if not cloud.valid_mask().any():  # as perception_node rejects such a frame
-            raise EmptyCloud(f"{first}: no finite point with depth > 0")
+        if not np.isfinite(cloud.xyz).all(axis=-1).any():  # as perception_node's door rejects it
+            raise EmptyCloud(f"{first}: no finite point")
         perception = Perception(cfg)
         model = perception.process(cloud)
     except PerceptionError as exc:
