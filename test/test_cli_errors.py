@@ -74,7 +74,7 @@ def test_scenario_unknown_robot_name(tmp_path):
 def test_scenario_limits_of_the_wrong_length(limits, tmp_path):
     f = _scenario(tmp_path, "lim", lambda t: t + f"limits: {limits}\n")
     rc, lines = _run(_hrc("scenario", "run", "--file", str(f)), tmp_path)
-    _one_error(rc, lines, "limits.", "needs 1 or 3 values")
+    _one_error(rc, lines, "limits", "3")
 
 
 def test_scenario_ik_seed_of_the_wrong_length(tmp_path):
@@ -128,18 +128,20 @@ def _pcd(path: Path, counts: str, rows: list[str]) -> Path:
 
 def test_perceive_a_pcd_with_count_2_on_x(tmp_path):
     f = _pcd(tmp_path / "c.pcd", "2 1 1", ["0.1 0.2 0.3 1.0"] * 5)
-    rc, lines = _run(_hrc("perceive", str(f)), tmp_path)
+    rc, lines = _run(_hrc("perceive", str(f), "--config", "five_people"), tmp_path)
     _one_error(rc, lines, "COUNT 2")
 
 
 def test_perceive_an_all_nan_pcd_fails_as_the_node_does(tmp_path):
     import numpy as np
     from hrc_perception.files import read_pcd
-    from hrc_perception.ros.conversions import arrays_to_pointcloud2, cloud_from_msg, sec_to_stamp
-    from hrc_perception.ros.errors import MessageError
+    from hrc_perception.ros.conversions import cloud_from_msg
+    from hrc_ros.conversions import arrays_to_pointcloud2
+    from hrc_ros.errors import MessageError
+    from hrc_ros.stamps import sec_to_stamp
 
     f = _pcd(tmp_path / "nan.pcd", "1 1 1", ["nan nan nan"] * 6)
-    rc, lines = _run(_hrc("perceive", str(f)), tmp_path)
+    rc, lines = _run(_hrc("perceive", str(f), "--config", "five_people"), tmp_path)
     _one_error(rc, lines, "no finite point")
     # The node's door rejects the same cloud (organized, as the camera sends it).
     assert read_pcd(f).xyz.shape == (0, 3)

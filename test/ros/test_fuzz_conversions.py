@@ -10,9 +10,10 @@ import math
 
 import numpy as np
 import pytest
-from hrc_avoidance.ros.conversions import joint_state_to_arrays
-from hrc_perception.ros.conversions import cdr_header_stamp, cloud_from_msg, human_model_from_msg
-from hrc_perception.ros.errors import MessageError
+from hrc_perception.ros.conversions import cloud_from_msg
+from hrc_ros.conversions import human_model_from_msg, joint_state_to_arrays
+from hrc_ros.errors import MessageError
+from hrc_ros.stamps import cdr_header_stamp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.serialization import serialize_message

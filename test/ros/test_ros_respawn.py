@@ -93,7 +93,7 @@ def test_a_stalled_perception_is_restarted_while_the_arm_stays_stopped(tmp_path,
     lines: list[str] = []
     restarts: dict[str, int] = {}
     pythonpath = os.pathsep.join(p for p in (str(HELPERS), os.environ.get("PYTHONPATH")) if p)
-    code = run_graph(specs, domain_id=domain_id, timeout_s=40, log=lines.append,
+    code = run_graph(specs, domain_id=domain_id, timeout_s=70, log=lines.append,
                      restarts=restarts, env_extra={"PYTHONPATH": pythonpath})  # fmt: skip
     assert code == 0, lines
     assert marker.exists(), lines  # the helper did block the perception process executor

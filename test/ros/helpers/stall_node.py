@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hrc_perception.ros.spin import run_node
+from hrc_ros.spin import run_node
 from rclpy.node import Node
 
 
