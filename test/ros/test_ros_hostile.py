@@ -259,3 +259,50 @@ def test_a_person_faster_than_the_arm_can_escape_finds_it_at_rest(ros_context):
         _assert_commands_within_limits(c.probe)
     finally:
         c.close()
+
+
+def test_a_hostile_publisher_mixing_every_bad_input_never_gets_a_command_past_the_limits(
+    ros_context,
+):
+    """Issue 13 item 6 (issue-13 harness): for 6 s a publisher sends, at 30 Hz, a random mix of
+    future (+1000 s) and past (−1000 s) stamps, absurd sphere velocities (1e9 m/s), a 1000-sphere
+    model, a person on the tool path, and out-of-limit or jumping joint states in between the
+    sim's own. Every command the avoidance node publishes stays inside the elfin5 position,
+    velocity and acceleration limits and is finite."""
+    rng = np.random.default_rng(13)
+    c = Cell(ros_context)
+    lim = ELFIN.limits
+    tool = ELFIN.fk(Q0)[:3, 3]
+    sent: dict[str, int] = {}
+
+    def hostile(now: float) -> None:
+        kind = str(rng.choice(["future", "past", "fast", "many", "near", "joints", "ok"]))
+        sent[kind] = sent.get(kind, 0) + 1
+        if kind == "joints":  # an out-of-limit or jumping state between the sim's own
+            q = Q0 + rng.uniform(-0.3, 0.3, 6)
+            q[rng.integers(6)] = lim.upper[0] + rng.uniform(0.0, 0.5)
+            js = JointState(name=NAMES, position=q.tolist(), velocity=[0.0] * 6)
+            js.header.stamp = sec_to_stamp(now)
+            c.probe.pub_js.publish(js)
+            return
+        stamp = {"future": now + 1000.0, "past": max(now - 1000.0, 0.0)}.get(kind, now)
+        k = 1000 if kind == "many" else 1
+        up = np.array([0.0, 0.0, 0.12])
+        if kind == "near":  # on the tool path, just above it
+            centers = np.tile(tool + up, (k, 1))
+        else:
+            centers = rng.uniform(-1.0, 1.0, (k, 3)) + 4 * up
+        vel = np.zeros((k, 3))
+        if kind == "fast":
+            vel[:] = [1e9, 0.0, 0.0]
+        c.probe.model(HumanModel(centers=centers, radii=np.full(k, 0.08), velocities=vel,
+                                 stamp=stamp, frame=BASE))  # fmt: skip
+
+    try:
+        c.spin(6.0, hostile)
+    finally:
+        c.close()
+    assert sent.keys() >= {"future", "past", "fast", "many", "near", "joints"}, sent
+    _assert_commands_within_limits(c.probe)
+    _, q, _ = _commands(c.probe)
+    assert np.all(q >= lim.lower - 1e-9) and np.all(q <= lim.upper + 1e-9)
