@@ -138,3 +138,20 @@ def test_the_watchdog_verdicts():
     busy = fresh._replace(last_frame=1.0, busy_since=1.0)
     assert check(busy, 1.0 + BUSY_LIMIT_S - 1, 1.0, 2.0)[0] is Verdict.OK
     assert check(busy, 1.0 + BUSY_LIMIT_S + 1, 1.0, 2.0)[0] is Verdict.STALLED
+
+
+def test_the_soak_summary_counts_a_stall_and_the_longest_command_gap():
+    from hrc_bringup.commands.bench_soak import summarize
+
+    cmd = list(np.arange(0.0, 100.0, 1 / 30))
+    cmd = [t for t in cmd if not 40.0 < t < 40.2]  # one 0.2 s command gap
+    model = [t for t in np.arange(5.0, 100.0, 1 / 30) if not 60.0 < t < 63.0]  # a 3 s stall
+    samples = [{"t": t, "rss_mb": {"perception": 300.0 + t * 0.01}, "cpu_percent": {},
+                "pids": {"perception": 1}} for t in np.arange(0.0, 100.0, 10.0)]  # fmt: skip
+    rows = {r["name"]: r for r in summarize(cmd, model, samples, {}, t_lo=10.0, t_hi=99.5,
+                                              stall_s=1.0)}  # fmt: skip
+    assert rows["soak_command_interval"]["longest_gap_s"] == pytest.approx(0.2, abs=0.04)
+    assert rows["soak_command_interval"]["rate_hz"] == pytest.approx(30.0, abs=0.2)
+    assert rows["soak_model_interval"]["gaps_over_stall"] == 1
+    rss = rows["soak_rss_perception"]
+    assert rss["rss_growth_mb"] == pytest.approx(0.8) and rss["restarts"] == 0
