@@ -1,14 +1,18 @@
 """ament_python / pip install script for hrc_perception."""
 
-from setuptools import find_packages, setup
+from setuptools import find_namespace_packages, setup
 
 package_name = "hrc_perception"
 
 setup(
     name=package_name,
     version="0.1.0",
-    packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf"]},
+    # Namespace packages: the data folders (no __init__.py) are packages too, so package_data
+    # installs them without the "absent from packages" deprecation of setuptools.
+    packages=find_namespace_packages(include=[package_name, package_name + ".*"]),
+    package_data={
+        package_name: ["py.typed", "**/*.yaml", "**/*.json", "**/*.xml", "**/*.urdf", "**/*.npz"]
+    },
     include_package_data=True,
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
@@ -23,6 +27,7 @@ setup(
     entry_points={
         "console_scripts": [
             "perception_node = hrc_perception.ros.perception_node:main",
+            "tf_publisher = hrc_perception.ros.tf_publisher:main",
         ],
     },
 )

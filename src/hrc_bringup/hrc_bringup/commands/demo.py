@@ -11,16 +11,15 @@ from pathlib import Path
 
 import yaml
 
-import hrc_bringup
+from hrc_bringup.share import data_path
 
-# src/hrc_bringup/hrc_bringup/__init__.py → the repository (editable install, as `make setup`).
-REPO = Path(hrc_bringup.__file__).resolve().parents[3]
-DEFAULT_BAG = REPO / "bags" / "synthetic_reach"
+# Installed with hrc_bringup (share/hrc_bringup/bags); the checkout's bags/ for an editable install.
+DEFAULT_BAG = data_path("hrc_bringup", "bags/synthetic_reach", checkout="bags/synthetic_reach")
 
 
 def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "tracked") -> list:
     from hrc_bringup.launcher import NodeSpec, load_graph
-    from hrc_bringup.run_report import RUN_TOPICS
+    from hrc_bringup.run_report import RUN_TOPICS, VIEW_TOPICS
 
     cfg_dir = Path(str(resources.files("hrc_bringup") / "config"))
     text = (Path(str(resources.files("hrc_bringup") / "graphs" / "demo.yaml"))).read_text()
@@ -32,7 +31,7 @@ def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "trac
             n["params"]["shield"] = shield
     specs, _ = load_graph(data, "demo.yaml")
     rec = NodeSpec("bag_record", "hrc_sim.ros.recorder",
-                   {"output": str(out), "topics": RUN_TOPICS}, on_exit="ignore",
+                   {"output": str(out), "topics": RUN_TOPICS + VIEW_TOPICS}, on_exit="ignore",
                    group="control")  # fmt: skip
     return [rec, *specs]
 
