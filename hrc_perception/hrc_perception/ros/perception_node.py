@@ -29,11 +29,8 @@ from hrc_perception.config import PerceptionConfig, load_config
 from hrc_perception.errors import PerceptionError
 from hrc_perception.pipeline import Perception
 from hrc_perception.ros.conversions import cloud_from_msg, human_markers
-<<<<<<< HEAD
 from hrc_perception.ros.watchdog import EXIT_STALLED, Verdict, WatchState, check
-=======
 from hrc_perception.warmup import warm_up
->>>>>>> main
 from hrc_ros import topics
 
 PARAMS = (

@@ -16,18 +16,14 @@ nodes:
     respawn: true
   - name: perception_node
     module: hrc_perception.ros.perception_node
-<<<<<<< HEAD
-    params: {config: CONFIG_DIR/perception_synthetic.yaml, stall_exit: true}
+    params: {config: CONFIG_DIR/perception_synthetic.yaml, camera_frame: camera_color_optical_frame,
+             stall_exit: true}
     group: perception
     respawn: true
-=======
-    params: {config: CONFIG_DIR/perception_synthetic.yaml, camera_frame: camera_color_optical_frame}
-    group: perception
   - name: tf_publisher
     module: hrc_perception.ros.tf_publisher
     params: {config: CONFIG_DIR/perception_synthetic.yaml}
     group: control
->>>>>>> main
   - name: avoidance_node
     module: hrc_avoidance.ros.avoidance_node
     params:
