@@ -94,13 +94,15 @@ class BagReplay(Node):
         self.lateness_ns: deque[int] = deque(maxlen=100_000)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bag_replay", daemon=True)
-        self._thread.start()
+        # start_delay counts from the first spin (as the old timer did), not from construction:
+        # nodes built after this one in the same process get their time to discover.
+        self._starter = self.create_timer(0.001, self._start)
         self.get_logger().info(f"replaying {self.p['bag']}: {', '.join(wanted)}")
 
     def close(self) -> dict[str, float]:
         """Stop the replay thread; log and return how late messages went out (publish − due, s)."""
         self._stop.set()
-        if self._thread is not threading.current_thread():
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
             self._thread.join(timeout=2.0)
         late = np.asarray(self.lateness_ns, float) * 1e-9
         out = {"published": float(self.published), "skipped": float(self.skipped),
@@ -136,6 +138,13 @@ class BagReplay(Node):
                 else:
                     self._cache = None
             yield m
+
+    def _start(self) -> None:
+        self._starter.cancel()
+        if self._thread.is_alive() or self._stop.is_set():
+            return
+        self._t0_wall = self.get_clock().now().nanoseconds + int(self.p["start_delay"] * 1e9)
+        self._thread.start()
 
     def _run(self) -> None:
         """The replay thread: publish what is due, sleep until the next message, repeat."""
