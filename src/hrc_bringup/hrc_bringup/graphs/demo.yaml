@@ -16,14 +16,15 @@ nodes:
     respawn: true
   - name: perception_node
     module: hrc_perception.ros.perception_node
+    # background: the empty synthetic cell (src/hrc_bringup/scripts/make_synthetic_background.py),
+    # so the table objects are the static scene, not obstacles.
     params: {config: CONFIG_DIR/perception_synthetic.yaml, camera_frame: camera_color_optical_frame,
-             stall_exit: true}
+             background: CONFIG_DIR/background_synthetic.npz, stall_exit: true}
     group: perception
     respawn: true
-  - name: tf_publisher
+  - name: tf_publisher  # its own process: FK + /tf at the joint-state rate stay off the control loop
     module: hrc_perception.ros.tf_publisher
     params: {config: CONFIG_DIR/perception_synthetic.yaml}
-    group: control
   - name: avoidance_node
     module: hrc_avoidance.ros.avoidance_node
     params:
