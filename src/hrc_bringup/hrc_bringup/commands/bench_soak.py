@@ -159,9 +159,11 @@ def summarize(cmd_t: list[float], model_t: list[float], samples: list[dict[str, 
                          "rate_hz": 0.0, "gaps_over_stall": 1})  # fmt: skip
             continue
         dt = np.diff(t)
-        # A stall: a gap longer than stall_s, including before the first / after the last one.
-        edges = np.concatenate([[t[0] - t_lo], dt, [t_hi - t[-1]]])
+        # A stall: a gap longer than stall_s, including after the last one (not before the
+        # first: a loaded machine may take longer than the warm-up to start the graph).
+        edges = np.concatenate([dt, [t_hi - t[-1]]])
         rows.append(stats(dt, f"soak_{name}_interval",
+                          first_s=float(t[0]),
                           rate_hz=float((t.size - 1) / (t[-1] - t[0])),
                           rate_error=float((t.size - 1) / (t[-1] - t[0]) * period - 1.0),
                           longest_gap_s=float(edges.max()),

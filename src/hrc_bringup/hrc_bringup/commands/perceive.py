@@ -13,6 +13,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``perceive`` subcommand."""
@@ -195,8 +197,8 @@ def run(args: argparse.Namespace) -> int:
             cloud = read_rgbd_pngs(first, rgb, intr)
         if args.no_colour:
             cloud = cloud.without_colour()
-        if not cloud.valid_mask().any():  # as perception_node rejects such a frame
-            raise EmptyCloud(f"{first}: no finite point with depth > 0")
+        if not np.isfinite(cloud.xyz).all(axis=-1).any():  # as perception_node's door rejects it
+            raise EmptyCloud(f"{first}: no finite point")
         bg = None if args.background is None else load_background(args.background, cfg)
         perception = Perception(cfg, bg)
         model = perception.process(cloud)

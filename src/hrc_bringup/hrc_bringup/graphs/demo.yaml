@@ -3,19 +3,25 @@
 # while the person in the bag reaches to (0.40, 0, 0.22) m: into the path.
 # Groups (hrc launch's default grouped mode): the camera clouds stay inside the perception
 # process; the control loop runs apart, so a slow perception frame cannot delay a command.
+# Respawn: the perception process is restarted if it dies or stalls (perception_node's watchdog
+# ends it with code 75 when its camera subscription is no longer served); meanwhile the
+# avoidance node brakes on the missing models. The control process is not respawned: a new sim
+# would start from q0, not where the arm is.
 nodes:
   - name: bag_replay
     module: hrc_sim.ros.bag_replay
     params: {bag: BAG, loop: true, restamp: true, start_delay: 1.5}
     on_exit: shutdown
     group: perception
+    respawn: true
   - name: perception_node
     module: hrc_perception.ros.perception_node
     # background: the empty synthetic cell (src/hrc_bringup/scripts/make_synthetic_background.py),
     # so the table objects are the static scene, not obstacles.
     params: {config: CONFIG_DIR/perception_synthetic.yaml, camera_frame: camera_color_optical_frame,
-             background: CONFIG_DIR/background_synthetic.npz}
+             background: CONFIG_DIR/background_synthetic.npz, stall_exit: true}
     group: perception
+    respawn: true
   - name: tf_publisher  # its own process: FK + /tf at the joint-state rate stay off the control loop
     module: hrc_perception.ros.tf_publisher
     params: {config: CONFIG_DIR/perception_synthetic.yaml}
