@@ -68,6 +68,12 @@ class ShieldParams:
             every prediction time.
         lag: time (s) the arm may trail its command path (servo lag, extra delay, servo
             sampling); the path is checked for this much longer.
+        new_track_s: tracked: a sphere whose track id was first seen less than this long
+            before the model's stamp grows at ``sphere_speed`` (worst case) on top of its
+            velocity: a new track's velocity estimate starts at 0 and needs a few frames to
+            converge (``hrc bench crossings --perception``: a 1.3 m/s hand seen at 0, 0.26,
+            0.54, 0.78 m/s in its first frames, far outside the e_abs + e_rel·|v| bound).
+            0: off.
     """
 
     mode: ShieldMode = ShieldMode.TRACKED
@@ -79,6 +85,7 @@ class ShieldParams:
     margin: float = 0.01
     latency: float = 0.0
     lag: float = 0.1
+    new_track_s: float = 0.0
 
     def __post_init__(self) -> None:
         try:
@@ -146,6 +153,7 @@ class Shield:
         self._args = (robot._mats, robot._axes, robot._cap_frames, robot._cap_offsets,
                       np.ascontiguousarray(robot.capsule_radii, dtype=float))  # fmt: skip
         self.last_verdict: ShieldVerdict | None = None
+        self._first_seen: dict[int, float] = {}  # track id -> first model stamp (new_track_s)
 
     @property
     def enabled(self) -> bool:
@@ -156,6 +164,13 @@ class Shield:
     def sent_needed(self) -> int:
         """How many of the last sent commands :meth:`check` needs (oldest first)."""
         return self.delay + 1 + self.history
+
+    def _young(self, model: HumanModel) -> NDArray[np.bool_]:
+        """(k,) spheres whose track is younger than ``new_track_s`` at the model's stamp."""
+        ids = [int(i) for i in model.ids]
+        first = {i: self._first_seen.get(i, model.stamp) for i in ids}
+        self._first_seen = first  # forget tracks that ended
+        return np.array([model.stamp - first[i] < self.params.new_track_s for i in ids])
 
     def path(self, sent: Sequence[FloatArray], q: FloatArray, v: FloatArray) -> FloatArray:
         """Joint path from the oldest sent command: sent…, candidate, braking to rest."""
@@ -193,6 +208,8 @@ class Shield:
             vel = np.ascontiguousarray(model.velocities, dtype=float)
             grow = p.velocity_error_abs + p.velocity_error_rel * np.linalg.norm(vel, axis=1)
             plane_grow = p.tracked_plane_speed
+            if p.new_track_s > 0 and k:
+                grow = grow + p.sphere_speed * self._young(model)
         if model.planes:
             normals = np.array([pl.normal for pl in model.planes], dtype=float)
             offsets = np.array([pl.offset - p.margin for pl in model.planes], dtype=float)

@@ -9,7 +9,9 @@ period until the goal is reached or ``max_time_s`` runs out. The controller is a
 For robustness studies (:mod:`hrc_sim.robustness`) a run can take an ``arm_factory`` (e.g. a
 :class:`~hrc_sim.arm.DelayedArm` with a :class:`~hrc_sim.arm.ServoMismatch`) and an
 ``observe`` function giving the obstacles the controller *sees* (e.g. with velocity
-estimation error); the metrics always use the actual joints and the true obstacles.
+estimation error); the metrics always use the actual joints and the true obstacles — or,
+with a ``truth`` function, the true body the obstacles stand for (:mod:`hrc_sim.perceived`:
+the perceived person scored against its capsules).
 """
 
 from __future__ import annotations
@@ -63,6 +65,9 @@ OFFLINE_GATES = GateParams(max_sphere_speed=10.0, workspace_radius=10.0)
 ArmFactory = Callable[[FloatArray, JointLimits, float, int], DelayedArm]
 #: ``(true obstacles, step index) -> obstacles the controller sees``.
 Observer = Callable[[HumanModel, int], HumanModel]
+#: ``(robot.state(q), time) -> signed separation (m)`` from the true body (default: the
+#: scenario's obstacles).
+TruthDistance = Callable[[Any, float], float]
 
 
 @dataclass(frozen=True)
@@ -92,6 +97,8 @@ class RunResult:
     scenario: Scenario
     robot: Any
     q_cmd: FloatArray | None = None
+    truth: TruthDistance | None = None
+    drops: tuple[tuple[str, int], ...] = ()
 
 
 def arm_limits(robot: Any, scenario: Scenario) -> JointLimits:
@@ -136,6 +143,7 @@ def run_scenario(
     observe: Observer | None = None,
     shield: str | ShieldParams = "off",
     trace: bool = False,
+    truth: TruthDistance | None = None,
 ) -> RunResult:
     """Run one scenario closed-loop through the avoidance loop and measure it (thesis 5.2).
 
@@ -154,6 +162,8 @@ def run_scenario(
             default: the truth.
         shield: ``off`` | ``tracked`` | ``worst_case`` or full :class:`ShieldParams`.
         trace: also keep the commands (``RunResult.q_cmd``) for ``--trace``.
+        truth: separation from the true body, for every metric (default: the scenario's
+            obstacles).
     """
     if robot is None:
         try:
@@ -205,7 +215,7 @@ def run_scenario(
         qs.append(actual.q)
         dqs.append(actual.dq)
         ddqs.append(arm.ddq)
-        dist.append(separation(st, obs).distance)
+        dist.append(separation(st, obs).distance if truth is None else truth(st, actual.t))
         modes.append(mode)
         centers.append(obs.centers.copy())
         q_cmds.append(arm.last_command)
@@ -250,7 +260,7 @@ def run_scenario(
     e = pose_error(goal, robot.fk(actual.q))
     i_min = int(np.argmin(d_arr)) if d_arr.size else 0
     mode_arr = modes[1:]
-    contacts = contacts_while_moving(robot, scenario, np.array(ts), q_arr)
+    contacts = contacts_while_moving(robot, scenario, np.array(ts), q_arr, truth=truth)
     metrics = RunMetrics(
         scenario=scenario.name,
         robot=scenario.robot,
@@ -298,6 +308,8 @@ def run_scenario(
         scenario=scenario,
         robot=robot,
         q_cmd=np.array(q_cmds) if trace else None,
+        truth=truth,
+        drops=status.drops if status is not None else (),
     )
 
 
@@ -309,6 +321,7 @@ def contacts_while_moving(
     *,
     substeps: int = 10,
     speed_threshold: float = 1e-3,
+    truth: TruthDistance | None = None,
 ) -> list[tuple[float, float]]:
     """(time, arm speed) of every contact with the true obstacles while the arm moves.
 
@@ -316,6 +329,7 @@ def contacts_while_moving(
     and spheres linear in between, as the arm and the scripted obstacles move). Moving =
     some point of the capsules faster than ``speed_threshold`` (m/s; 1 mm/s), measured as the
     largest capsule end-point displacement over the interval divided by its length.
+    ``truth``: separation from the true body instead of the scenario's obstacles.
     """
     out = []
     fr = np.linspace(0.0, 1.0, substeps + 1)
@@ -331,7 +345,12 @@ def contacts_while_moving(
         for s in fr[1:]:
             ts = (1 - s) * t[k] + s * t[k + 1]
             st = robot.state((1 - s) * q[k] + s * q[k + 1])
-            if separation(st, scenario.obstacles_at(float(ts))).distance < 0.0:
+            d = (
+                separation(st, scenario.obstacles_at(float(ts))).distance
+                if truth is None
+                else truth(st, float(ts))
+            )
+            if d < 0.0:
                 out.append((float(ts), speed))
                 break
     return out
@@ -350,7 +369,8 @@ def between_samples_min_distance(result: RunResult, substeps: int = 10) -> float
     ``RunMetrics.min_distance_m`` is taken at the samples only; at 1–3 m/s a sphere moves
     33–100 mm per sample and could pass through a capsule unseen. The actual joints move
     linearly between samples at the commanded velocity (position commands, 3.20), and the
-    scripted spheres move linearly, so ``substeps`` points per sample are enough.
+    scripted spheres move linearly, so ``substeps`` points per sample are enough. Against
+    ``result.truth`` when the run was scored against a true body.
     """
     sc, robot = result.scenario, result.robot
     best = float(np.min(result.distance))
@@ -359,7 +379,9 @@ def between_samples_min_distance(result: RunResult, substeps: int = 10) -> float
         for s in fractions:
             q = (1 - s) * result.q[k] + s * result.q[k + 1]
             t = (1 - s) * result.t[k] + s * result.t[k + 1]
-            best = min(best, separation(robot.state(q), sc.obstacles_at(t)).distance)
+            st = robot.state(q)
+            d = separation(st, sc.obstacles_at(t)).distance if result.truth is None else None
+            best = min(best, d if d is not None else result.truth(st, float(t)))
     return best
 
 

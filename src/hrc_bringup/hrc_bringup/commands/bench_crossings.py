@@ -39,6 +39,8 @@ CONTROLLERS = ("clikfr", "nmpc")
 SPEED_BANDS = ((0.2, 0.6), (0.6, 1.0), (1.0, 1.6))
 CLEAR_MM = 20.0
 MAX_WORKERS = 2
+#: --perception: the shield treats tracks younger than this as worst-case (ShieldParams).
+NEW_TRACK_S = 0.2
 
 _ROBOT: Any = None
 
@@ -140,8 +142,25 @@ def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
     from hrc_sim.scenarios import load_scenario
 
     path, controller, options = job
+    options = dict(options)
+    obstacles = options.pop("obstacles", "exact")
     scn = load_scenario(path)
-    run = run_scenario(scn, controller, robot=_robot(), **options)
+    seen: dict[str, Any] = {}
+    if obstacles == "perceived":  # --perception: camera → perception, scored on the true body
+        from hrc_sim.perceived import run_perceived
+
+        pr = run_perceived(scn, controller, robot=_robot(), **options)
+        run = pr.result
+        seen = {"frames": pr.frames, "late": pr.late, "missed": pr.missed,
+                "failed": pr.failed, "perception_p50_s": pr.perception_p50_s,
+                "perception_p99_s": pr.perception_p99_s, "budget": pr.budget}  # fmt: skip
+    elif obstacles == "delayed":  # the exact obstacles with the perceived runs' model age
+        from hrc_sim.perceived import Timing, delayed_truth
+
+        obs = delayed_truth(scn, Timing().lag_s, scn.period_s)
+        run = run_scenario(scn, controller, robot=_robot(), observe=obs, **options)
+    else:
+        run = run_scenario(scn, controller, robot=_robot(), **options)
     m = run.metrics
     extra = scn.extra
     # Where the closest sample is: the capsule and joint position at that moment.
@@ -165,6 +184,9 @@ def run_one(job: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
         "max_speed_m_s": float(extra.get("max_speed_m_s", np.nan)),
         "n_spheres": len(scn.spheres),
         "plane": bool(scn.planes),
+        "contacts_moving": int(m.contact_while_moving),
+        "model_drops": int(sum(n for _, n in run.drops)),
+        **seen,
     }
 
 
@@ -222,6 +244,8 @@ def summarize(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "median_normalized_time": float(np.median(nt)) if nt else None,
         "limit_violations": int(sum(r["limit_violations"] for r in rows)),
         "fallbacks": int(sum(r["fallbacks"] for r in rows)),
+        "contacts_moving": int(sum(r.get("contacts_moving", 0) for r in rows)),
+        "runs_with_contact_moving": int(sum(r.get("contacts_moving", 0) > 0 for r in rows)),
         "step_p50_s": float(np.median(steps)),
         "step_p99_s": float(np.percentile(steps, 99)),
     }
@@ -285,6 +309,17 @@ def _bench(args: argparse.Namespace) -> int:
         sys.stderr.flush()
 
     cache = Path(args.dir) if args.dir else None
+    # --perception: per controller the exact obstacles, the exact ones with the perceived
+    # model age, and the perceived person (all with the shield in tracked mode).
+    variants: list[tuple[str, dict[str, Any]]] = [("", {})]
+    if args.perception:
+        from hrc_avoidance.shield import ShieldParams
+
+        sp = ShieldParams(mode="tracked", new_track_s=NEW_TRACK_S)
+        variants = [("/exact", {"shield": sp}),
+                    ("/exact+age", {"shield": sp, "obstacles": "delayed"}),
+                    ("/perceived", {"shield": sp, "obstacles": "perceived"})]  # fmt: skip
+    labels = [c + v for c in args.controllers for v, _ in variants]
     all_rows: list[dict[str, Any]] = []
     results: list[dict[str, Any]] = []
     per_seed: dict[str, Any] = {}
@@ -296,7 +331,12 @@ def _bench(args: argparse.Namespace) -> int:
                 feas[f.name] = escape_bound(f)
                 progress(i + 1, len(files), f"escape bound {f.name}")
             sys.stderr.write("\n")
-        rows = run_crossings(files, args.controllers, workers=args.workers, progress=progress)
+        rows = []
+        for v, opts in variants:
+            for r in run_crossings(files, args.controllers, workers=args.workers,
+                                   progress=progress, **opts):  # fmt: skip
+                r["controller"] += v
+                rows.append(r)
         sys.stderr.write("\n")
         for r in rows:
             r["seed"] = seed
@@ -310,7 +350,7 @@ def _bench(args: argparse.Namespace) -> int:
                 f"  escape infeasible by the bound: {n_inf} ({', '.join(k for k, v in feas.items() if not v['feasible']) or '—'})"
             )
         print(HEADER)
-        for c in args.controllers:
+        for c in labels:
             cr = [r for r in rows if r["controller"] == c]
             s = summarize(cr)
             sp = splits(cr)
@@ -329,11 +369,17 @@ def _bench(args: argparse.Namespace) -> int:
             )
     print("\nall seeds")
     print(HEADER)
-    for c in args.controllers:
-        print(f"{c:26s}{_fmt(summarize([r for r in all_rows if r['controller'] == c]))}")
+    for c in labels:
+        s = summarize([r for r in all_rows if r["controller"] == c])
+        print(f"{c:26s}{_fmt(s)}  contacts moving {s.get('contacts_moving', 0)}")
+    budget = perception_report([r for r in all_rows if "budget" in r])
+    if budget:
+        print("\nperception in the loop (all seeds):")
+        for k, v in budget.items():
+            print(f"  {k:44s} {v}")
     print("\nworst cases (separation mm, goal, final error mm, joint nearest its limit):")
     worst: dict[str, list[dict[str, Any]]] = {}
-    for c in args.controllers:
+    for c in labels:
         cr = sorted(
             (r for r in all_rows if r["controller"] == c),
             key=lambda r: (r["min_separation_m"], r["reached"]),
@@ -355,8 +401,9 @@ def _bench(args: argparse.Namespace) -> int:
         bench="crossings",
         seeds=list(args.seed),
         count=args.count,
-        controllers=list(args.controllers),
+        controllers=labels,
         per_seed=per_seed,
+        perception=budget,
         worst=worst,
         runs=[{k: v for k, v in r.items() if k != "step_times_s"} for r in all_rows],
         wall_time_s=wall,
@@ -365,6 +412,32 @@ def _bench(args: argparse.Namespace) -> int:
         print(f"wrote {args.json}")
     print(f"{len(all_rows)} runs in {wall:.0f} s")
     return 0 if all(r["limit_violations"] == 0 for r in all_rows) else 1
+
+
+def perception_report(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Frames, drops, perception time and the closest-approach error budget (median, p5/p95)."""
+    if not rows:
+        return {}
+    out: dict[str, Any] = {
+        "runs": len(rows),
+        "frames": int(sum(r["frames"] for r in rows)),
+        "frames later than the lag": int(sum(r["late"] for r in rows)),
+        "models missed (measured timing)": int(sum(r["missed"] for r in rows)),
+        "frames perception rejected": int(sum(r["failed"] for r in rows)),
+        "models dropped by the gates": int(sum(r["model_drops"] for r in rows)),
+        "perception p50 / max p99 ms": (
+            round(1e3 * float(np.median([r["perception_p50_s"] for r in rows])), 1),
+            round(1e3 * float(np.max([r["perception_p99_s"] for r in rows])), 1),
+        ),
+    }
+    for key in ("true", "seen", "latency", "velocity", "surface", "shield_margin", "age"):
+        v = np.array([r["budget"].get(key, np.nan) for r in rows], dtype=float) * 1e3
+        v = v[np.isfinite(v)]
+        if v.size:
+            out[f"closest approach {key} mm (median, p5, p95)"] = tuple(
+                round(float(x), 1) for x in (np.median(v), *np.percentile(v, [5, 95]))
+            )
+    return out
 
 
 def _brief(r: dict[str, Any]) -> dict[str, Any]:
@@ -396,5 +469,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--worst", type=int, default=5, help="worst cases listed per controller")
     p.add_argument(
         "--feasibility", action="store_true", help="also classify by the escape-feasibility bound"
+    )
+    p.add_argument(
+        "--perception",
+        action="store_true",
+        help="also run through the synthetic camera and perception (hrc_sim.perceived), "
+        "scored against the true body; every row then uses the shield in tracked mode",
     )
     p.set_defaults(func=_bench)

@@ -34,7 +34,17 @@ def _run(args: argparse.Namespace) -> int:
         scn = scn.with_overrides(
             speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time
         )
-        run = run_scenario(scn, args.controller, shield=args.shield, trace=bool(args.trace))
+        if args.perception:
+            from hrc_sim.perceived import run_perceived
+
+            pr = run_perceived(scn, args.controller, shield=args.shield, trace=bool(args.trace))
+            run = pr.result
+            print(f"perception: {pr.frames} frames ({pr.late} later than the lag, {pr.missed} "
+                  f"models missed), {1e3 * pr.perception_p50_s:.1f} / "
+                  f"{1e3 * pr.perception_p99_s:.1f} ms p50 / p99, model age "
+                  f"{1e3 * pr.model_age_s:.0f} ms; scored against the true body")  # fmt: skip
+        else:
+            run = run_scenario(scn, args.controller, shield=args.shield, trace=bool(args.trace))
     except (SimError, AvoidanceError, KinematicsError) as exc:
         print(f"hrc scenario run: {exc}", file=sys.stderr)
         return 2
@@ -99,6 +109,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", help="write distance/joint/snapshot PNGs into this directory")
     p.add_argument("--shield", choices=("off", "tracked", "worst_case"), default="off",
                    help="safety shield of the avoidance loop (default off)")  # fmt: skip
+    p.add_argument("--perception", action="store_true",
+                   help="obstacles embodied by a synthetic person, seen by the synthetic D415 and "
+                        "the real perception (hrc_sim.perceived); scored against the true body")  # fmt: skip
     p.add_argument("--trace", metavar="OUT.npz",
                    help="write every control sample (t, q, q_cmd, spheres, planes) here")  # fmt: skip
 
