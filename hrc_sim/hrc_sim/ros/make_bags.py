@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from hrc_ros.conversions import arrays_to_pointcloud2
@@ -24,7 +25,13 @@ from rclpy.serialization import serialize_message
 from hrc_ros import topics
 from hrc_sim.ros.bags import BagMessage, BagRecorder
 
-__all__ = ["CLOUD_TOPIC", "make_five_people_bag", "make_synthetic_bag"]
+__all__ = [
+    "CLOUD_TOPIC",
+    "make_five_people_bag",
+    "make_scenario_bag",
+    "make_synthetic_bag",
+    "scenario_task",
+]
 
 CLOUD_TOPIC = topics.absolute(topics.CLOUD)
 _T0_NS = 1_000_000_000
@@ -65,6 +72,50 @@ def make_synthetic_bag(
     frames = ((f.xyz, f.rgb) for f in (cam.render(scene, t=float(t))
               for t in synthetic_times(duration_s, rate_hz, t0_s, bounce)))  # fmt: skip
     return _write_clouds(path, frames, rate_hz, frame_id, compress)
+
+
+def make_scenario_bag(
+    path: str | Path, scenario: Any, *, extra_s: float = 1.0, rate_hz: float = 30.0,
+    decimation: int = 4, noise: bool = False, frame_id: str = "camera_color_optical_frame",
+    compress: bool = True,
+) -> dict[str, int]:  # fmt: skip
+    """A scenario's obstacles embodied (:class:`hrc_sim.perceived.EmbodiedPerson`) and rendered.
+
+    Frames from scene time 0 for the scenario's duration + ``extra_s`` at ``rate_hz``, seen
+    from the graph's default mount (so ``perception_synthetic.yaml`` fits), 160×120 and
+    noise-free as ``synthetic_reach``; the bag's first frame is scene time 0, so the arm must
+    start with it (``scenario_task`` gives the avoidance and sim parameters). The scenario's
+    planes are not in the bag (the perceived runs pass them exactly; the graph has no input
+    for them).
+    """
+    from hrc_sim.camera import Scene, SyntheticD415
+    from hrc_sim.perceived import CameraFamily, EmbodiedPerson
+
+    i = SyntheticD415().intrinsics
+    k = decimation
+    small = dataclasses.replace(i, width=i.width // k, height=i.height // k, fx=i.fx / k,
+                                fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
+    cam = SyntheticD415(intrinsics=small, T_base_camera=CameraFamily.default_pose(),
+                        noise=noise, holes=True, seed=0)  # fmt: skip
+    scene = Scene(person=EmbodiedPerson(scenario))  # type: ignore[arg-type]
+    n = round((scenario.duration_s + extra_s) * rate_hz)
+    frames = ((f.xyz, f.rgb) for f in (cam.render(scene, t=j / rate_hz) for j in range(n)))
+    return _write_clouds(path, frames, rate_hz, frame_id, compress)
+
+
+def scenario_task(scenario: Any) -> dict[str, Any]:
+    """The avoidance node's ``poses`` / ``duration`` and the sim node's ``q0`` for a scenario."""
+    from hrc_kinematics.transforms import matrix_to_rpy
+
+    from hrc_kinematics import load_robot
+    from hrc_sim.runner import arm_limits, start_configuration
+
+    robot = load_robot(scenario.robot)
+    q0 = start_configuration(robot, scenario, arm_limits(robot, scenario))
+    g = np.asarray(scenario.goal_pose, dtype=float)
+    pose = [*(float(v) for v in g[:3, 3]), *(float(v) for v in matrix_to_rpy(g[:3, :3]))]
+    return {"poses": pose, "duration": float(scenario.duration_s),
+            "q0": [float(v) for v in q0]}  # fmt: skip
 
 
 def make_five_people_bag(

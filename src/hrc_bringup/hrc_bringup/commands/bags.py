@@ -11,8 +11,34 @@ GROUP = "bags"
 FIVE_PEOPLE_PCD = Path("test/data/rgbd/pcl_five_people.pcd")
 
 
+def _make_scenario(args: argparse.Namespace) -> int:
+    from hrc_sim.errors import SimError
+    from hrc_sim.ros.make_bags import make_scenario_bag, scenario_task
+    from hrc_sim.scenarios import load_scenario
+
+    try:
+        scn = load_scenario(args.scenario)
+        task = scenario_task(scn)
+    except SimError as exc:
+        print(f"hrc bags make: {exc}")
+        return 2
+    out = Path(args.out) / scn.name
+    if out.exists():
+        if not args.force:
+            print(f"{out} exists (use --force to replace it)")
+            return 1
+        shutil.rmtree(out)
+    counts = make_scenario_bag(out, scn)
+    print(f"wrote {out}: {counts}; replay it with avoidance poses={task['poses']} "
+          f"duration={task['duration']} and sim q0={task['q0']}")  # fmt: skip
+    return 0
+
+
 def _make(args: argparse.Namespace) -> int:
     from hrc_sim.ros.make_bags import make_five_people_bag, make_synthetic_bag
+
+    if args.scenario:
+        return _make_scenario(args)
 
     jobs = {
         "synthetic_reach": lambda out: make_synthetic_bag(out, duration_s=args.duration),
@@ -47,4 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--pcd", default=str(FIVE_PEOPLE_PCD), help="five_people PCD file")
     p.add_argument("--force", action="store_true", help="replace existing bags")
+    p.add_argument("--scenario", metavar="FILE",
+                   help="render this scenario (e.g. a generated crossing) into OUT/<name> "
+                        "instead (its spheres embodied, hrc_sim.perceived)")  # fmt: skip
     p.set_defaults(func=_make)
