@@ -478,7 +478,8 @@ def perception_report(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
         v = np.array([r["budget"].get(key, np.nan) for r in rows], dtype=float) * 1e3
         v = v[np.isfinite(v)]
         if v.size:
-            out[f"closest approach {key} mm (median, p5, p95)"] = tuple(
+            unit = "ms" if key == "age" else "mm"
+            out[f"closest approach {key} {unit} (median, p5, p95)"] = tuple(
                 round(float(x), 1) for x in (np.median(v), *np.percentile(v, [5, 95]))
             )
     return out
