@@ -334,9 +334,9 @@ def test_a_failing_controller_is_logged_braked_within_limits_counted_and_survive
         p = g.probe
         assert g.spin_until(lambda: g.avoidance.ctrl.steps > 50, 30.0), "controller not run"
         g.spin_for(0.2)
-        assert g.avoidance.controller_errors == 11
+        assert g.avoidance.loop.controller_errors == 11
         st = [s for _, s in _running(p.status)]
-        assert max(s.fallbacks for s in st) >= 11  # counted in the status
+        assert max(s.controller_errors for s in st) >= 11  # its own field of the status
         modes = [s.mode for s in st]
         k = modes.index("stopping")  # the first failure brakes ...
         assert any(m in ("full_pose", "position_only") for m in modes[k:])  # ... then it runs

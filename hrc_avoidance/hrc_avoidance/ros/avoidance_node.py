@@ -11,6 +11,7 @@ read from the CDR bytes before the message is decoded (a 1000-sphere model took 
 from __future__ import annotations
 
 import sys
+import time
 from typing import Any
 
 import numpy as np
@@ -73,6 +74,7 @@ class AvoidanceNode(Node):
         self.sync = PhaseLock(self.T, max_adjust=p["sync_max_adjust"], margin_s=p["sync_margin"],
                               quantile=p["sync_quantile"], servo_guard_s=p["servo_guard"])  # fmt: skip
         self.done, self.mode, self.t_goal, self.errors = False, None, np.inf, 0
+        self._warned: dict[str, float] = {}
         self.pub_cmd = self.create_publisher(JointState, topics.JOINT_COMMAND, topics.COMMAND_QOS)
         self.pub_status = self.create_publisher(AvoidanceStatus, topics.STATUS, 10)
         self.pub_markers = self.create_publisher(MarkerArray, topics.MARKERS_ARM, 1)
@@ -87,7 +89,11 @@ class AvoidanceNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _warn(self, what: str, why: object) -> None:
-        self.get_logger().warning(f"dropped {what}: {why}", throttle_duration_sec=1.0)
+        """One warning per input kind and second (rclpy's throttle would share one call site)."""
+        t = time.monotonic()
+        if t - self._warned.get(what, -np.inf) >= 1.0:
+            self._warned[what] = t
+            self.get_logger().warning(f"dropped {what}: {why}")
 
     def _on_js(self, msg: JointState) -> None:
         now = self._now()
@@ -95,7 +101,7 @@ class AvoidanceNode(Node):
         try:
             q, dq = joint_state_to_arrays(msg, self.names)
         except MessageError as exc:
-            return self._warn("joint state", self.loop.drop(DropReason.JOINT_INVALID) + f": {exc}")
+            return self._warn("joint state", f"{exc} ({self.loop.drop(DropReason.JOINT_INVALID)})")
         stamp = stamp_to_sec(msg.header.stamp) or now
         if (why := self.loop.joint_state(q, dq, stamp, now)) is not None:
             self._warn("joint state", f"{why} (stamp {stamp:.3f}, now {now:.3f})")
@@ -113,7 +119,7 @@ class AvoidanceNode(Node):
             if model.frame != self.robot.base_frame:
                 raise MessageError(f"frame {model.frame!r} is not {self.robot.base_frame!r}")
         except (MessageError, ValueError) as exc:
-            return self._warn("human model", self.loop.drop(DropReason.MODEL_INVALID) + f": {exc}")
+            return self._warn("human model", f"{exc} ({self.loop.drop(DropReason.MODEL_INVALID)})")
         if (why := self.loop.human_model(model, now)) is not None:
             return self._warn("human model", f"{why} (age {now - model.stamp:.3f} s)")
         self.model_stamp, self.model_latency = msg.header.stamp, now - model.stamp
@@ -123,7 +129,7 @@ class AvoidanceNode(Node):
         try:
             self.loop.set_goal(cv.pose_from_msg(msg, self.robot.base_frame), self._now())
         except MessageError as exc:
-            self._warn("goal", self.loop.drop("goal_invalid") + f": {exc}")
+            self._warn("goal", f"{exc} ({self.loop.drop('goal_invalid')})")
 
     def _on_timer(self) -> None:
         now = self._now()
