@@ -17,6 +17,13 @@ from hrc_bringup.share import data_path
 DEFAULT_BAG = data_path("hrc_bringup", "bags/synthetic_reach", checkout="bags/synthetic_reach")
 
 
+# The node's default is ``tracked``; the demo's is ``off`` for now: with ``tracked`` the shield
+# stops the arm whenever the looping replayed person reaches in, and the goal was not reached
+# within the demo's 20 s (measured 2026-12-16; ``SHIELD=off``: reached, +60 mm). The shield stops
+# instead of dodging (SHIELD.md, issue notes); ``SHIELD=tracked make demo`` shows it.
+DEMO_SHIELD = "off"
+
+
 def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "tracked") -> list:
     from hrc_bringup.launcher import NodeSpec, load_graph
     from hrc_bringup.run_report import RUN_TOPICS, VIEW_TOPICS
@@ -42,7 +49,7 @@ def _run(args: argparse.Namespace) -> int:
     from hrc_kinematics import load_robot
 
     controller = args.controller or os.environ.get("CONTROLLER", "clikfr")
-    shield = args.shield or os.environ.get("SHIELD", "tracked")
+    shield = args.shield or os.environ.get("SHIELD", DEMO_SHIELD)
     if shield not in ("off", "tracked", "worst_case"):
         print(f"[demo] shield must be off, tracked or worst_case, got {shield!r}", file=sys.stderr)
         return 2
@@ -90,7 +97,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", default=None,
                    help="clikfr (default), nmpc or none (no avoidance); env CONTROLLER")  # fmt: skip
     p.add_argument("--shield", default=None, choices=("off", "tracked", "worst_case"),
-                   help="safety shield of the avoidance node (default tracked; env SHIELD)")  # fmt: skip
+                   help="safety shield of the avoidance node (default off: see DEMO_SHIELD; env SHIELD)")  # fmt: skip
     p.add_argument(
         "--seconds",
         type=float,
