@@ -51,7 +51,15 @@ from hrc_avoidance.gates import (
 from hrc_avoidance.interface import ArmState, Command, Controller, Mode
 from hrc_avoidance.shield import Shield, ShieldParams, ShieldVerdict
 
-__all__ = ["AvoidanceLoop", "LoopOutput", "LoopStatus", "ShieldState", "StopReason", "Task"]
+__all__ = [
+    "AvoidanceLoop",
+    "LoopOutput",
+    "LoopStatus",
+    "ShieldState",
+    "StopReason",
+    "Task",
+    "warm_up",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -369,3 +377,37 @@ class AvoidanceLoop:
 def task_from_poses(poses: Sequence[FloatArray], **kw: Any) -> Task:
     """A :class:`Task` from 4×4 goal poses."""
     return Task(goals=tuple(np.asarray(p, dtype=float) for p in poses), **kw)
+
+
+def warm_up(
+    robot: Any,
+    controller: Controller,
+    task: Task,
+    *,
+    period: float,
+    delay_samples: int = 0,
+    steps: int = 6,
+) -> float:
+    """Run a throwaway loop a few periods so every compiled kernel is built; returns seconds.
+
+    A node calls this before it subscribes: on a fresh install the controller, limit and shield
+    kernels otherwise compile inside the first control periods (irregular commands, a late first
+    stop). The tracked shield and a moving sphere near the tool make every path run. The
+    controller is reset by the real loop before its first step.
+    """
+    t0 = time.perf_counter()
+    lim = JointLimits.coerce(robot.limits)
+    mid = 0.5 * (lim.lower + lim.upper)
+    q = mid + 0.3 * (lim.upper - mid)  # bent, inside the limits, away from the q = 0 singularity
+    loop = AvoidanceLoop(robot, controller, task, period=period, delay_samples=delay_samples,
+                         shield=ShieldParams(mode="tracked"))  # fmt: skip
+    tool = robot.fk(q)[:3, 3]
+    now = 1.0
+    for k in range(steps):
+        loop.joint_state(q, np.zeros_like(q), now, now)
+        model = HumanModel(centers=[tool + np.array([0.25, 0.0, 0.0])], radii=[0.05],
+                           velocities=[[-0.5, 0.0, 0.0]], stamp=now)  # fmt: skip
+        loop.human_model(model, now)
+        loop.tick(now)
+        now += period if k else 0.0
+    return time.perf_counter() - t0

@@ -9,7 +9,7 @@ import pytest
 from hrc_avoidance.controllers import make_controller
 from hrc_avoidance.gates import GateParams
 from hrc_avoidance.interface import Command, Mode
-from hrc_avoidance.loop import AvoidanceLoop, ShieldState, StopReason, Task
+from hrc_avoidance.loop import AvoidanceLoop, ShieldState, StopReason, Task, warm_up
 from hrc_avoidance.shield import ShieldParams
 from hrc_kinematics.limits import brake_step
 from hrc_kinematics.obstacles import HumanModel
@@ -210,3 +210,16 @@ def test_every_published_command_is_verified_or_the_fail_safe_braking(mode):
     assert ShieldState.INTERVENING in states
     assert outs[-1].status.shield_interventions > 0
     assert math.isfinite(outs[0].status.shield_clearance)
+
+
+@pytest.mark.parametrize("controller", ["clikfr"])
+def test_a_warm_up_leaves_the_controller_as_if_new(controller):
+    task = Task(goals=(_goal(),), duration=2.0)
+    fresh = _loop(controller=controller)
+    warmed_ctrl = make_controller(controller, ELFIN, {}, period=T, delay_samples=2)
+    assert warm_up(ELFIN, warmed_ctrl, task, period=T, delay_samples=2) > 0.0
+    warmed = AvoidanceLoop(ELFIN, warmed_ctrl, task, period=T, delay_samples=2,
+                           shield=ShieldParams(mode="off"))  # fmt: skip
+    a = [o.q for o in _run(fresh, 20)]
+    b = [o.q for o in _run(warmed, 20)]
+    np.testing.assert_allclose(b, a, atol=1e-9)

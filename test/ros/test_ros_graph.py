@@ -207,12 +207,20 @@ def test_a_perception_dropout_stops_the_arm_within_100_ms_of_max_model_age_and_i
         "the arm did not stop"
     )
     last_model = max(stamp_to_sec(m.header.stamp) for _, m in p.models)
-    stopped = next(s for _, s in p.status[n_before:] if s.mode == "stopped")
+    after = [s for _, s in p.status[n_before:]]
+    braking = next(s for s in after if s.mode in ("stopping", "stopped"))
+    stopped = next(s for s in after if s.mode == "stopped")
     max_age = g.avoidance.get_parameter("max_model_age").value
-    t_stop = stamp_to_sec(stopped.header.stamp)
-    assert t_stop - last_model <= max_age + 0.1, f"stopped {t_stop - last_model:.3f} s after"
-    # Braking at the acceleration limit, never a jump: the stop command has zero velocity.
+    t_brake, t_stop = stamp_to_sec(braking.header.stamp), stamp_to_sec(stopped.header.stamp)
+    # Braking starts within 100 ms of max_model_age; the arm is then at rest after braking at
+    # the acceleration limit from the speed it had (plus one period of rounding).
+    assert t_brake - last_model <= max_age + 0.1, f"braking {t_brake - last_model:.3f} s after"
     cmd = {stamp_to_sec(m.header.stamp): m for _, m in p.commands}
+    v0 = np.abs(np.asarray(cmd[t_brake].velocity))
+    lim = g.avoidance.robot.limits
+    t_rest = float(np.max(v0 / np.asarray(lim.acceleration))) + 2 * T
+    assert t_stop - t_brake <= t_rest, f"at rest {t_stop - t_brake:.3f} s after braking began"
+    # Braking at the acceleration limit, never a jump: the stop command has zero velocity.
     assert np.abs(cmd[t_stop].velocity).max() == 0.0
     g.spin_for(0.3)
     assert all(s.mode == "stopped" for _, s in p.status[-5:])

@@ -30,7 +30,7 @@ from visualization_msgs.msg import MarkerArray
 from hrc_avoidance.controllers import make_controller
 from hrc_avoidance.errors import AvoidanceError
 from hrc_avoidance.gates import DropReason, GateParams
-from hrc_avoidance.loop import AvoidanceLoop, Task
+from hrc_avoidance.loop import AvoidanceLoop, Task, warm_up
 from hrc_avoidance.ros import conversions as cv
 from hrc_avoidance.ros.avoidance_params import PARAMS, load_controller_config
 from hrc_avoidance.ros.schedule import PhaseLock
@@ -66,6 +66,9 @@ class AvoidanceNode(Node):
         gates = GateParams(max_model_age=p["max_model_age"], future_skew=p["future_skew"],
                            joint_state_timeout=p["joint_state_timeout"],
                            max_sphere_speed=p["max_sphere_speed"], max_spheres=int(p["max_spheres"]))  # fmt: skip
+        # Before any subscription: compile every kernel now, not in the first control periods.
+        warm = warm_up(self.robot, self.ctrl, task, period=self.T,
+                       delay_samples=int(p["delay_samples"]))  # fmt: skip
         self.loop = AvoidanceLoop(self.robot, self.ctrl, task, period=self.T,
                                   delay_samples=int(p["delay_samples"]), gates=gates,
                                   shield=ShieldParams(mode=p["shield"]))  # fmt: skip
@@ -83,7 +86,7 @@ class AvoidanceNode(Node):
         self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 2)
         self.timer = self.create_timer(self.T, self._on_timer)
         self.get_logger().info(f"{self.ctrl.name} at {p['rate_hz']} Hz on {self.robot.name}, "
-                               f"shield {p['shield']}")  # fmt: skip
+                               f"shield {p['shield']}, ready (warm-up {warm:.2f} s)")  # fmt: skip
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
