@@ -140,9 +140,11 @@ def test_duplicate_joints_are_a_parameter_error(ros_context):
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("interface", "servo_hz"), [
-    ("joint_trajectory", 50.0),
-    # Open (issue 12): at 250 Hz joint states the goal was not reached within 60 s on a quiet
-    # machine (2026-12-16, shield off); the cause is not found yet. Kept as a visible xfail.
+    # Open (issue 12): behind joint_trajectory at 50 Hz the goal was reached on a warm install but
+    # not within 60 s in 2 of 3 fresh-clone runs (2026-12-16); at 250 Hz behind forward_position
+    # not on a quiet machine either (shield off). Causes not found yet: kept as visible xfails.
+    pytest.param("joint_trajectory", 50.0, marks=pytest.mark.xfail(
+        reason="goal not reached within 60 s in fresh-clone runs behind joint_trajectory (open)")),
     pytest.param("forward_position", 250.0, marks=pytest.mark.xfail(
         reason="goal not reached with the sim at 250 Hz behind forward_position (open)")),
 ])  # fmt: skip
