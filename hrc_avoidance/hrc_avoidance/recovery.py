@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 from hrc_kinematics.geometry import capsule_sphere
+from hrc_kinematics.ik import continue_ik
 from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import LinePoseReference, PoseSample, lspb, pose_error
 from numpy.typing import NDArray
@@ -150,14 +151,8 @@ class JointPathReference:
 
 
 def _continue_ik(robot: Any, T: FloatArray, q: FloatArray) -> FloatArray | None:
-    """IK continued from ``q`` by Newton steps on the Jacobian (the branch tracking follows)."""
-    for _ in range(15):
-        st = robot.state(q)
-        e = pose_error(T, st.tool)
-        if float(np.abs(e).max()) < 1e-7:
-            return q
-        q = q + np.linalg.lstsq(st.jacobian, e, rcond=1e-6)[0]
-    return None
+    """The tracking branch's IK of ``T`` from ``q`` (tolerance 1e-7, 15 Newton steps)."""
+    return continue_ik(robot, T, q, tol=1e-7, iterations=15)
 
 
 class GoalRecovery:

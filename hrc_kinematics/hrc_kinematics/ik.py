@@ -34,7 +34,7 @@ if TYPE_CHECKING:
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["IKResult", "analytic_solver", "solve", "solve_all", "solve_numeric"]
+__all__ = ["IKResult", "analytic_solver", "continue_ik", "solve", "solve_all", "solve_numeric"]
 
 _AXIS_TOL = 1e-9  # m: axes closer than this count as intersecting
 
@@ -391,3 +391,20 @@ def solve(
         q = _toward_seed(robot, _as_pose(T), q, ref, min(tol_pos, tol_rot))
     ep, er = _errors(robot, _as_pose(T), q, (0, 1, 2, 3, 4, 5))
     return IKResult(q, True, ep, er, f"{len(sols)} branch(es); nearest to seed", "analytic")
+
+
+def continue_ik(
+    robot: Robot, T: NDArray[np.float64], q: NDArray[np.float64], *, tol: float, iterations: int
+) -> NDArray[np.float64] | None:
+    """IK continued from ``q`` by Newton steps on the tool Jacobian: the branch tracking follows.
+
+    Returns the configuration whose pose error (rotation vector, m / rad) is below ``tol`` in
+    every component, or None after ``iterations`` steps.
+    """
+    for _ in range(iterations):
+        st = robot.state(q)
+        e = pose_error(T, st.tool)
+        if float(np.abs(e).max()) < tol:
+            return q
+        q = q + np.linalg.lstsq(st.jacobian, e, rcond=1e-6)[0]
+    return None

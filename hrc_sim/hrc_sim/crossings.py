@@ -61,7 +61,8 @@ from typing import Any
 
 import numpy as np
 import yaml
-from hrc_kinematics.trajectory import LinePoseReference, pose_error
+from hrc_kinematics.ik import continue_ik
+from hrc_kinematics.trajectory import LinePoseReference
 from hrc_kinematics.transforms import so3_exp
 from numpy.typing import NDArray
 
@@ -195,14 +196,8 @@ def _sample_task(robot: Any, rng: np.random.Generator, cfg: CrossingConfig) -> _
 
 
 def _continue_ik(robot: Any, T: FloatArray, q: FloatArray) -> FloatArray | None:
-    """IK continued from ``q`` (Newton on the geometric Jacobian): the branch tracking follows."""
-    for _ in range(20):
-        st = robot.state(q)
-        e = pose_error(T, st.tool)
-        if float(np.abs(e).max()) < 1e-9:
-            return q
-        q = q + np.linalg.lstsq(st.jacobian, e, rcond=1e-6)[0]
-    return None
+    """The tracking branch's IK of ``T`` from ``q`` (tolerance 1e-9, 20 Newton steps)."""
+    return continue_ik(robot, T, q, tol=1e-9, iterations=20)
 
 
 def _mapping(task: _Task, name: str, description: str) -> dict[str, Any]:
