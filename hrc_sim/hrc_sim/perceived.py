@@ -56,6 +56,7 @@ from hrc_sim.scenarios import Scenario
 
 __all__ = [
     "CameraFamily",
+    "CellCameras",
     "EmbodiedPerson",
     "PerceivedObserver",
     "PerceivedRun",
@@ -110,6 +111,60 @@ class CameraFamily:
     def default_pose() -> FloatArray:
         """The graph's default mount (``hrc_sim.camera.default_camera_pose``)."""
         return look_at(DEFAULT_EYE, DEFAULT_TARGET)
+
+
+@dataclass(frozen=True)
+class CellCameras:
+    """Several D415 mounts around the cell, fused into one cloud: the approach seen from every side.
+
+    A crossing can come from any side (:mod:`hrc_sim.crossings`: behind the robot, from the
+    wall, overtaking), so one camera behind-beside the robot (:class:`CameraFamily`) leaves
+    most approaches unseen until the part is 100–150 mm from the arm (docs/benchmarks.md).
+    A real cell is laid out so that its sensors see the protective separation distance around
+    the hazard (ISO 13855); here ``count`` cameras stand on a circle around the base at
+    azimuths ``first_azimuth_deg + i·360°/count`` (± jitter; the default layout leaves the
+    person's side, +x, between two cameras), each looking at the arm's working volume.
+    ``max_range_m`` cuts depth the far cameras see too noisily (D415 σ_Z ∝ Z²): the far side
+    is another camera's near side.
+    """
+
+    count: int = 3
+    first_azimuth_deg: float = 60.0
+    azimuth_jitter_deg: float = 15.0
+    radius_m: tuple[float, float] = (1.9, 2.2)
+    height_m: tuple[float, float] = (1.3, 1.7)
+    target: tuple[float, float, float] = (0.0, 0.0, 0.3)
+    target_jitter_m: tuple[float, float, float] = (0.10, 0.10, 0.05)
+    max_range_m: float = 3.2
+    #: Frames of the empty cell (no person) the background model is learned from at start-up
+    #: (``hrc_perception.pipeline.learn_background``; issue 11): the table top, its edges and
+    #: the D415 noise on them are the static scene, not obstacles.
+    background_frames: int = 20
+    #: A voxel occupied in one of the 20 empty frames is static scene: the D415 noise and
+    #: the flying pixels on the table's edges (3–6 phantom spheres per frame at 0.3, none at
+    #: 0.05 over 3 × 20 test frames). The price: a part within the noise band above the table
+    #: top (a few cm, more at the far edges) is masked — unseen surface.
+    background_min_fraction: float = 0.05
+    #: The perception workspace of the cell (base frame, m): the arm's reach (~1 m) plus
+    #: ~0.5 m on every side, the table top (z < 3 cm) dropped; the walls (x 2.5 m, y 2.2 m)
+    #: and the standing body (x ≥ 1.75 m) outside it.
+    workspace_min: tuple[float, float, float] = (-1.5, -1.5, 0.03)
+    workspace_max: tuple[float, float, float] = (1.5, 1.5, 1.6)
+
+    def __post_init__(self) -> None:
+        if self.count < 1 or not self.max_range_m > 0.2:
+            raise ValueError(f"cell cameras need count ≥ 1 and max_range_m > 0.2: {self}")
+
+    def sample(self, rng: np.random.Generator) -> tuple[FloatArray, ...]:
+        """``count`` ``T_base_camera`` (4×4) poses."""
+        poses = []
+        for i in range(self.count):
+            az = math.radians(self.first_azimuth_deg + 360.0 * i / self.count
+                              + rng.uniform(-1, 1) * self.azimuth_jitter_deg)  # fmt: skip
+            r, h = rng.uniform(*self.radius_m), rng.uniform(*self.height_m)
+            tgt = np.asarray(self.target) + rng.uniform(-1, 1, 3) * self.target_jitter_m
+            poses.append(look_at([r * math.cos(az), r * math.sin(az), h], tgt))
+        return tuple(poses)
 
 
 @dataclass(frozen=True)
@@ -228,7 +283,7 @@ class PerceivedObserver:
     """
 
     person: EmbodiedPerson
-    camera: SyntheticD415
+    camera: SyntheticD415 | tuple[SyntheticD415, ...]
     perception: Any
     timing: Timing
     period_s: float
@@ -244,12 +299,21 @@ class PerceivedObserver:
         """The model the loop gets at step k (the true obstacles are not looked at)."""
         now = k * self.period_s
         capture = now - self.timing.lag_s
-        scene = Scene(person=self.person, walls=True)  # type: ignore[arg-type]
-        frame = self.camera.render(scene, t=capture)
+        # A cell renders no floor and walls: both are outside its workspace crop (they would
+        # only cost ray casting; the single mount keeps the scene it was measured with).
+        cell = not isinstance(self.camera, SyntheticD415)
+        scene = Scene(person=self.person, walls=not cell)  # type: ignore[arg-type]
         from hrc_perception.cloud import Cloud
         from hrc_perception.errors import PerceptionError
 
-        cloud = Cloud(frame.xyz, frame.rgb, stamp=capture)
+        if isinstance(self.camera, SyntheticD415):
+            frame = self.camera.render(scene, t=capture)
+            cloud = Cloud(frame.xyz, frame.rgb, stamp=capture)
+        else:  # a cell of cameras: every frame in the base frame, one unorganized cloud
+            pts = [c.render(scene, t=capture).points_base() for c in self.camera]
+            xyz = np.concatenate([p for p, _ in pts]).astype(np.float32)
+            rgb = np.concatenate([c for _, c in pts])
+            cloud = Cloud(xyz, rgb, stamp=capture)
         t0 = time.perf_counter()
         try:
             model = self.perception.process(cloud)
@@ -270,6 +334,23 @@ class PerceivedObserver:
         out = self._last if self._last is not None else _empty(capture, self.person.planes())
         self.used.append(out)
         return out
+
+
+def _empty_cell_background(cams: tuple[SyntheticD415, ...], cfg: Any, frames: int) -> Any:
+    """The background model of the empty cell, learned from ``frames`` fused frames before t = 0."""
+    from hrc_perception.cloud import Cloud
+    from hrc_perception.pipeline import learn_background
+
+    if frames <= 0:
+        return None
+    scene = Scene(person=None, walls=False)
+    clouds = []
+    for f in range(frames):
+        t = -1.0 - f / 30.0  # before the run: other noise draws than any run frame
+        pts = [c.render(scene, t=t).points_base() for c in cams]
+        xyz = np.concatenate([p for p, _ in pts]).astype(np.float32)
+        clouds.append(Cloud(xyz, np.concatenate([c for _, c in pts]), stamp=t))
+    return learn_background(clouds, cfg)
 
 
 def _empty(stamp: float, planes: tuple[Plane, ...]) -> HumanModel:
@@ -318,7 +399,7 @@ def run_perceived(
     seed: int = 0,
     shield: str = "tracked",
     timing: Timing | None = None,
-    camera_family: CameraFamily | None = None,
+    camera_family: CameraFamily | CellCameras | None = None,
     T_base_camera: FloatArray | None = None,
     decimation: int = 2,
     noise: bool = True,
@@ -342,19 +423,33 @@ def run_perceived(
         raise ValueError(f"decimation must be ≥ 1, got {decimation}")
     timing = timing or Timing()
     rng = np.random.default_rng([int(seed), zlib.crc32(scenario.name.encode())])
-    pose = (
-        (camera_family or CameraFamily()).sample(rng) if T_base_camera is None else T_base_camera
-    )
+    family = camera_family or CameraFamily()
     base = SyntheticD415()
     i = base.intrinsics
     k = decimation
     small = dataclasses.replace(i, width=i.width // k, height=i.height // k, fx=i.fx / k,
                                 fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
-    cam = SyntheticD415(intrinsics=small, T_base_camera=np.asarray(pose, float), noise=noise,
-                        holes=noise, seed=int(rng.integers(2**31)))  # fmt: skip
     person = EmbodiedPerson(scenario)
-    obs = PerceivedObserver(person, cam, Perception(graph_config(pose)), timing,
-                            scenario.period_s)  # fmt: skip
+    if isinstance(family, CellCameras) and T_base_camera is None:
+        small = dataclasses.replace(small, max_range_m=family.max_range_m)
+        cams = tuple(
+            SyntheticD415(intrinsics=small, T_base_camera=pose, noise=noise, holes=noise,
+                          seed=int(rng.integers(2**31)))
+            for pose in family.sample(rng)
+        )  # fmt: skip
+        cfg = dataclasses.replace(
+            graph_config(np.eye(4)), workspace_min=np.array(family.workspace_min, float),
+            workspace_max=np.array(family.workspace_max, float),
+            background_min_fraction=family.background_min_fraction,
+        )  # fmt: skip
+        bg = _empty_cell_background(cams, cfg, family.background_frames)
+        obs = PerceivedObserver(person, cams, Perception(cfg, bg), timing, scenario.period_s)
+    else:
+        pose = family.sample(rng) if T_base_camera is None else T_base_camera  # type: ignore[union-attr]
+        cam = SyntheticD415(intrinsics=small, T_base_camera=np.asarray(pose, float), noise=noise,
+                            holes=noise, seed=int(rng.integers(2**31)))  # fmt: skip
+        obs = PerceivedObserver(person, cam, Perception(graph_config(pose)), timing,
+                                scenario.period_s)  # fmt: skip
     res = run_scenario(scenario, controller, robot=robot, observe=obs, shield=shield,
                        truth=person.distance, max_time_s=max_time_s, trace=trace)  # fmt: skip
     ps = np.asarray(obs.perception_s) if obs.perception_s else np.zeros(1)

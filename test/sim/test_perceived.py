@@ -12,6 +12,7 @@ from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.separation import separation
 from hrc_sim.perceived import (
     CameraFamily,
+    CellCameras,
     EmbodiedPerson,
     Timing,
     delayed_truth,
@@ -132,3 +133,91 @@ def test_shield_treats_new_tracks_as_worst_case(robot):
     # The same track 0.3 s later is no longer new.
     old = HumanModel(centers=model.centers, radii=[0.05], stamp=1.3, ids=[7])
     assert young.check(1.3, [q] * young.sent_needed, q, v, old).verified
+
+
+def test_cell_cameras_see_the_approach_from_every_side():
+    """Where a crossing comes from (0.3–1.4 m around the arm, above the table): the cell's
+    fused views cover most of it, the one behind-beside mount a third at best."""
+    rng = np.random.default_rng(0)
+    p = rng.uniform([-1.5, -1.5, 0.05], [1.5, 1.5, 1.2], (20000, 3))
+    r = np.linalg.norm(p - [0.0, 0.0, 0.3], axis=1)
+    p = p[(r > 0.3) & (r < 1.4)]
+    cell = CellCameras()
+    for s in range(4):
+        g = np.random.default_rng(s)
+        poses = cell.sample(g)
+        assert len(poses) == cell.count
+        for T in poses:  # each looks at the arm's working volume from beyond its reach (~1 m)
+            to_target = np.asarray(cell.target) - T[:3, 3]
+            assert T[:3, 2] @ to_target / np.linalg.norm(to_target) > 0.99
+            assert np.hypot(*T[:2, 3]) >= 1.8
+        seen = np.zeros(len(p), bool)
+        for T in poses:
+            seen |= _in_view(T, p, cell.max_range_m)
+        single = _in_view(CameraFamily().sample(g), p, 6.0)
+        assert seen.mean() >= 0.75 and seen.mean() >= 2.4 * single.mean()
+    with pytest.raises(ValueError):
+        CellCameras(count=0)
+
+
+def _in_view(T, points, max_range):
+    from hrc_sim.camera.intrinsics import CameraIntrinsics
+
+    K = CameraIntrinsics.d415_640x480()
+    Ti = np.linalg.inv(T)
+    pc = points @ Ti[:3, :3].T + Ti[:3, 3]
+    z = pc[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u, v = K.fx * pc[:, 0] / z + K.cx, K.fy * pc[:, 1] / z + K.cy
+    return ((z > K.min_range_m) & (np.linalg.norm(pc, axis=1) < max_range) & (u >= 0)
+            & (u < K.width) & (v >= 0) & (v < K.height))  # fmt: skip
+
+
+def test_empty_cell_has_no_phantom_spheres_after_its_background():
+    """D415 noise and the flying pixels on the table's edges are static scene once the
+    cell's start-up background is learned (3–6 phantom spheres per frame without it)."""
+    import dataclasses
+
+    from hrc_perception.cloud import Cloud
+    from hrc_perception.pipeline import Perception
+    from hrc_sim.camera.render import SyntheticD415
+    from hrc_sim.camera.scene import Scene
+    from hrc_sim.perceived import _empty_cell_background
+
+    cell = CellCameras()
+    i = SyntheticD415().intrinsics
+    small = dataclasses.replace(i, width=320, height=240, fx=i.fx / 2, fy=i.fy / 2, cx=i.cx / 2,
+                                cy=i.cy / 2, max_range_m=cell.max_range_m)  # fmt: skip
+    rng = np.random.default_rng(1)
+    cams = tuple(SyntheticD415(intrinsics=small, T_base_camera=T, seed=int(rng.integers(2**31)))
+                 for T in cell.sample(rng))  # fmt: skip
+    cfg = dataclasses.replace(graph_config(np.eye(4)), workspace_min=np.array(cell.workspace_min),
+                              workspace_max=np.array(cell.workspace_max),
+                              background_min_fraction=cell.background_min_fraction)  # fmt: skip
+    per = Perception(cfg, _empty_cell_background(cams, cfg, cell.background_frames))
+    for k in range(4):
+        pts = [c.render(Scene(walls=False), t=k / 30).points_base() for c in cams]
+        xyz = np.concatenate([a for a, _ in pts]).astype(np.float32)
+        model = per.process(Cloud(xyz, np.concatenate([b for _, b in pts]), stamp=k / 30))
+        assert model.n_spheres == 0, np.round(model.centers, 2)
+
+
+def test_cell_run_sees_the_crossing_part(scn, robot):
+    run = run_perceived(scn, "clikfr", seed=3, robot=robot, max_time_s=1.1, decimation=4,
+                        noise=False, camera_family=CellCameras())  # fmt: skip
+    assert run.frames == run.result.metrics.steps and run.failed == 0
+    truth = [scn.obstacles_at(m.stamp) for m in run.models]
+    # Every model with the part in the workspace has a sphere within its radius + 5 cm of it;
+    # none has a sphere elsewhere (no phantom, no standing body: it is outside the crop).
+    cell = CellCameras()
+    hits = 0
+    for m, o in zip(run.models, truth, strict=True):
+        inside = np.all((o.centers >= cell.workspace_min) & (o.centers <= cell.workspace_max), 1)
+        if m.n_spheres:
+            d = np.linalg.norm(m.centers[:, None] - o.centers[None], axis=-1) - o.radii
+            assert np.all(d.min(axis=1) < 0.1)
+            hits += int(inside.any())
+    assert hits >= 0.8 * sum(
+        bool(np.all((o.centers >= cell.workspace_min) & (o.centers <= cell.workspace_max), 1).any())
+        for o in truth
+    )

@@ -358,11 +358,14 @@ def _bench(args: argparse.Namespace) -> int:
     variants: list[tuple[str, dict[str, Any]]] = [("", {})]
     if args.perception:
         from hrc_avoidance.shield import ShieldParams
+        from hrc_sim.perceived import CameraFamily, CellCameras
 
         sp = ShieldParams(mode="tracked", new_track_s=NEW_TRACK_S)
+        family = CameraFamily() if args.single_camera else CellCameras()
         variants = [("/exact", {"shield": sp}),
                     ("/exact+age", {"shield": sp, "obstacles": "delayed"}),
-                    ("/perceived", {"shield": sp, "obstacles": "perceived"})]  # fmt: skip
+                    ("/perceived", {"shield": sp, "obstacles": "perceived",
+                                    "camera_family": family})]  # fmt: skip
     labels = [c + v for c in args.controllers for v, _ in variants]
     all_rows: list[dict[str, Any]] = []
     results: list[dict[str, Any]] = []
@@ -525,6 +528,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also run through the synthetic camera and perception (hrc_sim.perceived), "
         "scored against the true body; every row then uses the shield in tracked mode",
+    )
+    p.add_argument(
+        "--single-camera",
+        action="store_true",
+        help="--perception with the one behind-beside mount (CameraFamily) instead of the cell's "
+        "three fused cameras (CellCameras)",
     )
     p.add_argument("--shield", nargs="+", choices=("off", "tracked", "worst_case"), default=["off"],
                    help="safety shield mode(s); each controller runs in each (cwm: runs with a "
