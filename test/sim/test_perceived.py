@@ -218,6 +218,8 @@ def test_cell_run_sees_the_crossing_part(scn, robot):
             assert np.all(d.min(axis=1) < 0.1)
             hits += int(inside.any())
     assert hits >= 0.8 * sum(
-        bool(np.all((o.centers >= cell.workspace_min) & (o.centers <= cell.workspace_max), 1).any())
+        bool(
+            np.all((o.centers >= cell.workspace_min) & (o.centers <= cell.workspace_max), 1).any()
+        )
         for o in truth
     )
