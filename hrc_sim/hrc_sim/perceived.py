@@ -9,10 +9,13 @@ chain a real arm gets, with the controller never seeing the scenario's spheres:
    :class:`hrc_sim.camera.Person` stands beyond the end of the table, outside the arm's reach
    and outside the perception workspace. The scenario's torso plane (an infinite wall in the
    generator) is not embodied: it is passed to the controller exactly, and scored exactly;
-2. **camera**: the synthetic D415 renders the scene every camera period (1/30 s) from a pose
-   drawn from :class:`CameraFamily` (not one fixed mount), with depth noise and holes;
+2. **camera**: the synthetic D415 renders the scene every camera period (1/30 s), with depth
+   noise and holes, either from one pose drawn from :class:`CameraFamily` (the graph's
+   behind-beside mount and its neighbours) or, for a cell that sees an approach from any side,
+   from the three poses of :class:`CellCameras`, fused into one base-frame cloud;
 3. **perception**: :class:`hrc_perception.pipeline.Perception` with the graph's configuration
-   (``perception_synthetic.yaml``: workspace, base frame, stride) and the sampled extrinsic;
+   (``perception_synthetic.yaml``: workspace, base frame, stride) and the sampled extrinsic
+   (the cell: its own workspace, and a background model of the empty cell learned at start-up);
 4. **timing** (:class:`Timing`): the avoidance node is phase-locked to the model arrivals, so
    each control step at k·T uses the frame captured ``lag_s`` earlier (model age at the step =
    ``lag_s``, 30 ms by default, inside the 20–35 ms the graph measures). ``measured=True``
@@ -28,7 +31,7 @@ chain a real arm gets, with the controller never seeing the scenario's spheres:
 Deviations (docs/thesis-deviations.md): the parts that follow the spheres float (no elbow or
 shoulder joins them to the standing body), the arm is not rendered (as in the node graph:
 no robot self-filter there, so the arm's own occlusion of the person is not modelled), and the
-table carries no objects (the graph has no background model).
+table carries no objects.
 """
 
 from __future__ import annotations
@@ -55,6 +58,7 @@ from hrc_sim.camera.shapes import Capsule
 from hrc_sim.scenarios import Scenario
 
 __all__ = [
+    "NEW_TRACK_S",
     "CameraFamily",
     "CellCameras",
     "EmbodiedPerson",
@@ -74,6 +78,11 @@ GRAPH_CONFIG = "perception_synthetic.yaml"
 #: Where the standing body is (base frame, m): beyond the table's far end (x ≤ 0.72 m), 2.0 m
 #: from the base: outside the arm's reach (< 1 m) and the workspace crop (x ≤ 1.3 m; rest wrists at 1.7 m).
 BODY_XY = (2.0, 0.0)
+#: The shield's ``new_track_s`` for perceived models (s): a new track's velocity starts at 0
+#: and the tracker's Kalman filter (σ_z 3 cm, q 2 (m/s²)²·s, σ_v0 1 m/s) needs 4–5 frames
+#: to settle on a constant velocity (1.3 m/s: 0, 0.51, 0.96, 1.16, 1.25 m/s in frames 1–5),
+#: so for 6 frames (0.2 s) a track grows at the worst-case sphere speed on top of it.
+NEW_TRACK_S = 0.2
 #: Half axis of a sphere part (m): a capsule 0.1 mm long (the ray caster needs a length > 0).
 _HALF = np.array([0.0, 0.0, 5e-5])
 

@@ -40,8 +40,6 @@ CONTROLLERS = ("clikfr", "nmpc")
 SPEED_BANDS = ((0.2, 0.6), (0.6, 1.0), (1.0, 1.6))
 CLEAR_MM = 20.0
 MAX_WORKERS = 2
-#: --perception: the shield treats tracks younger than this as worst-case (ShieldParams).
-NEW_TRACK_S = 0.2
 
 _ROBOT: Any = None
 
@@ -358,7 +356,7 @@ def _bench(args: argparse.Namespace) -> int:
     variants: list[tuple[str, dict[str, Any]]] = [("", {})]
     if args.perception:
         from hrc_avoidance.shield import ShieldParams
-        from hrc_sim.perceived import CameraFamily, CellCameras
+        from hrc_sim.perceived import NEW_TRACK_S, CameraFamily, CellCameras
 
         sp = ShieldParams(mode="tracked", new_track_s=NEW_TRACK_S)
         family = CameraFamily() if args.single_camera else CellCameras()

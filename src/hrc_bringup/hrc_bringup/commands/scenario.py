@@ -35,9 +35,13 @@ def _run(args: argparse.Namespace) -> int:
             speed_mm_s=args.speed, delay_samples=args.delay, max_time_s=args.max_time
         )
         if args.perception:
-            from hrc_sim.perceived import run_perceived
+            from hrc_avoidance.shield import ShieldParams
+            from hrc_sim.perceived import NEW_TRACK_S, CameraFamily, CellCameras, run_perceived
 
-            pr = run_perceived(scn, args.controller, shield=args.shield, trace=bool(args.trace))
+            sp = ShieldParams(mode=args.shield, new_track_s=NEW_TRACK_S)
+            fam = CameraFamily() if args.single_camera else CellCameras()
+            pr = run_perceived(scn, args.controller, shield=sp, camera_family=fam,
+                               trace=bool(args.trace))  # fmt: skip
             run = pr.result
             print(f"perception: {pr.frames} frames ({pr.late} later than the lag, {pr.missed} "
                   f"models missed), {1e3 * pr.perception_p50_s:.1f} / "
@@ -112,6 +116,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--perception", action="store_true",
                    help="obstacles embodied by a synthetic person, seen by the synthetic D415 and "
                         "the real perception (hrc_sim.perceived); scored against the true body")  # fmt: skip
+    p.add_argument("--single-camera", action="store_true",
+                   help="--perception with one behind-beside D415 instead of the cell's three")  # fmt: skip
     p.add_argument("--trace", metavar="OUT.npz",
                    help="write every control sample (t, q, q_cmd, spheres, planes) here")  # fmt: skip
 
