@@ -138,6 +138,9 @@ class CellCameras:
     """
 
     count: int = 3
+    #: Image divisor of each camera (4: 160×120; three views of a part, and the background
+    #: model takes the noise that 160×120 puts on the table top for a single mount).
+    decimation: int = 4
     first_azimuth_deg: float = 60.0
     azimuth_jitter_deg: float = 15.0
     radius_m: tuple[float, float] = (1.9, 2.2)
@@ -161,8 +164,8 @@ class CellCameras:
     workspace_max: tuple[float, float, float] = (1.5, 1.5, 1.6)
 
     def __post_init__(self) -> None:
-        if self.count < 1 or not self.max_range_m > 0.2:
-            raise ValueError(f"cell cameras need count ≥ 1 and max_range_m > 0.2: {self}")
+        if self.count < 1 or self.decimation < 1 or not self.max_range_m > 0.2:
+            raise ValueError(f"cell cameras need count, decimation ≥ 1, max_range_m > 0.2: {self}")
 
     def sample(self, rng: np.random.Generator) -> tuple[FloatArray, ...]:
         """``count`` ``T_base_camera`` (4×4) poses."""
@@ -419,7 +422,8 @@ def run_perceived(
     """Run ``scenario`` through camera → perception → avoidance loop → delayed arm.
 
     The camera pose is drawn from ``camera_family`` with a generator of (``seed``, scenario
-    name) unless ``T_base_camera`` is given; ``decimation`` divides the 640×480 image (2:
+    name) unless ``T_base_camera`` is given (a :class:`CellCameras` family: its poses and
+    its own decimation); ``decimation`` divides the 640×480 image (2:
     320×240; at 4, 160×120 as the demo bag, the D415 noise, σ ∝ Z²/f, puts 3–27 phantom
     spheres per frame on the table top through the graph's 3 cm crop; the demo bag is
     noise-free). Deterministic for a seed unless ``timing.measured``.
@@ -440,7 +444,10 @@ def run_perceived(
                                 fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
     person = EmbodiedPerson(scenario)
     if isinstance(family, CellCameras) and T_base_camera is None:
-        small = dataclasses.replace(small, max_range_m=family.max_range_m)
+        k = family.decimation
+        small = dataclasses.replace(i, width=i.width // k, height=i.height // k, fx=i.fx / k,
+                                    fy=i.fy / k, cx=i.cx / k, cy=i.cy / k,
+                                    max_range_m=family.max_range_m)  # fmt: skip
         cams = tuple(
             SyntheticD415(intrinsics=small, T_base_camera=pose, noise=noise, holes=noise,
                           seed=int(rng.integers(2**31)))

@@ -186,8 +186,10 @@ def test_empty_cell_has_no_phantom_spheres_after_its_background():
 
     cell = CellCameras()
     i = SyntheticD415().intrinsics
-    small = dataclasses.replace(i, width=320, height=240, fx=i.fx / 2, fy=i.fy / 2, cx=i.cx / 2,
-                                cy=i.cy / 2, max_range_m=cell.max_range_m)  # fmt: skip
+    k = cell.decimation
+    small = dataclasses.replace(i, width=i.width // k, height=i.height // k, fx=i.fx / k,
+                                fy=i.fy / k, cx=i.cx / k, cy=i.cy / k,
+                                max_range_m=cell.max_range_m)  # fmt: skip
     rng = np.random.default_rng(1)
     cams = tuple(SyntheticD415(intrinsics=small, T_base_camera=T, seed=int(rng.integers(2**31)))
                  for T in cell.sample(rng))  # fmt: skip
@@ -203,8 +205,8 @@ def test_empty_cell_has_no_phantom_spheres_after_its_background():
 
 
 def test_cell_run_sees_the_crossing_part(scn, robot):
-    run = run_perceived(scn, "clikfr", seed=3, robot=robot, max_time_s=1.1, decimation=4,
-                        noise=False, camera_family=CellCameras())  # fmt: skip
+    run = run_perceived(scn, "clikfr", seed=3, robot=robot, max_time_s=1.1, noise=False,
+                        camera_family=CellCameras())  # fmt: skip
     assert run.frames == run.result.metrics.steps and run.failed == 0
     truth = [scn.obstacles_at(m.stamp) for m in run.models]
     # Every model with the part in the workspace has a sphere within its radius + 5 cm of it;

@@ -364,6 +364,8 @@ def _bench(args: argparse.Namespace) -> int:
                     ("/exact+age", {"shield": sp, "obstacles": "delayed"}),
                     ("/perceived", {"shield": sp, "obstacles": "perceived",
                                     "camera_family": family})]  # fmt: skip
+        if args.no_age:
+            variants = [v for v in variants if v[0] != "/exact+age"]
     labels = [c + v for c in args.controllers for v, _ in variants]
     all_rows: list[dict[str, Any]] = []
     results: list[dict[str, Any]] = []
@@ -526,6 +528,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also run through the synthetic camera and perception (hrc_sim.perceived), "
         "scored against the true body; every row then uses the shield in tracked mode",
+    )
+    p.add_argument(
+        "--no-age",
+        action="store_true",
+        help="--perception without the exact+age rows (the exact obstacles 30 ms old)",
     )
     p.add_argument(
         "--single-camera",
