@@ -111,6 +111,11 @@ class PerceptionConfig:
         track_max_missed: frames a track survives unobserved.
         track_meas_noise_m: measurement noise σ of a sphere centre (Kalman filter).
         track_accel_noise: white-acceleration spectral density (m/s²)²·s of the Kalman filter.
+        prior_speed_deadband_m_s: the steady spheres' priors (last frame's centres) are
+            predicted with the tracked velocity scaled by |v|² / (|v|² + v0²): a standing
+            person's velocity noise (a few cm/s) no longer moves the priors, which then moved the
+            spheres and read as motion again (a feedback loop); a limb moving faster than ~2 v0
+            is predicted in full. Only the sphere seeding uses it, never the reported velocity.
         background_dilate_voxels: background voxels are grown by this many cells.
         background_min_fraction: a voxel is background when it is occupied in at least this
             fraction of the empty frames it was learned from (flying pixels and D415 noise
@@ -175,6 +180,7 @@ class PerceptionConfig:
     track_max_missed: int = 3
     track_meas_noise_m: float = 0.03
     track_accel_noise: float = 2.0
+    prior_speed_deadband_m_s: float = 0.15
     background_dilate_voxels: int = 1
     background_min_fraction: float = 0.3
     obstacles: bool = True
@@ -233,7 +239,7 @@ class PerceptionConfig:
                 raise InvalidConfig(src, name, f"must be > 0, got {v}")
         non_negative = (
             "min_skin_thickness_m", "plane_tolerance_m", "limb_radius_m", "sphere_margin_m",
-            "rg_curvature", "robot_margin_m",
+            "rg_curvature", "robot_margin_m", "prior_speed_deadband_m_s",
         )  # fmt: skip
         for name in non_negative:
             v = getattr(self, name)

@@ -620,12 +620,22 @@ class Perception:
         return body
 
     def _priors(self, stamp: float) -> FloatArray | None:
-        """Last frame's visible centres, predicted to ``stamp`` with the tracked velocities."""
+        """Last frame's visible centres, predicted to ``stamp`` with the tracked velocities.
+
+        Slow velocities are damped (``prior_speed_deadband_m_s``): predicting with a standing
+        person's velocity noise moved the priors, the spheres followed and read as motion
+        (10 standing-person cases: sphere speed p90 median 0.061 → 0.038 m/s, worst 0.103 →
+        0.06; a reaching hand's tracked velocity error unchanged at 0.2–1.0 m/s).
+        """
         last = self.last
         if not self.steady_spheres or last is None or not last.model.n_spheres:
             return None
         dt = float(np.clip(stamp - last.model.stamp, 0.0, 0.2))
-        return last.debug.visible_centers + last.model.velocities * dt
+        v = last.model.velocities
+        v0 = self.config.prior_speed_deadband_m_s
+        s2 = np.sum(v * v, axis=1, keepdims=True)
+        gain = s2 / np.maximum(s2 + v0 * v0, 1e-12)
+        return last.debug.visible_centers + v * gain * dt
 
     def process(
         self,

@@ -126,28 +126,31 @@ def test_background_model_from_empty_frames_removes_the_table_objects(camera):
 
 
 @pytest.mark.parametrize("speed", [0.2, 0.5, 1.0])
-def test_tracked_hand_velocity_is_within_20_percent_of_the_scripted_speed(camera, speed):
+def test_tracked_hand_velocity_is_within_20_percent_of_the_scripted_speed(speed):
     person = camera_mod.reaching_person(start_s=0.3, speed_m_s=speed)
     scene = camera_mod.default_scene(person)
     end = 0.3 + person.reach_duration_s
-    perc = Perception(cell_config(camera))
     errs, ids = [], []
-    for k in range(int(min(end, 1.2) * 30) + 1):
-        t = k / 30
-        fr = camera.render(scene, t=t)
-        m = perc.process(_cloud(fr))
-        if t < 0.3 + 5 / 30 or t > end:  # five frames for the filter to pick up the motion
-            continue
-        hand = next(c for c in fr.truth if c.name == "right_hand")
-        i = int(np.argmin(np.linalg.norm(m.centers - hand.b, axis=1)))
-        v_true = hand.velocity_b
-        errs.append(np.linalg.norm(m.velocities[i] - v_true) / np.linalg.norm(v_true))
-        ids.append(int(m.ids[i]))
-    assert len(errs) >= 3
+    for cam_seed in (0, 1):  # two noise realisations: one reach's p90 is a handful of frames
+        camera = camera_mod.SyntheticD415(seed=cam_seed)
+        perc = Perception(cell_config(camera))
+        for k in range(int(min(end, 1.2) * 30) + 1):
+            t = k / 30
+            fr = camera.render(scene, t=t)
+            m = perc.process(_cloud(fr))
+            if t < 0.3 + 5 / 30 or t > end:  # five frames for the filter to pick up the motion
+                continue
+            hand = next(c for c in fr.truth if c.name == "right_hand")
+            i = int(np.argmin(np.linalg.norm(m.centers - hand.b, axis=1)))
+            v_true = hand.velocity_b
+            errs.append(np.linalg.norm(m.velocities[i] - v_true) / np.linalg.norm(v_true))
+            ids.append((cam_seed, int(m.ids[i])))
+    assert len(errs) >= 6
     assert np.median(errs) <= 0.20, np.round(errs, 2)
-    # Worst frames over the reach (measured p90 0.16 / 0.11 / 0.17, max 0.35 / 0.18 / 0.20).
+    # Worst frames over the reach (camera seeds 0-3 pooled: p90 0.21 / 0.16 / 0.22 at
+    # 0.2 / 0.5 / 1.0 m/s; unchanged by the priors' slow-speed damping, 0.23 / 0.15 / 0.21).
     assert np.percentile(errs, 90) <= 0.25, np.round(errs, 2)
-    assert len(set(ids)) <= max(2, len(ids) // 3)  # the hand sphere keeps its id
+    assert len(set(ids)) <= max(4, len(ids) // 3)  # the hand sphere keeps its id
 
 
 @pytest.mark.parametrize(
@@ -169,12 +172,12 @@ def test_a_standing_person_reads_near_zero_velocity_without_drift(seed, position
         speeds.append(np.concatenate(sp))
         vels.append(np.concatenate(v))
     sp, v = speeds[0], vels[0]
-    # Steady spheres (seeded at last frame's centres), p90 over these three: 0.048, 0.068,
-    # 0.094 m/s; re-tiled every frame (thesis Algorithm 3.2 alone): 0.086, 0.092, 0.134.
-    assert np.median(sp) <= 0.03 and np.percentile(sp, 90) <= 0.10, np.percentile(sp, [50, 90])
+    # Steady spheres (seeded at last frame's centres, slow-speed prediction damped), p90 over
+    # these three: 0.040, 0.033, 0.044 m/s (10 random positions: median 0.037, worst 0.059, the
+    # tail from tracks a few frames old); re-tiled every frame (thesis Algorithm 3.2 alone):
+    # 0.086, 0.092, 0.134. The issue's goal, p90 <= 0.05 m/s, at each of these positions.
+    assert np.median(sp) <= 0.03 and np.percentile(sp, 90) <= 0.05, np.percentile(sp, [50, 90])
     assert np.percentile(sp, 90) < 0.8 * np.percentile(speeds[1], 90)
-    if seed == 0:  # the default scene: the issue's goal, p90 <= 0.05 m/s
-        assert np.percentile(sp, 90) <= 0.05
     assert np.linalg.norm(v.mean(axis=0)) <= 0.02  # no drift
 
 
