@@ -277,7 +277,32 @@ def _torso_plane(
 def _plane_width(
     points: FloatArray, normal: FloatArray, offset: float, cfg: PerceptionConfig
 ) -> float:
-    """Horizontal 5–95 % spread (m) of the plane's inliers among ``points`` (base frame, z up)."""
+    """Horizontal 5–95 % spread (m) of the plane among ``points`` (base frame, z up).
+
+    The larger of the spread of the given plane's inliers and that of the plane refitted (least
+    squares, twice) to the points within two thresholds of it: a wall fitted on one of its parts
+    is caught whole even when the part's plane is tilted a degree or two off the wall (TUM desk,
+    stride 2: the partition's middle part measured 0.68 m instead of 0.92 m in 3 of 40 MLESAC
+    seeds and passed as a torso).
+    """
+    n, o = np.asarray(normal, dtype=float), float(offset)
+    width = _inlier_width(points, n, o, cfg)
+    for _ in range(2):
+        near = np.abs(points @ n + o) <= 2.0 * cfg.plane_threshold_m
+        if int(near.sum()) < 3:
+            return width
+        q = points[near]
+        mu = q.mean(axis=0)
+        n_new = np.linalg.svd(q - mu, full_matrices=False)[2][2]
+        n = n_new if n_new @ n >= 0 else -n_new
+        o = -float(n @ mu)
+    return max(width, _inlier_width(points, n, o, cfg))
+
+
+def _inlier_width(
+    points: FloatArray, normal: FloatArray, offset: float, cfg: PerceptionConfig
+) -> float:
+    """Horizontal 5–95 % spread (m) of the plane's inliers among ``points``."""
     inl = np.abs(points @ normal + offset) <= cfg.plane_threshold_m
     h = np.cross(_UP, normal)
     nh = float(np.linalg.norm(h))

@@ -86,6 +86,16 @@ def test_the_empty_tum_desk_reports_no_human(tum_desk, colour, stride):
         assert any("flat" in b.reason for b in d.blobs)
 
 
+@pytest.mark.parametrize("stride", [1, 2])
+def test_no_mlesac_seed_makes_a_person_of_the_tum_desk(tum_desk, stride):
+    # Stride 2 before the wall-width refit: a person in 3 of 40 seeds (a partition part's plane
+    # tilted off the wall measured 0.68 m wide instead of 0.92 m).
+    cfg = load_config("tum_desk").replace(pixel_stride=stride)
+    for cloud in (tum_desk, tum_desk.without_colour()):
+        people = [s for s in range(40) if perceive_frame(cloud, cfg, seed=s).model.is_person.any()]
+        assert people == []
+
+
 def test_without_the_person_size_cap_the_desk_partition_becomes_a_person(tum_desk):
     cfg = load_config("tum_desk").replace(max_person_voxels=100_000)
     res = perceive_frame(tum_desk, cfg)
