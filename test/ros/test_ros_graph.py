@@ -182,8 +182,10 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     servo = [t for t, _ in rows["/joint_states"]]
     timing = command_timing(t[t > t[0] + 1.0], servo, T)
     assert timing["servo_periods"] > 100
-    # At most 2 irregular servo periods (a loaded 2-core machine can move one command).
-    assert timing["servo_periods_without_command"] + timing["servo_periods_with_2_commands"] <= 2
+    # A loaded 2-core machine can move a command across a servo tick (a period with none, then
+    # one with two): in at most 3 % of the periods (exact one-per-period: test_ros_schedule).
+    irregular = timing["servo_periods_without_command"] + timing["servo_periods_with_2_commands"]
+    assert irregular <= 0.03 * timing["servo_periods"], timing
     # 30 Hz ± 10 % for 95 % of the intervals: the servo keep-out may move a command a few ms
     # (p1 was 27.4 ms in one run on the loaded machine, still one command per servo period).
     iv = np.diff(t[t > t[0] + 1.0])

@@ -155,3 +155,28 @@ def test_the_soak_summary_counts_a_stall_and_the_longest_command_gap():
     assert rows["soak_model_interval"]["gaps_over_stall"] == 1
     rss = rows["soak_rss_perception"]
     assert rss["rss_growth_mb"] == pytest.approx(0.8) and rss["restarts"] == 0
+
+
+def test_the_soak_tells_a_gap_on_the_way_from_a_gap_in_publishing():
+    from hrc_bringup.commands.bench_soak import stamp_gaps
+
+    stamps = list(np.arange(0.0, 20.0, 1 / 30) + 1e9)  # published every period
+    arrival = [s - 1e9 + 0.002 for s in stamps]
+    held = [a if not 10.0 < a < 10.1 else 10.1 for a in arrival]  # the probe held 0.1 s
+    row = stamp_gaps(held, stamps, t_lo=1.0, t_hi=19.0)
+    assert row["longest_gap_s"] == pytest.approx(1 / 30, abs=1e-6) and row["gaps_over_50ms"] == 0
+    late = [s for s in stamps if not 1e9 + 10.0 < s < 1e9 + 10.1]  # not published for 0.1 s
+    row = stamp_gaps([s - 1e9 for s in late], late, t_lo=1.0, t_hi=19.0)
+    assert row["longest_gap_s"] == pytest.approx(0.1 + 1 / 30, abs=0.034)
+
+
+def test_a_spun_process_has_its_start_up_heap_frozen():
+    import gc
+
+    from hrc_ros.spin import freeze_heap
+
+    try:
+        freeze_heap()
+        assert gc.get_freeze_count() > 1000  # everything imported so far
+    finally:
+        gc.unfreeze()

@@ -7,6 +7,7 @@ are shared by the whole graph and the GIL serializes the callbacks anyway.
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -16,7 +17,7 @@ from rclpy.context import Context
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-__all__ = ["EXECUTORS", "make_executor", "run_node", "spin_until_done"]
+__all__ = ["EXECUTORS", "freeze_heap", "make_executor", "run_node", "spin_until_done"]
 
 EXECUTORS = ("events", "single")
 
@@ -35,12 +36,28 @@ def make_executor(kind: str | None = None, context: Context | None = None) -> Ex
     return SingleThreadedExecutor(context=context)
 
 
+def freeze_heap() -> None:
+    """Collect once, then move every object alive now out of the collector's reach.
+
+    A node process holds ~80k long-lived objects after start-up (rclpy, numpy, numba, the
+    models); a full collection walks them all, 30–40 ms on this 2-core machine, inside whatever
+    callback allocated last — a late command. After ``gc.freeze`` the collector only looks at
+    objects made since (``gc.collect`` of the control process's heap: 31 ms → < 0.1 ms).
+    """
+    gc.collect()
+    gc.freeze()
+
+
 def spin_until_done(
     nodes: Sequence[Node], executor: Executor, *, until: Sequence[Node] = (), poll_s: float = 0.1
 ) -> None:
-    """Spin ``nodes`` until the context shuts down or a node of ``until`` sets ``done``."""
+    """Spin ``nodes`` until the context shuts down or a node of ``until`` sets ``done``.
+
+    The nodes are built (and warmed up) by now: their heap is frozen first (:func:`freeze_heap`).
+    """
     for n in nodes:
         executor.add_node(n)
+    freeze_heap()
     context = nodes[0].context
     while context.ok() and not any(getattr(n, "done", False) for n in until):
         try:

@@ -53,6 +53,7 @@ class _Probe:
 
     def __init__(self, domain_id: int) -> None:
         self.cmd: list[float] = []
+        self.cmd_stamp: list[float] = []  # header stamps (s): when the avoidance node published
         self.model: list[float] = []
         self._domain = domain_id
         self._stop = threading.Event()
@@ -61,6 +62,7 @@ class _Probe:
 
     def _spin(self) -> None:
         import rclpy
+        from hrc_ros.spin import freeze_heap
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
@@ -72,12 +74,17 @@ class _Probe:
         rclpy.init(context=ctx, domain_id=self._domain)
         node = Node("soak_probe", context=ctx)
         clock = time.monotonic
-        node.create_subscription(JointState, "/hrc/joint_command",
-                                 lambda _m: self.cmd.append(clock()), 10)  # fmt: skip
+
+        def on_cmd(m: JointState) -> None:
+            self.cmd.append(clock())
+            self.cmd_stamp.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+
+        node.create_subscription(JointState, "/hrc/joint_command", on_cmd, 10)
         node.create_subscription(HumanModel, "/hrc/human_model",
                                  lambda _m: self.model.append(clock()), 10)  # fmt: skip
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
+        freeze_heap()  # as the nodes do: no full collection delays an arrival time
         self._ready.set()
         try:
             while not self._stop.is_set():
@@ -193,6 +200,26 @@ def summarize(cmd_t: list[float], model_t: list[float], samples: list[dict[str, 
     return rows
 
 
+def stamp_gaps(arrival: list[float], stamps: list[float], *, t_lo: float,
+               t_hi: float) -> dict[str, Any]:  # fmt: skip
+    """Intervals of the commands' header stamps (as published) over the measured window.
+
+    Beside the arrival intervals: a gap in both is the avoidance node's; one in the arrivals
+    only happened on the way (transport, or this probe's own process).
+    """
+    import numpy as np
+
+    from hrc_bringup.bench import stats
+
+    t = np.asarray([s for a, s in zip(arrival, stamps, strict=True) if t_lo <= a <= t_hi])
+    if t.size < 3:
+        return {"name": "soak_command_stamp_interval", "median_s": float("nan"),
+                "p99_s": float("nan"), "n": int(t.size), "longest_gap_s": float("inf")}  # fmt: skip
+    dt = np.diff(t)
+    return stats(dt, "soak_command_stamp_interval", longest_gap_s=float(dt.max()),
+                 gaps_over_50ms=int(np.sum(dt > 0.050)))  # fmt: skip
+
+
 def _run(args: argparse.Namespace) -> int:
     from hrc_bringup.bench import write_report
     from hrc_bringup.launcher import run_graph
@@ -231,6 +258,7 @@ def _run(args: argparse.Namespace) -> int:
     rel = [t - t0 for t in probe.cmd], [t - t0 for t in probe.model]
     rows = summarize(*rel, sampler.samples, restarts, t_lo=args.warmup, t_hi=seconds - 0.5,
                      stall_s=args.stall)  # fmt: skip
+    rows.append(stamp_gaps(rel[0], probe.cmd_stamp, t_lo=args.warmup, t_hi=seconds - 0.5))
     by = {r["name"]: r for r in rows}
     cmd, model = by["soak_command_interval"], by["soak_model_interval"]
     stalls = model["gaps_over_stall"]
@@ -241,6 +269,7 @@ def _run(args: argparse.Namespace) -> int:
         "restarts": sum(restarts.values()),
         "command_rate_hz": cmd.get("rate_hz"),
         "longest_command_gap_s": cmd.get("longest_gap_s"),
+        "longest_command_stamp_gap_s": by["soak_command_stamp_interval"].get("longest_gap_s"),
         "model_rate_hz": model.get("rate_hz"),
         "rss_growth_mb_per_30min": growth,
         "pass": bool(stalls == 0 and code == 0 and abs(cmd.get("rate_error", 1.0)) <= 0.01
@@ -253,7 +282,8 @@ def _run(args: argparse.Namespace) -> int:
                        "longest_command_gap_s": 0.050},
                  launcher_log=log_lines)  # fmt: skip
     print(f"[bench soak] commands {cmd.get('rate_hz', 0):.2f} Hz, longest gap "
-          f"{cmd.get('longest_gap_s', float('inf')) * 1e3:.0f} ms; models "
+          f"{cmd.get('longest_gap_s', float('inf')) * 1e3:.0f} ms (as published "
+          f"{verdict['longest_command_stamp_gap_s'] * 1e3:.0f} ms); models "
           f"{model.get('rate_hz', 0):.2f} Hz; stalls {stalls}; restarts {restarts or 0}")  # fmt: skip
     for name, g in growth.items():
         print(f"[bench soak]   RSS {name}: {by['soak_rss_' + name]['rss_first_mb']:.0f} → "
