@@ -110,7 +110,8 @@ class Robot:
     Build with :func:`load_robot`. Attributes mirror the model: ``name``, ``n``,
     ``joint_names``, ``frame_names``, ``base_frame``, ``tool_frame``, ``limits``,
     ``capsules`` (with ``link`` resolved), ``capsule_radii``, ``tool`` (flange → tool
-    point), ``task_space`` (rows of [v; ω] the numeric IK and task-space users drive).
+    point), ``task_space`` (rows of [v; ω] the numeric IK and task-space users drive),
+    ``moving_capsules`` (indices of the capsules a joint moves: resolved link > 0).
     """
 
     def __init__(self, model: RobotModel) -> None:
@@ -139,6 +140,13 @@ class Robot:
         ).reshape(-1, 2, 3)
         self.capsules: tuple[CapsuleSpec, ...] = self._resolve_capsule_links(model)
         self.capsule_radii = _ro(np.array([c.radius for c in self.capsules], dtype=float))
+        #: Indices of the capsules some joint moves (resolved link > 0). A capsule on link 0
+        #: (the base, or on the joint-1 axis like elfin5's link 1) has a zero point Jacobian:
+        #: no joint can change its distance to anything, so avoidance controllers leave it out
+        #: of their rows while every separation metric keeps it.
+        self.moving_capsules: tuple[int, ...] = tuple(
+            i for i, c in enumerate(self.capsules) if c.link > 0
+        )
         self._analytic = None  # built lazily by hrc_kinematics.ik
 
     def __repr__(self) -> str:

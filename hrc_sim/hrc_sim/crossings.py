@@ -45,7 +45,10 @@ when the base axis would be < 0.25 m in front of it.
 Kept only if (a) plain tracking penetrates: the ``none`` run's between-samples separation
 against the true obstacles is < 0, (b) at t = 0 every obstacle is ≥ 50 mm clear of the arm,
 (c) every sphere is ≥ 50 mm clear of the arm for the first 0.3 s of the nominal motion (no
-contact before a controller could possibly act). Goal tolerance 1 mm / 0.1 rad, time-out
+contact before a controller could possibly act), (d) every sphere stays ≥ 50 mm clear of the
+capsules no joint moves (elfin5's link 1 on the joint-1 axis: ``robot.moving_capsules``
+leaves it out) until the time-out, checked every 10 ms: a sphere running into the column over
+the base cannot be dodged by any joint (that is the safety shield's case, not avoidance). Goal tolerance 1 mm / 0.1 rad, time-out
 duration + 10 s. ``extra`` records the draw (seed, attempt, targets, t_hit, kinds, speeds,
 families, plane) for the bench's splits.
 """
@@ -349,6 +352,8 @@ def _check(raw: dict[str, Any], robot: Any, cfg: CrossingConfig) -> tuple[bool, 
     from hrc_sim.scenarios import scenario_from_mapping
 
     scn = scenario_from_mapping(raw, raw["name"])
+    if scn.spheres and _hits_static(scn, robot, cfg):
+        return False, math.nan, math.nan
     run = run_scenario(scn, "none", max_time_s=scn.duration_s + 0.5, robot=robot)
     start = float(run.distance[0])
     if start < cfg.start_clearance_m:
@@ -366,6 +371,24 @@ def _check(raw: dict[str, Any], robot: Any, cfg: CrossingConfig) -> tuple[bool, 
                 return False, math.nan, start
     d = between_samples_min_distance(run)
     return d < 0.0, d, start
+
+
+def _hits_static(scn: Any, robot: Any, cfg: CrossingConfig) -> bool:
+    """Rule (d): some sphere within ``start_clearance_m`` of a capsule no joint moves."""
+    from hrc_kinematics.geometry import capsule_sphere
+
+    static = [i for i in range(len(robot.capsules)) if i not in robot.moving_capsules]
+    if not static:
+        return False
+    seg = robot.state(np.zeros(robot.n)).capsule_segments[static]  # the same at every q
+    times = np.arange(0.0, scn.max_time_s + 1e-9, 0.01)
+    for t in times:
+        obs = scn.obstacles_at(float(t))
+        d = capsule_sphere(seg[:, 0], seg[:, 1], robot.capsule_radii[static], obs.centers,
+                           obs.radii).distance  # fmt: skip
+        if float(np.min(d)) < cfg.start_clearance_m:
+            return True
+    return False
 
 
 def _strip(d: dict[str, Any]) -> dict[str, Any]:

@@ -60,9 +60,10 @@ def test_sphere_row_holds_the_asked_distance_rate_by_finite_differences(elfin, s
     v = rng.uniform(-0.3, 0.3, (1, 3))  # moving obstacle, m/s
     r = np.array([0.05])
     gain, clearance = 2.5, 0.02
+    m = len(elfin.capsules)
     rows = SphereRows(
         1,
-        3,
+        m,
         center_distance_m=0.0,
         clearance_m=clearance,
         gain=gain,
@@ -72,10 +73,10 @@ def test_sphere_row_holds_the_asked_distance_rate_by_finite_differences(elfin, s
         weight=1.0,
         velocity_term="correct",
     )
-    A, b = np.zeros((3, 6)), np.zeros(3)
-    rows.fill(context(elfin, q, c, r, v), A, b, np.zeros(3), np.zeros(3))
+    A, b = np.zeros((m, 6)), np.zeros(m)
+    rows.fill(context(elfin, q, c, r, v), A, b, np.zeros(m), np.zeros(m))
     h = 1e-6
-    for j in range(3):  # every (sphere, capsule) row
+    for j in elfin.moving_capsules:  # every (sphere, capsule) row a joint can change
         dq = np.linalg.pinv(A[j : j + 1]) @ b[j : j + 1]  # any q̇ with A_j q̇ = b_j
         rate = (
             surface(elfin, q + h * dq, c + h * v, r)[j, 0]
@@ -94,9 +95,10 @@ def test_thesis_sign_of_b_f_follows_an_approaching_obstacle(elfin):
     v = np.array([[-0.3, 0.0, 0.0]])  # approaching the wrist capsule
     out = {}
     for term in ("correct", "thesis", "ignore"):
+        m = len(elfin.capsules)
         rows = SphereRows(
             1,
-            3,
+            m,
             center_distance_m=0.0,
             clearance_m=0.0,
             gain=1e-9,
@@ -106,8 +108,8 @@ def test_thesis_sign_of_b_f_follows_an_approaching_obstacle(elfin):
             weight=1.0,
             velocity_term=term,
         )
-        A, b = np.zeros((3, 6)), np.zeros(3)
-        rows.fill(context(elfin, q, c, np.array([0.05]), v), A, b, np.zeros(3), np.zeros(3))
+        A, b = np.zeros((m, 6)), np.zeros(m)
+        rows.fill(context(elfin, q, c, np.array([0.05]), v), A, b, np.zeros(m), np.zeros(m))
         out[term] = b[2]
     assert out["correct"] < -0.2 or out["correct"] > 0.2  # the ċ term is there
     assert out["thesis"] == pytest.approx(-out["correct"], abs=1e-6)

@@ -35,6 +35,9 @@ def _elfin_task() -> tuple[np.ndarray, LinePoseReference]:
 
 def _controller(**kw: object) -> NmpcController:
     kw.setdefault("codegen", False)  # tests use the CasADi VM; codegen is tested on its own
+    # A loaded 2-core machine must not turn a solve into an overrun: the budget tests set
+    # their own budget; every other test gets a generous one (the VM is ~10× slower than C).
+    kw.setdefault("time_budget_s", 1.0)
     return NmpcController(ELFIN, NmpcParams(**kw))  # type: ignore[arg-type]
 
 
@@ -56,7 +59,9 @@ def test_symbolic_fk_and_capsules_equal_the_robot_model_at_random_q(name: str) -
         out = [np.array(x) for x in f(qq)]
         np.testing.assert_allclose(np.array(out[: robot.n + 2]), robot.fk_all(qq), atol=1e-12)
         np.testing.assert_allclose(
-            np.array(out[robot.n + 2 :]), robot.capsule_segments(qq), atol=1e-12
+            np.array(out[robot.n + 2 :]),
+            robot.capsule_segments(qq)[list(robot.moving_capsules)],  # no rows for link 0
+            atol=1e-12,
         )
 
 

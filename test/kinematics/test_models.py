@@ -22,7 +22,7 @@ def test_elfin5_has_the_vendor_limits_and_thesis_rates(robots):
     np.testing.assert_allclose(r.limits.upper, [3.14, 2.35, 2.61, 3.14, 2.56, 3.14])
     np.testing.assert_allclose(r.limits.velocity, np.deg2rad(85))
     np.testing.assert_allclose(r.limits.acceleration, np.deg2rad(250))
-    np.testing.assert_allclose(r.capsule_radii, [0.059, 0.050, 0.041])
+    np.testing.assert_allclose(r.capsule_radii, [0.059, 0.050, 0.041, 0.0535, 0.0646])
     assert not r.limits.upper.flags.writeable
 
 
@@ -31,13 +31,40 @@ def test_elfin5_capsules_cover_upper_arm_forearm_and_wrist_to_tool(robots, rng):
     for _ in range(20):
         st = r.state(r.random_q(rng))
         f = st.frames
-        upper, fore, wrist = st.capsule_segments
+        upper, fore, wrist, elbow, link1 = st.capsule_segments
         # upper arm: shoulder → elbow, shifted 0.129 m along the joint-2 axis (mesh centre)
         np.testing.assert_allclose(np.linalg.norm(upper[1] - upper[0]), 0.38, atol=1e-4)
         np.testing.assert_allclose(upper[0], f[2][:3, 3] + 0.12875 * f[2][:3, 2], atol=1e-12)
         np.testing.assert_allclose(fore, [f[4][:3, 3], f[5][:3, 3]], atol=1e-12)
         np.testing.assert_allclose(wrist, [f[6][:3, 3], f[7][:3, 3]], atol=1e-12)
-    assert [c.link for c in r.capsules] == [2, 3, 5]
+        # elbow housing: on the joint-3 axis, caps touching the mesh box (z −0.089 … 0.0744)
+        z3 = f[3][:3, 2]
+        np.testing.assert_allclose(elbow, [f[3][:3, 3] - 0.0355 * z3, f[3][:3, 3] + 0.0209 * z3])
+        # link 1: on the joint-1 axis, base z 0.064 … 0.285 with its caps
+        np.testing.assert_allclose(link1, [[0, 0, 0.1286], [0, 0, 0.2204]], atol=1e-12)
+    assert [c.link for c in r.capsules] == [2, 3, 5, 2, 0]
+    assert r.moving_capsules == (0, 1, 2, 3)  # link 1: no joint moves it
+
+
+def test_elfin5_new_capsules_follow_the_shipped_mesh_boxes(robots):
+    """Elbow and link-1 capsules: caps touch the mesh box ends, radius = its half-width."""
+    import json
+    from importlib import resources
+
+    boxes = json.loads(
+        (resources.files("hrc_kinematics.models") / "elfin5_mesh_boxes.json").read_text()
+    )
+    assert "BSD-3-Clause" in boxes["licence"] and "e1e8e1d1" in boxes["source"]
+    caps = {c.name: c for c in robots["elfin5"].capsules}
+    for name, link in (("elbow", "elfin_link3"), ("link1", "elfin_link1")):
+        c, lo, hi = (
+            caps[name],
+            boxes["links"][link]["aabb_min_m"],
+            boxes["links"][link]["aabb_max_m"],
+        )
+        np.testing.assert_allclose(c.offset_a[2] - c.radius, lo[2], atol=1e-4)
+        np.testing.assert_allclose(c.offset_b[2] + c.radius, hi[2], atol=1e-4)
+        np.testing.assert_allclose(c.radius, -lo[0], atol=1e-4)
 
 
 def test_thesis_table_reproduces_the_documented_tool_error(robots, rng):

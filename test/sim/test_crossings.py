@@ -52,6 +52,22 @@ def test_plain_tracking_penetrates_and_start_is_clear(files, robot):
         assert run.metrics.limit_violations == 0
 
 
+def test_no_sphere_runs_into_a_capsule_no_joint_moves(files, robot):
+    """Rule (d): link 1 (on the joint-1 axis) stays ≥ 50 mm clear of every sphere path."""
+    from hrc_kinematics.geometry import capsule_sphere
+
+    static = [i for i in range(len(robot.capsules)) if i not in robot.moving_capsules]
+    assert [robot.capsules[i].name for i in static] == ["link1"]
+    seg = robot.capsule_segments(np.zeros(6))[static]
+    for f in files:
+        s = load_scenario(f)
+        for t in np.arange(0.0, s.max_time_s, 0.005):  # finer than the generator's 10 ms
+            o = s.obstacles_at(float(t))
+            d = capsule_sphere(seg[:, 0], seg[:, 1], robot.capsule_radii[static], o.centers,
+                               o.radii).distance  # fmt: skip
+            assert d.min() >= 0.05 - 0.0081, (f.name, t)  # 1.6 m/s × 5 ms between checks
+
+
 def test_path_is_ik_feasible_inside_the_limits(files, robot):
     cfg = CrossingConfig()
     lo = robot.limits.lower + cfg.path_margin_rad - 1e-6

@@ -95,7 +95,11 @@ class CLIKFR:
         self._vmax = np.array(lim.velocity, dtype=float)
         self._amax = np.array(lim.acceleration, dtype=float)
         n = robot.n
-        caps = robot.capsules
+        # Rows only for capsules a joint moves (a link-0 capsule has a zero Jacobian row).
+        self._caps = np.array(
+            getattr(robot, "moving_capsules", range(len(robot.capsules))), dtype=np.int64
+        )
+        caps = tuple(robot.capsules[i] for i in self._caps)
         self._cap_links = np.array([c.link for c in caps], dtype=np.int64)
         self._cap_names = tuple(c.name for c in caps)
         one_sided = p.row_form is RowForm.INEQUALITY
@@ -210,7 +214,7 @@ class CLIKFR:
         dq_prev: np.ndarray,
     ) -> StepContext:
         st = self.robot.state(q)
-        seg = st.capsule_segments
+        seg = st.capsule_segments[self._caps]
         if obstacles.n_spheres:
             centers = obstacles.predicted_centers(t_eval)
         else:
@@ -221,7 +225,7 @@ class CLIKFR:
             kin=st,
             seg_a=seg[:, 0],
             seg_b=seg[:, 1],
-            cap_radii=st.capsule_radii,
+            cap_radii=st.capsule_radii[self._caps],
             cap_links=self._cap_links,
             centers=centers,
             sphere_radii=obstacles.radii,
@@ -243,9 +247,13 @@ class CLIKFR:
         if p.damping <= 0.0 or not all(hasattr(robot, a) for a in needed):
             return False  # λ = 0: the normal matrix may be singular (Cholesky does not apply)
         self._sk = sk
+        sel = self._caps
         self._rob = (
-            *(np.ascontiguousarray(getattr(robot, a)) for a in needed),
-            np.ascontiguousarray(robot.capsule_radii, dtype=np.float64),
+            np.ascontiguousarray(robot._mats),
+            np.ascontiguousarray(robot._axes),
+            np.ascontiguousarray(robot._cap_frames[sel]),
+            np.ascontiguousarray(robot._cap_offsets[sel]),
+            np.ascontiguousarray(robot.capsule_radii[sel], dtype=np.float64),
             np.ascontiguousarray(self._cap_links, dtype=np.int64),
         )
         self._lim = np.ascontiguousarray(

@@ -93,7 +93,10 @@ class NmpcController:
         self.robot = robot
         lim = limits if limits is not None else robot.limits  # type: ignore[attr-defined]
         model = getattr(robot, "model", robot)
-        self.chain = Chain.from_robot(robot)
+        self.chain = Chain.from_robot(robot)  # the capsules a joint moves (moving_capsules)
+        self._caps = np.array(
+            getattr(robot, "moving_capsules", range(self.chain.m)), dtype=np.int64
+        )
         if self.chain.m == 0:
             raise InvalidNmpcParameter("robot", getattr(robot, "name", robot), "has no capsules")
         self.lower, self.upper = np.asarray(lim.lower, float), np.asarray(lim.upper, float)
@@ -340,7 +343,7 @@ class NmpcController:
         of that point, the end-point velocities by finite difference over one period.
         """
         T = self.period
-        segs = np.array([self.robot.capsule_segments(x) for x in (x0, *plan)])  # type: ignore[attr-defined]
+        segs = np.array([self._segments(x) for x in (x0, *plan)])
         a, b = segs[1:, :, 0], segs[1:, :, 1]  # (N, m, 3)
         va, vb = (a - segs[:-1, :, 0]) / T, (b - segs[:-1, :, 1]) / T
         ab = b - a
@@ -364,7 +367,7 @@ class NmpcController:
         planes = obstacles.planes
         if len(planes) <= P:
             return planes
-        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        seg = self._segments(q)
         d = [
             capsule_plane(seg[:, 0], seg[:, 1], self.chain.capsule_radii, pl).distance.min()
             for pl in planes
@@ -556,13 +559,18 @@ class NmpcController:
         self, q: FloatArray, centers: FloatArray, radii: FloatArray
     ) -> FloatArray:
         """(m, k) capsule–sphere surface distances at ``q`` (m), via hrc_kinematics.geometry."""
-        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        seg = self._segments(q)
         return capsule_sphere(
             seg[:, 0], seg[:, 1], self.chain.capsule_radii, centers, radii
         ).distance
 
+    def _segments(self, q: FloatArray) -> FloatArray:
+        """(m, 2, 3) end points of the chain's capsules (those a joint moves) at ``q``."""
+        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        return seg[self._caps]
+
     def _min_distance(self, q: FloatArray, obstacles: HumanModel, t: float) -> tuple[float, str]:
         """Smallest surface distance of the arm at ``q`` to any sphere or plane, and its capsule."""
-        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        seg = self._segments(q)
         sep = separation((seg, self.chain.capsule_radii), obstacles, t)
         return sep.distance, self.chain.capsule_names[sep.capsule] if sep.capsule >= 0 else ""

@@ -66,6 +66,9 @@ class Chain:
         """Read the chain from an ``hrc_kinematics`` robot (or its ``RobotModel``)."""
         model = getattr(robot, "model", robot)
         caps = tuple(getattr(robot, "capsules", getattr(model, "capsules", ())))
+        moving = getattr(robot, "moving_capsules", None)
+        if moving is not None:  # a link-0 capsule: no joint moves it, no distance row
+            caps = tuple(caps[i] for i in moving)
         return cls(
             pre=np.asarray(model.pre, dtype=float),
             axes=np.asarray(model.axes, dtype=float),

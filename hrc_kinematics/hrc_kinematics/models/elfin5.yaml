@@ -8,7 +8,7 @@
 # Limits: positions from the URDF; velocity 85 °/s and acceleration 250 °/s² from thesis Table 5.3 (both
 #   inside the vendor's 1.57 rad/s and MoveIt's 12.56 rad/s²).
 # Tool: the 156.5 mm flange (URDF elfin_end_joint) + a 100 mm gripper (thesis 3.3.1) along link 6 z.
-# Capsules (links 2, 4, 6 as in thesis 3.3.2) with radii = half-widths of the vendor mesh bounding boxes
+# Capsules (links 2, 4, 6 as in thesis 3.3.2, plus links 3 and 1) with radii = half-widths of the vendor mesh bounding boxes
 #   (/work/shared/data/elfin5/mesh_bounding_boxes.json, ROS 2 meshes):
 #   upper_arm  link 2: the mesh spans y -0.059..0.429 (shoulder to past the elbow, 380 mm) and sits BESIDE the
 #              joint line, z 0.080..0.1775 along the joint-2 axis; so the segment runs from the shoulder to the
@@ -18,8 +18,20 @@
 #              z 0.125..0.46 → radius 0.050 covers it to the wrist.
 #   wrist_tool link 6 + tool: wrist centre (frame 6 origin) to the tool point (frame 7); link 5 mesh x ±0.0407
 #              → radius 0.041 (the link-6 mesh is not in the snapshot; the flange is about as wide).
-#   Not covered: link 1 (fixed over the base) and the elbow housing (link 3, between the offset upper arm and the
-#   forearm); add capsules here if a scenario needs them.
+#   elbow      link 3 (the elbow housing): the mesh (models/elfin5_mesh_boxes.json) is a drum around the joint-3
+#              axis, x -0.0535 (y ±0.0525) across it and z -0.089..0.0744 along it (from the upper arm's side to
+#              the far side), plus a neck toward the forearm (x to 0.134, inside the forearm capsule). Segment on
+#              the joint-3 axis (frame 3 z) shortened by the radius at both ends so its caps touch the box faces
+#              (the upper_arm rule): z -0.0355..0.0209, radius 0.0535. Rigid on link 2 (joint 3 turns it about
+#              its own line).
+#   link1      link 1 (the column over the base, turned by joint 1): mesh x ±0.0646, y -0.096..0.0814,
+#              z -0.156..0.065 in frame 1 (base z 0.064..0.285). Segment on the joint-1 axis, caps touching the
+#              box's top and bottom: z -0.0914..0.0004 in frame 1, radius 0.0646 (x half-width; the joint-2 motor
+#              bosses stick out 31 mm toward the upper arm, inside its capsule, and 17 mm on the other side).
+#              On the joint-1 axis no joint moves it: its resolved link is 0 (robot.capsules), the controllers
+#              leave it out of their rows (no joint can change its distance) and every separation metric keeps it.
+#   Not covered: the base (z 0..0.073, below link 1), the joint-5 housing bump of link 4 (y to -0.121) and
+#   link 5's (y to -0.106); add capsules here if a scenario needs them.
 name: elfin5
 base_frame: elfin_base_link
 tool_frame: elfin_tool
@@ -43,4 +55,6 @@ capsules:
   - {name: upper_arm, frames: [2, 3], offset_a: [0, 0, 0.12875], offset_b: [0, 0, -0.12875], radius: 0.059}
   - {name: forearm, frames: [4, 5], radius: 0.050}
   - {name: wrist_tool, frames: [6, 7], radius: 0.041}
+  - {name: elbow, frames: [3, 3], offset_a: [0, 0, -0.0355], offset_b: [0, 0, 0.0209], radius: 0.0535}
+  - {name: link1, frames: [1, 1], offset_a: [0, 0, -0.0914], offset_b: [0, 0, 0.0004], radius: 0.0646}
 task_space: [x, y, z, rx, ry, rz]
