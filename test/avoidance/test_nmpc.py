@@ -104,6 +104,13 @@ def test_predicted_plan_keeps_distance_and_joint_limits_near_a_moving_sphere() -
                     seg[:, 0], seg[:, 1], ELFIN.capsule_radii, hm.predicted_centers(t_i), hm.radii
                 )
                 assert d.distance.min() >= ctrl.params.sphere_margin_m - 2e-3
+            # tail rows: x_N also clear of where the sphere will be after the horizon
+            prm, t_n = ctrl.params, st.t + (2 + len(plan)) * T_S
+            seg = ELFIN.capsule_segments(plan[-1])
+            for j in range(1, prm.tail_points + 1):
+                c = hm.predicted_centers(t_n + prm.tail_s * j / prm.tail_points)
+                d = capsule_sphere(seg[:, 0], seg[:, 1], ELFIN.capsule_radii, c, hm.radii)
+                assert d.distance.min() >= prm.sphere_margin_m - 2e-3
             checked += 1
         xs = np.vstack([fixed, plan])
         vel, acc = np.diff(xs, axis=0) / T_S, np.diff(xs, 2, axis=0) / T_S**2
@@ -422,3 +429,17 @@ def test_a_budget_tighter_than_the_solver_keeps_the_headon_pass_safe() -> None:
     assert m.fallbacks > m.steps // 2 and ctrl.fallback_counts["clikfr"] > 0
     assert min(m.min_distance_m, between_samples_min_distance(res, 5)) >= 0.0
     assert m.reached and m.limit_violations == 0 and m.clamp_events == 0
+
+
+def test_tail_rows_are_the_last_step_against_later_sphere_positions() -> None:
+    """tail_points = L adds L·m·K sphere rows (step N's slack); 0 gives the old problem."""
+    with_tail, without = (
+        _controller(horizon=4, tail_points=3),
+        _controller(horizon=4, tail_points=0),
+    )
+    m, K = with_tail.problem.m, with_tail.problem.K
+    assert with_tail.problem.n_rows_sph == (4 + 3) * m * K
+    assert without.problem.n_rows_sph == 4 * m * K
+    assert np.all(with_tail.problem._sph_step[4 * m * K :] == 3)
+    with pytest.raises(InvalidNmpcParameter):
+        NmpcParams(tail_points=-1)

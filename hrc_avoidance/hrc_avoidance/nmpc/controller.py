@@ -303,6 +303,11 @@ class NmpcController:
             centers[:, : len(idx)] = c[None] + (times - state.t)[:, None, None] * v[None]
             radii[: len(idx)] = obstacles.radii[idx]
             active[: len(idx)] = True
+        L = self.params.tail_points
+        tail = np.full((L, K, 3), DUMMY_DISTANCE_M)
+        if obstacles.n_spheres and L:
+            t_tail = times[-1] + self.params.tail_s * np.arange(1, L + 1) / L - state.t
+            tail[:, : len(idx)] = c[None] + t_tail[:, None, None] * v[None]
         pads = None
         if obstacles.n_spheres and not self.pad.is_constant:
             w0 = self._warm_start(x_prev) if w0 is None else w0
@@ -326,6 +331,7 @@ class NmpcController:
             plane_offsets=offsets,
             plane_active=pl_active,
             sphere_pads=pads,
+            tail_centers=tail,
         )
 
     def _sphere_pads(

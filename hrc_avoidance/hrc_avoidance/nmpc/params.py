@@ -42,6 +42,14 @@ class NmpcParams:
         pad_velocity_error: ε, relative error of the estimated obstacle velocity (0.2 =
             the perception's p90 of 10–20 %). ``pad_time_s = pad_velocity_error = 0``
             gives the constant margin d_s.
+        tail_s: prediction beyond the horizon (s): the last planned state x_N must also
+            keep the sphere rows against where each sphere will be ``j·tail_s/tail_points``
+            after t_N (j = 1..tail_points), i.e. the arm would still be clear if it stopped
+            there. The horizon alone (9 × 33 ms after the 2-sample delay) sees a 1.5 m/s sphere
+            ≈ 0.55 m ahead, about when an arm braking from speed can no longer get out of its
+            way (random crossings, issue 9): the tail is prediction long in time at the cost of
+            L·m·K rows of the last step only, not N more steps.
+        tail_points: L, sphere positions sampled over the tail (0 = no tail rows).
         plane_margin_m: d_p, required surface distance capsule–plane (m).
         measured_feedback: correct the prediction from the commands in flight by the
             filtered offset between the measured joints and the model's delayed commands
@@ -94,6 +102,8 @@ class NmpcParams:
     feedback_filter_s: float = 0.0
     feedback_tracking: bool = False
     plane_margin_m: float = 0.02
+    tail_s: float = 0.3
+    tail_points: int = 3
     max_spheres: int = 8
     max_planes: int = 2
     slack_l1: float = 1e6
@@ -120,6 +130,8 @@ class NmpcParams:
             need(name, isinstance(v, int) and not isinstance(v, bool) and v >= 1, "int ≥ 1")
         v = self.delay_steps
         need("delay_steps", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
+        v = self.tail_points
+        need("tail_points", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
         v = self.max_planes
         need("max_planes", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
         for name in ("period_s", "cost_scale", "slack_l1", "slack_l2"):
@@ -133,6 +145,7 @@ class NmpcParams:
             "pad_velocity_error",
             "feedback_filter_s",
             "plane_margin_m",
+            "tail_s",
             "damping",
         ):
             v = getattr(self, name)

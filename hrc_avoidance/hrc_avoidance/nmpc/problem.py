@@ -29,6 +29,7 @@ Constraints (4.56, all smooth)::
     |x_i − 2x_{i−1} + x_{i−2}| ≤ a_max T²             (C3, linear)
     (d²_jl(x_i) − D_ijl²)/(2 D_ijl) + s_i ≥ 0         (C4, D = r_j + r_l + pad_ijl; ≈ d − D)
     n_l·e(x_i) + d_l − r_j − d_p + s_i ≥ 0            (C5, e = both capsule endpoints)
+    C4 at x_N against c_l(t_N + j·t_tail/L), j = 1..L  (tail rows, step N's pad and slack)
 
 ``d²`` is the squared axis-to-centre distance with the segment parameter clamped by
 fmin/fmax (C¹). ``pad_ijl`` is the speed-dependent separation of
@@ -128,6 +129,8 @@ class ProblemData:
         plane_active: (P,) False for padded slots.
         sphere_pads: (N, m, K) separation beyond the radii per step, capsule and sphere
             (m); None = the constant ``sphere_margin_m`` everywhere.
+        tail_centers: (L, K, 3) sphere centres at the tail times after the horizon
+            (``NmpcParams.tail_points``); None = far away (tail rows inactive).
     """
 
     x_prev: FloatArray
@@ -140,6 +143,7 @@ class ProblemData:
     plane_offsets: FloatArray
     plane_active: NDArray[np.bool_]
     sphere_pads: FloatArray | None = None
+    tail_centers: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -201,7 +205,9 @@ class NmpcProblem:
         rad = ca.SX.sym("radii", K)
         pln = ca.SX.sym("planes", 4 * P)  # per plane: n (3), d
         pad = ca.SX.sym("pads", N * m * K)  # per step, capsule, sphere: D − r_cap − r_sph
-        p_all = ca.vertcat(x_prev, ref, cen, rad, pln, pad)
+        L = prm.tail_points
+        tail = ca.SX.sym("tail", 3 * K * L)  # sphere centres after the horizon (tail rows)
+        p_all = ca.vertcat(x_prev, ref, cen, rad, pln, pad, tail)
         xs = [x_prev[:n], x_prev[n:]] + [w[i * n : (i + 1) * n] for i in range(N)]
         slack = w[N * n :]
         sc = np.sqrt(prm.cost_scale)
@@ -231,6 +237,17 @@ class NmpcProblem:
                     nrm, off = pln[4 * l : 4 * l + 3], pln[4 * l + 3]
                     rows = capsule_plane_rows(a, b, nrm, off)
                     pla.append(rows - r_cap[j] - prm.plane_margin_m + slack[i])
+        # Tail rows: x_N against the spheres' positions up to tail_s after the horizon (the
+        # arm would be clear there if it stopped at x_N), with step N's pad and slack.
+        ends = capsule_endpoints(self.chain, fk_all(self.chain, xs[N + 1]))
+        for l in range(L):
+            for j, (a, b) in enumerate(ends):
+                for k in range(K):
+                    c = tail[3 * (K * l + k) : 3 * (K * l + k) + 3]
+                    D = r_cap[j] + rad[k] + pad[((N - 1) * m + j) * K + k]
+                    sph.append(
+                        (segment_sphere_sq_distance(a, b, c) - D**2) / (2 * D) + slack[N - 1]
+                    )
         r = ca.vertcat(*res)
         G = ca.vertcat(*vel, *acc, *sph, *pla)
         Jr = ca.jacobian(r, w)
@@ -246,7 +263,7 @@ class NmpcProblem:
             + 0.5 * prm.slack_l2 * ca.dot(slack, slack)
         )
         self.n_rows_lin = 2 * N * n
-        self.n_rows_sph = N * m * K
+        self.n_rows_sph = (N + L) * m * K
         self.n_rows_pla = N * m * P * 2
         self.n_rows = self.n_rows_lin + self.n_rows_sph + self.n_rows_pla
         fn = ca.Function(
@@ -278,9 +295,11 @@ class NmpcProblem:
             ]
         )
         # Row masks: which sphere / plane slot each distance row belongs to.
-        self._sph_slot = np.tile(np.arange(K), N * m)
+        self._sph_slot = np.tile(np.arange(K), (N + L) * m)
         self._pla_slot = np.tile(np.repeat(np.arange(P), 2), N * m)
-        self._sph_step = np.repeat(np.arange(N), m * K)
+        self._sph_step = np.concatenate(
+            [np.repeat(np.arange(N), m * K), np.full(L * m * K, N - 1)]
+        )
         self._pla_step = np.repeat(np.arange(N), m * P * 2)
 
     # ------------------------------------------------------------------ per step
@@ -298,8 +317,21 @@ class NmpcProblem:
             pads = np.full(self.N * self.m * self.K, self.params.sphere_margin_m)
         else:
             pads = np.asarray(data.sphere_pads, dtype=float).reshape(-1)
+        L = self.params.tail_points
+        if data.tail_centers is None:
+            tail = np.full(3 * self.K * L, DUMMY_DISTANCE_M)
+        else:
+            tail = np.asarray(data.tail_centers, dtype=float).reshape(-1)
         return np.concatenate(
-            [data.x_prev.reshape(-1), ref, data.centers.reshape(-1), data.radii, planes, pads]
+            [
+                data.x_prev.reshape(-1),
+                ref,
+                data.centers.reshape(-1),
+                data.radii,
+                planes,
+                pads,
+                tail,
+            ]
         )
 
     def row_bounds(self, data: ProblemData) -> tuple[FloatArray, FloatArray]:
