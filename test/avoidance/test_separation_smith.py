@@ -78,7 +78,9 @@ def test_nmpc_sphere_pads_follow_the_critical_point_speed_of_the_plan() -> None:
         prev = x
     at_rest = ctrl._data(st, x_prev, hm, ref, ctrl.problem.pack_w(np.tile(q0, (9, 1))))
     expected = 0.02 + (0.1 + 0.2 * np.arange(3, 12) * T_S) * 1.5  # (t_u + ε·t_i)·‖ĉ‖ only
-    np.testing.assert_allclose(at_rest.sphere_pads[:, :, 0], np.tile(expected[:, None], (1, 3)))
+    np.testing.assert_allclose(
+        at_rest.sphere_pads[:, :, 0], np.tile(expected[:, None], (1, ctrl.chain.m))
+    )
 
 
 def test_the_measured_offset_predicts_an_arm_with_one_unknown_sample_of_delay() -> None:

@@ -79,7 +79,7 @@ def test_perception_uses_the_latest_robot_state_and_the_old_keywords_still_work(
         cloud, cell_config(cam), robot_segments=state.capsule_segments,
         robot_radii=state.capsule_radii, seed=0,
     ).model  # fmt: skip
-    assert np.allclose(np.sort(a.radii), np.sort(b.radii)) and body.n == 3
+    assert np.allclose(np.sort(a.radii), np.sort(b.radii)) and body.n == len(state.capsule_radii)
     perc.set_robot(None)
     perc.process(cloud)
     assert perc.last.debug.robot_points == 0
