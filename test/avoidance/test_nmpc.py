@@ -35,6 +35,9 @@ def _elfin_task() -> tuple[np.ndarray, LinePoseReference]:
 
 def _controller(**kw: object) -> NmpcController:
     kw.setdefault("codegen", False)  # tests use the CasADi VM; codegen is tested on its own
+    # A loaded 2-core machine must not turn a solve into an overrun: the budget tests set
+    # their own budget; every other test gets a generous one (the VM is ~10× slower than C).
+    kw.setdefault("time_budget_s", 1.0)
     return NmpcController(ELFIN, NmpcParams(**kw))  # type: ignore[arg-type]
 
 
@@ -56,7 +59,9 @@ def test_symbolic_fk_and_capsules_equal_the_robot_model_at_random_q(name: str) -
         out = [np.array(x) for x in f(qq)]
         np.testing.assert_allclose(np.array(out[: robot.n + 2]), robot.fk_all(qq), atol=1e-12)
         np.testing.assert_allclose(
-            np.array(out[robot.n + 2 :]), robot.capsule_segments(qq), atol=1e-12
+            np.array(out[robot.n + 2 :]),
+            robot.capsule_segments(qq)[list(robot.moving_capsules)],  # no rows for link 0
+            atol=1e-12,
         )
 
 
@@ -99,6 +104,13 @@ def test_predicted_plan_keeps_distance_and_joint_limits_near_a_moving_sphere() -
                     seg[:, 0], seg[:, 1], ELFIN.capsule_radii, hm.predicted_centers(t_i), hm.radii
                 )
                 assert d.distance.min() >= ctrl.params.sphere_margin_m - 2e-3
+            # tail rows: x_N also clear of where the sphere will be after the horizon
+            prm, t_n = ctrl.params, st.t + (2 + len(plan)) * T_S
+            seg = ELFIN.capsule_segments(plan[-1])
+            for j in range(1, prm.tail_points + 1):
+                c = hm.predicted_centers(t_n + prm.tail_s * j / prm.tail_points)
+                d = capsule_sphere(seg[:, 0], seg[:, 1], ELFIN.capsule_radii, c, hm.radii)
+                assert d.distance.min() >= prm.sphere_margin_m - 2e-3
             checked += 1
         xs = np.vstack([fixed, plan])
         vel, acc = np.diff(xs, axis=0) / T_S, np.diff(xs, 2, axis=0) / T_S**2
@@ -417,3 +429,17 @@ def test_a_budget_tighter_than_the_solver_keeps_the_headon_pass_safe() -> None:
     assert m.fallbacks > m.steps // 2 and ctrl.fallback_counts["clikfr"] > 0
     assert min(m.min_distance_m, between_samples_min_distance(res, 5)) >= 0.0
     assert m.reached and m.limit_violations == 0 and m.clamp_events == 0
+
+
+def test_tail_rows_are_the_last_step_against_later_sphere_positions() -> None:
+    """tail_points = L adds L·m·K sphere rows (step N's slack); 0 gives the old problem."""
+    with_tail, without = (
+        _controller(horizon=4, tail_points=3),
+        _controller(horizon=4, tail_points=0),
+    )
+    m, K = with_tail.problem.m, with_tail.problem.K
+    assert with_tail.problem.n_rows_sph == (4 + 3) * m * K
+    assert without.problem.n_rows_sph == 4 * m * K
+    assert np.all(with_tail.problem._sph_step[4 * m * K :] == 3)
+    with pytest.raises(InvalidNmpcParameter):
+        NmpcParams(tail_points=-1)

@@ -93,7 +93,10 @@ class NmpcController:
         self.robot = robot
         lim = limits if limits is not None else robot.limits  # type: ignore[attr-defined]
         model = getattr(robot, "model", robot)
-        self.chain = Chain.from_robot(robot)
+        self.chain = Chain.from_robot(robot)  # the capsules a joint moves (moving_capsules)
+        self._caps = np.array(
+            getattr(robot, "moving_capsules", range(self.chain.m)), dtype=np.int64
+        )
         if self.chain.m == 0:
             raise InvalidNmpcParameter("robot", getattr(robot, "name", robot), "has no capsules")
         self.lower, self.upper = np.asarray(lim.lower, float), np.asarray(lim.upper, float)
@@ -300,6 +303,11 @@ class NmpcController:
             centers[:, : len(idx)] = c[None] + (times - state.t)[:, None, None] * v[None]
             radii[: len(idx)] = obstacles.radii[idx]
             active[: len(idx)] = True
+        L = self.params.tail_points
+        tail = np.full((L, K, 3), DUMMY_DISTANCE_M)
+        if obstacles.n_spheres and L:
+            t_tail = times[-1] + self.params.tail_s * np.arange(1, L + 1) / L - state.t
+            tail[:, : len(idx)] = c[None] + t_tail[:, None, None] * v[None]
         pads = None
         if obstacles.n_spheres and not self.pad.is_constant:
             w0 = self._warm_start(x_prev) if w0 is None else w0
@@ -323,6 +331,7 @@ class NmpcController:
             plane_offsets=offsets,
             plane_active=pl_active,
             sphere_pads=pads,
+            tail_centers=tail,
         )
 
     def _sphere_pads(
@@ -340,7 +349,7 @@ class NmpcController:
         of that point, the end-point velocities by finite difference over one period.
         """
         T = self.period
-        segs = np.array([self.robot.capsule_segments(x) for x in (x0, *plan)])  # type: ignore[attr-defined]
+        segs = np.array([self._segments(x) for x in (x0, *plan)])
         a, b = segs[1:, :, 0], segs[1:, :, 1]  # (N, m, 3)
         va, vb = (a - segs[:-1, :, 0]) / T, (b - segs[:-1, :, 1]) / T
         ab = b - a
@@ -364,7 +373,7 @@ class NmpcController:
         planes = obstacles.planes
         if len(planes) <= P:
             return planes
-        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        seg = self._segments(q)
         d = [
             capsule_plane(seg[:, 0], seg[:, 1], self.chain.capsule_radii, pl).distance.min()
             for pl in planes
@@ -556,13 +565,18 @@ class NmpcController:
         self, q: FloatArray, centers: FloatArray, radii: FloatArray
     ) -> FloatArray:
         """(m, k) capsule–sphere surface distances at ``q`` (m), via hrc_kinematics.geometry."""
-        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        seg = self._segments(q)
         return capsule_sphere(
             seg[:, 0], seg[:, 1], self.chain.capsule_radii, centers, radii
         ).distance
 
+    def _segments(self, q: FloatArray) -> FloatArray:
+        """(m, 2, 3) end points of the chain's capsules (those a joint moves) at ``q``."""
+        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        return seg[self._caps]
+
     def _min_distance(self, q: FloatArray, obstacles: HumanModel, t: float) -> tuple[float, str]:
         """Smallest surface distance of the arm at ``q`` to any sphere or plane, and its capsule."""
-        seg = np.asarray(self.robot.capsule_segments(q))  # type: ignore[attr-defined]
+        seg = self._segments(q)
         sep = separation((seg, self.chain.capsule_radii), obstacles, t)
         return sep.distance, self.chain.capsule_names[sep.capsule] if sep.capsule >= 0 else ""
