@@ -49,7 +49,13 @@ from hrc_avoidance.gates import (
     fresh,
 )
 from hrc_avoidance.interface import ArmState, Command, Controller, Mode
-from hrc_avoidance.shield import Shield, ShieldParams, ShieldVerdict
+from hrc_avoidance.shield import (
+    Shield,
+    ShieldMode,
+    ShieldParams,
+    ShieldVerdict,
+    evasive_velocities,
+)
 
 __all__ = [
     "AvoidanceLoop",
@@ -69,6 +75,7 @@ class ShieldState(StrEnum):
 
     OFF = "off"
     VERIFIED = "verified"  # the controller's command was verified and published
+    EVADING = "evading"  # it failed; a verified evasive command was published instead
     INTERVENING = "intervening"  # it failed: the verified fail-safe (braking) was published
     IDLE = "idle"  # the loop braked for another reason (stale input, controller error)
 
@@ -113,6 +120,7 @@ class LoopStatus:
     orientation_error: float
     goal_index: int
     goal_reached: bool
+    shield_evasions: int = 0
 
 
 @dataclass(frozen=True)
@@ -173,7 +181,8 @@ class AvoidanceLoop:
         self.running = False  # the controller has been reset and steps
         self.resync = False  # the controller's memory differs from the published command
         self.controller_errors = 0
-        self.shield_interventions = 0
+        self.shield_interventions = 0  # periods braked by the shield
+        self.shield_evasions = 0  # periods with a verified evasive command instead
         self._fb_base, self._fb_last = 0, 0
         self.last_error = ""
 
@@ -249,11 +258,17 @@ class AvoidanceLoop:
         if cmd is not None:
             q, v = clamp_command(cmd.q, self.q_cmd, self.v_cmd, self.limits, self.T)
             if self.shield.enabled:
-                verdict = self.shield.check(now, self._sent(), q, v, model)
-                shield_state = (
-                    ShieldState.VERIFIED if verdict.verified else ShieldState.INTERVENING
-                )
+                sent = self._sent()
+                verdict = self.shield.check(now, sent, q, v, model)
+                shield_state = ShieldState.VERIFIED
+                if not verdict.verified and self.shield.params.evade:
+                    q, v, verdict, evaded = self._evade(now, sent, v, model, verdict)  # type: ignore[arg-type]
+                    if evaded:
+                        shield_state = ShieldState.EVADING
+                        self.shield_evasions += 1
+                        self.resync = True
                 if not verdict.verified:
+                    shield_state = ShieldState.INTERVENING
                     self.shield_interventions += 1
                     stop = StopReason.SHIELD
             else:
@@ -282,6 +297,34 @@ class AvoidanceLoop:
         if not sent:
             sent = [self.q_cmd]
         return [sent[0]] * (need - len(sent)) + sent  # type: ignore[list-item]
+
+    def _evade(
+        self,
+        now: float,
+        sent: list[FloatArray],
+        v_candidate: FloatArray,
+        model: HumanModel,
+        failed: ShieldVerdict,
+    ) -> tuple[FloatArray, FloatArray, ShieldVerdict, bool]:
+        """The first verified evasive command, else the failed verdict (and the flag False).
+
+        Each proposal (:func:`~hrc_avoidance.shield.evasive_velocities`) is clamped and verified
+        exactly like the controller's command.
+        """
+        assert self.q_cmd is not None and self.v_cmd is not None
+        q0, v0 = self.q_cmd, self.v_cmd
+        t_model = None
+        if self.shield.params.mode == ShieldMode.TRACKED:  # where the arm will be then
+            t_model = now + (self.delay + 1) * self.T
+        spent = failed.check_time_s
+        for vel in evasive_velocities(self.robot, self.limits, self.T, q0, v0, v_candidate,
+                                      model, t_model):  # fmt: skip
+            q, v = clamp_command(q0 + vel * self.T, q0, v0, self.limits, self.T)
+            verdict = self.shield.check(now, sent, q, v, model)
+            spent += verdict.check_time_s
+            if verdict.verified:
+                return q, v, dataclasses.replace(verdict, check_time_s=spent), True
+        return q0, v0, dataclasses.replace(failed, check_time_s=spent), False
 
     def _start_move(self, goal: FloatArray, now: float) -> None:
         assert self.q_cmd is not None
@@ -354,6 +397,7 @@ class AvoidanceLoop:
             shield=shield,
             shield_clearance=verdict.clearance if verdict is not None else math.nan,
             shield_interventions=self.shield_interventions,
+            shield_evasions=self.shield_evasions,
             shield_check_s=verdict.check_time_s if verdict is not None else 0.0,
             controller_errors=self.controller_errors,
             fallbacks=self._fb_base + self._fb_last,

@@ -38,7 +38,14 @@ from numpy.typing import NDArray
 from hrc_avoidance._shield_kernel import path_kernel, verify_kernel
 from hrc_avoidance.errors import InvalidParameter
 
-__all__ = ["Shield", "ShieldMode", "ShieldParams", "ShieldVerdict", "link_reach"]
+__all__ = [
+    "Shield",
+    "ShieldMode",
+    "ShieldParams",
+    "ShieldVerdict",
+    "evasive_velocities",
+    "link_reach",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -74,6 +81,9 @@ class ShieldParams:
             converge (``hrc bench crossings --perception``: a 1.3 m/s hand seen at 0, 0.26,
             0.54, 0.78 m/s in its first frames, far outside the e_abs + e_rel·|v| bound).
             0: off.
+        evade: when the controller's command fails, first try evasive commands (moving the
+            arm point nearest the person straight away from it; the controller's own
+            acceleration at the limit), each verified exactly as a candidate, before braking.
     """
 
     mode: ShieldMode = ShieldMode.TRACKED
@@ -86,6 +96,7 @@ class ShieldParams:
     latency: float = 0.0
     lag: float = 0.1
     new_track_s: float = 0.0
+    evade: bool = False
 
     def __post_init__(self) -> None:
         try:
@@ -96,6 +107,10 @@ class ShieldParams:
             ) from None
         for name in self.__dataclass_fields__:
             if name == "mode":
+                continue
+            if name == "evade":
+                if not isinstance(self.evade, bool):
+                    raise InvalidParameter("evade", self.evade, "must be true or false")
                 continue
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
@@ -228,3 +243,59 @@ class Shield:
         )
         self.last_verdict = verdict
         return verdict
+
+
+def evasive_velocities(
+    robot: Any,
+    limits: JointLimits,
+    period: float,
+    q_last: FloatArray,
+    v_last: FloatArray,
+    v_candidate: FloatArray,
+    model: HumanModel,
+    t_model: float | None,
+) -> list[FloatArray]:
+    """Velocities to try, in order, when the controller's command fails the shield.
+
+    1. **repel**: the corner of the box ``v_last ± a_max·T`` that moves the arm point nearest
+       the person (at ``q_last``; spheres predicted to ``t_model`` on the model's clock, None:
+       as measured) straight away from it: joints with a share ≥ 20 % of the gradient
+       ``Jᵀn`` accelerate along it at the limit, the others brake;
+    2. **controller**: the controller's own change of velocity, scaled up to the limit (its
+       evasive intent, continued harder).
+
+    Each is only a proposal: the caller clamps it and verifies it like any candidate.
+    """
+    from hrc_kinematics.separation import separation
+
+    out: list[FloatArray] = []
+    dv = limits.acceleration * period
+    brake = np.sign(v_last) * np.maximum(np.abs(v_last) - dv, 0.0)
+    if not model.is_empty:
+        st = robot.state(q_last)
+        sep = separation(st, model, t_model)
+        c = sep.capsule
+        if c >= 0:
+            a, b = st.capsule_segments[c]
+            if sep.obstacle >= 0:
+                cs = model.centers if t_model is None else model.predicted_centers(t_model)
+                p0 = np.asarray(cs[sep.obstacle], dtype=float)
+                u = b - a
+                s = float(np.clip((p0 - a) @ u / max(float(u @ u), 1e-18), 0.0, 1.0))
+                p = a + s * u
+                n = p - p0
+            else:
+                pl = model.planes[-1 - sep.obstacle]
+                n = np.asarray(pl.normal, dtype=float)
+                p = a if float(n @ a) <= float(n @ b) else b
+            norm = float(np.linalg.norm(n))
+            if norm > 1e-9:
+                g = st.capsule_point_jacobian(c, p).T @ (n / norm)
+                big = np.abs(g) >= 0.2 * float(np.max(np.abs(g)))
+                if np.any(g):
+                    out.append(np.where(big, v_last + dv * np.sign(g), brake))
+    d = np.asarray(v_candidate, dtype=float) - v_last
+    scale = np.max(np.abs(d) / dv)
+    if scale > 1e-9:
+        out.append(v_last + d / scale)
+    return out

@@ -121,6 +121,34 @@ def test_an_accepted_command_never_meets_the_grown_occupancy_over_its_braking_in
     assert verdict.clearance <= dense + 1e-6
 
 
+@settings(max_examples=150, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), steps=st.integers(1, 40), scale=st.floats(0.01, 0.5))
+def test_the_fail_safe_trajectory_stays_within_position_velocity_and_acceleration_limits(
+    seed, steps, scale
+):
+    """The braking rows of the shield's path (the fail-safe it verifies and then executes)
+    are brake_step repeated, inside every elfin5 limit, and end at rest; from any state the
+    loop can reach (a random target sequence through the clamp, also pressed on the limits)."""
+    rng = np.random.default_rng(seed)
+    sh = Shield(ELFIN, LIM, T, DELAY, ShieldParams())
+    q, v = ELFIN.random_q(rng, margin=0.0), np.zeros(6)
+    for _ in range(steps):  # targets beyond the limits drive joints onto their braking bound
+        q, v = clamp_command(q + rng.normal(0, scale, 6) * 20, q, v, LIM, T)
+    sent = [q] * sh.sent_needed
+    path = sh.path(sent, q, v)
+    rows = path[sh.sent_needed :]  # candidate, then the fail-safe braking to rest
+    qq, vv = q, v
+    for row in rows[1:]:
+        qq, vv = brake_step(qq, vv, LIM, T)
+        np.testing.assert_allclose(row, qq, atol=1e-12)
+    assert np.all(np.abs(vv) <= 1e-9), "the fail-safe ends at rest (up to rounding)"
+    vel = np.diff(np.vstack([q - v * T, rows]), axis=0) / T
+    acc = np.diff(vel, axis=0) / T
+    assert np.all(rows >= LIM.lower - 1e-12) and np.all(rows <= LIM.upper + 1e-12)
+    assert np.all(np.abs(vel) <= LIM.velocity + 1e-9)
+    assert np.all(np.abs(acc) <= LIM.acceleration + 1e-6)
+
+
 def test_link_reach_bounds_the_motion_of_every_capsule_point():
     rho = link_reach(ELFIN)
     rng = np.random.default_rng(3)
