@@ -77,9 +77,12 @@ def margins_kernel(path, rho):  # pragma: no cover - compiled
 def verify_kernel(
     sent, q, v, lower, upper, amax, T, i_now, now_rel, lag, latency, rho,
     mats, axes, cap_frames, cap_offsets, cap_radii,
-    centers, velocities, radii, grow, normals, offsets, plane_grow,
+    centers, velocities, radii, grow, normals, offsets, plane_grow, stop_below,
 ):  # pragma: no cover - compiled  # fmt: skip
-    """Path, margins, time intervals and the check in one call; returns (clearance, point)."""
+    """Path, margins, time intervals and the check in one call; returns (clearance, point).
+
+    ``stop_below``: return as soon as the clearance is below it (−inf: the full minimum).
+    """
     path = path_kernel(sent, q, v, lower, upper, amax, T, 1000)
     margin = margins_kernel(path, rho)
     m = path.shape[0]
@@ -91,7 +94,8 @@ def verify_kernel(
         end = tj if j == m - 1 else tj + T  # the last point is the rest
         t1[j] = max(max(end, now_rel) + lag + latency, t0[j])
     return shield_kernel(path, t0, t1, margin, mats, axes, cap_frames, cap_offsets, cap_radii,
-                         centers, velocities, radii, grow, normals, offsets, plane_grow)  # fmt: skip
+                         centers, velocities, radii, grow, normals, offsets, plane_grow,
+                         stop_below)  # fmt: skip
 
 
 @njit(cache=True, nogil=True)
@@ -112,6 +116,7 @@ def shield_kernel(
     normals,  # (p, 3)
     offsets,  # (p,)
     plane_grow,  # plane speed toward the robot (m/s)
+    stop_below=-np.inf,  # return as soon as the clearance falls below this
 ):  # pragma: no cover - compiled
     m = path.shape[0]
     nc = cap_radii.shape[0]
@@ -154,4 +159,6 @@ def shield_kernel(
                 if d < best:
                     best = d
                     worst_j = j
+        if best < stop_below:
+            break
     return best, worst_j

@@ -320,7 +320,7 @@ class AvoidanceLoop:
         for vel in evasive_velocities(self.robot, self.limits, self.T, q0, v0, v_candidate,
                                       model, t_model):  # fmt: skip
             q, v = clamp_command(q0 + vel * self.T, q0, v0, self.limits, self.T)
-            verdict = self.shield.check(now, sent, q, v, model)
+            verdict = self.shield.check(now, sent, q, v, model, stop_below=0.0)
             spent += verdict.check_time_s
             if verdict.verified:
                 return q, v, dataclasses.replace(verdict, check_time_s=spent), True

@@ -49,6 +49,10 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+#: Shares of the largest repulsion gradient above which a joint takes part in an evasive
+#: command (one proposal each, in this order; see :func:`evasive_velocities`).
+REPEL_SHARES = (0.5, 0.2)
+
 
 class ShieldMode(StrEnum):
     """How the person's reachable occupancy is bounded."""
@@ -96,7 +100,7 @@ class ShieldParams:
     latency: float = 0.0
     lag: float = 0.1
     new_track_s: float = 0.0
-    evade: bool = False
+    evade: bool = True
 
     def __post_init__(self) -> None:
         try:
@@ -206,8 +210,13 @@ class Shield:
         q: FloatArray,
         v: FloatArray,
         model: HumanModel | None,
+        stop_below: float = -math.inf,
     ) -> ShieldVerdict:
-        """Is the arm safe following ``sent`` (oldest first), then (q, v), then braking?"""
+        """Is the arm safe following ``sent`` (oldest first), then (q, v), then braking?
+
+        ``stop_below``: stop at the first path point whose clearance is below it (0: only
+        the verdict is wanted; the clearance is then that point's, not the minimum).
+        """
         t_start = time.perf_counter()
         if not self.enabled or model is None or model.is_empty:
             verdict = ShieldVerdict(True, math.inf, -1, time.perf_counter() - t_start)
@@ -236,7 +245,7 @@ class Shield:
             self.history, now - model.stamp, p.lag, p.latency, self.rho, *self._args,
             np.ascontiguousarray(model.centers, dtype=float), vel,
             np.ascontiguousarray(model.radii + p.margin, dtype=float), grow,
-            normals, offsets, float(plane_grow),
+            normals, offsets, float(plane_grow), float(stop_below),
         )  # fmt: skip
         verdict = ShieldVerdict(
             bool(best >= 0.0), float(best), int(j), time.perf_counter() - t_start
@@ -257,10 +266,12 @@ def evasive_velocities(
 ) -> list[FloatArray]:
     """Velocities to try, in order, when the controller's command fails the shield.
 
-    1. **repel**: the corner of the box ``v_last ± a_max·T`` that moves the arm point nearest
-       the person (at ``q_last``; spheres predicted to ``t_model`` on the model's clock, None:
-       as measured) straight away from it: joints with a share ≥ 20 % of the gradient
-       ``Jᵀn`` accelerate along it at the limit, the others brake;
+    1. **repel**, once per share in :data:`REPEL_SHARES`: the corner of the box
+       ``v_last ± a_max·T`` that moves the arm point nearest the person (at ``q_last``;
+       spheres predicted to ``t_model`` on the model's clock, None: as measured) straight
+       away from it: joints whose gradient ``|Jᵀn|`` is at least that share of the largest
+       accelerate along it at the limit, the others brake (few joints: a short, direct
+       dodge; more: a larger one that moves more of the arm);
     2. **controller**: the controller's own change of velocity, scaled up to the limit (its
        evasive intent, continued harder).
 
@@ -291,9 +302,12 @@ def evasive_velocities(
             norm = float(np.linalg.norm(n))
             if norm > 1e-9:
                 g = st.capsule_point_jacobian(c, p).T @ (n / norm)
-                big = np.abs(g) >= 0.2 * float(np.max(np.abs(g)))
-                if np.any(g):
-                    out.append(np.where(big, v_last + dv * np.sign(g), brake))
+                top = float(np.max(np.abs(g)))
+                for share in REPEL_SHARES:
+                    if top > 0.0:
+                        out.append(
+                            np.where(np.abs(g) >= share * top, v_last + dv * np.sign(g), brake)
+                        )
     d = np.asarray(v_candidate, dtype=float) - v_last
     scale = np.max(np.abs(d) / dv)
     if scale > 1e-9:

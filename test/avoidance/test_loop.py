@@ -10,7 +10,7 @@ from hrc_avoidance.controllers import make_controller
 from hrc_avoidance.gates import GateParams
 from hrc_avoidance.interface import Command, Mode
 from hrc_avoidance.loop import AvoidanceLoop, ShieldState, StopReason, Task, warm_up
-from hrc_avoidance.shield import ShieldParams
+from hrc_avoidance.shield import Shield, ShieldParams
 from hrc_kinematics.limits import brake_step
 from hrc_kinematics.obstacles import HumanModel
 
@@ -192,23 +192,48 @@ def _incoming(t: float, speed: float = 1.5) -> HumanModel:
     return HumanModel(centers=[start + v * (t - T0)], radii=[0.06], velocities=[v], stamp=t)
 
 
-@pytest.mark.parametrize("mode", ["tracked", "worst_case"])
-def test_every_published_command_is_verified_or_the_fail_safe_braking(mode):
-    """The node never publishes an unverified command: each is the controller's, verified, or
-    exactly brake_step of the last one (the verified fail-safe)."""
-    loop = _loop(shield=mode)
-    outs = _run(loop, 40, model_at=_incoming)
+@pytest.mark.parametrize("evade", [True, False])
+@pytest.mark.parametrize(
+    ("mode", "speed"), [("tracked", 1.5), ("worst_case", 1.5), ("tracked", 0.3)]
+)
+def test_every_published_command_is_verified_or_the_fail_safe_braking(mode, speed, evade):
+    """The node never publishes an unverified command: each is the controller's or an
+    evasive one, re-verified here by a fresh shield on the same inputs, or exactly
+    brake_step of the last one (the verified fail-safe)."""
+    ctrl = make_controller("clikfr", ELFIN, {}, period=T, delay_samples=2)
+    params = ShieldParams(mode=mode, evade=evade)
+    loop = AvoidanceLoop(ELFIN, ctrl, Task(goals=(_goal(),), duration=2.0), period=T,
+                         delay_samples=2, shield=params)  # fmt: skip
+
+    def person(t: float) -> HumanModel:
+        return _incoming(t, speed)
+
+    outs = _run(loop, 60, model_at=person)
+    judge = Shield(ELFIN, LIM, T, 2, params)
     q_prev, v_prev = Q0, np.zeros(6)
-    states = set()
-    for o in outs:
+    sent: list[np.ndarray] = []
+    states = []
+    for k, o in enumerate(outs):
         st = o.status
-        states.add(st.shield)
-        if st.shield != ShieldState.VERIFIED:
+        states.append(st.shield)
+        if st.shield in (ShieldState.VERIFIED, ShieldState.EVADING):
+            hist = sent[-judge.sent_needed :] or [Q0]
+            hist = [hist[0]] * (judge.sent_needed - len(hist)) + hist
+            now = T0 + k * T
+            assert judge.check(now, hist, o.q, o.dq, person(now)).verified, k
+        else:
             qb, _ = brake_step(q_prev, v_prev, LIM, T)
             np.testing.assert_allclose(o.q, qb, atol=1e-12)
         q_prev, v_prev = o.q, o.dq
-    assert ShieldState.INTERVENING in states
-    assert outs[-1].status.shield_interventions > 0
+        sent.append(o.q)
+    _assert_within_limits(outs)
+    assert ShieldState.INTERVENING in states or ShieldState.EVADING in states
+    assert (ShieldState.EVADING in states) == (outs[-1].status.shield_evasions > 0)
+    if not evade:
+        assert ShieldState.EVADING not in states
+    elif speed < 1.0:  # slow enough to dodge: the shield evades instead of only braking
+        assert ShieldState.EVADING in states
+    assert outs[-1].status.shield_interventions + outs[-1].status.shield_evasions > 0
     assert math.isfinite(outs[0].status.shield_clearance)
 
 
