@@ -162,3 +162,57 @@ def shield_kernel(
         if best < stop_below:
             break
     return best, worst_j
+
+
+@njit(cache=True, nogil=True)
+def repel_kernel(
+    q, mats, axes, cap_frames, cap_offsets, cap_radii, cap_last,
+    centers, radii, normals, offsets,
+):  # pragma: no cover - compiled  # fmt: skip
+    """(n,) gradient ``Jᵀn`` of the smallest capsule–obstacle distance at ``q`` (zeros: none).
+
+    n is the unit direction from the obstacle to the capsule's closest point (a plane: its
+    normal); J the point's linear Jacobian (joints ``0..cap_last[c]−1`` move capsule c).
+    """
+    _, _, axes_w, origins_w, segs = state_kernel(q, mats, axes, cap_frames, cap_offsets)
+    nj = q.shape[0]
+    nc = cap_radii.shape[0]
+    best = np.inf
+    bc = -1
+    px = py = pz = 0.0
+    dx = dy = dz = 0.0
+    for c in range(nc):
+        ax, ay, az = segs[c, 0, 0], segs[c, 0, 1], segs[c, 0, 2]
+        ux, uy, uz = segs[c, 1, 0] - ax, segs[c, 1, 1] - ay, segs[c, 1, 2] - az
+        uu = ux * ux + uy * uy + uz * uz
+        for i in range(centers.shape[0]):
+            cx, cy, cz = centers[i, 0], centers[i, 1], centers[i, 2]
+            s = 0.0
+            if uu > 1e-18:
+                s = min(max(((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / uu, 0.0), 1.0)
+            qx, qy, qz = ax + s * ux, ay + s * uy, az + s * uz
+            ex, ey, ez = qx - cx, qy - cy, qz - cz
+            dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+            d = dist - cap_radii[c] - radii[i]
+            if d < best and dist > 1e-9:
+                best, bc = d, c
+                px, py, pz = qx, qy, qz
+                dx, dy, dz = ex / dist, ey / dist, ez / dist
+        for i in range(offsets.shape[0]):
+            nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
+            for e in range(2):
+                ex, ey, ez = segs[c, e, 0], segs[c, e, 1], segs[c, e, 2]
+                d = nx * ex + ny * ey + nz * ez + offsets[i] - cap_radii[c]
+                if d < best:
+                    best, bc = d, c
+                    px, py, pz = ex, ey, ez
+                    dx, dy, dz = nx, ny, nz
+    g = np.zeros(nj)
+    if bc < 0:
+        return g
+    for j in range(min(cap_last[bc], nj)):
+        # column j of the point Jacobian: axis_j × (p − origin_j); g_j = column · n
+        kx, ky, kz = axes_w[j, 0], axes_w[j, 1], axes_w[j, 2]
+        rx, ry, rz = px - origins_w[j, 0], py - origins_w[j, 1], pz - origins_w[j, 2]
+        g[j] = (ky * rz - kz * ry) * dx + (kz * rx - kx * rz) * dy + (kx * ry - ky * rx) * dz
+    return g

@@ -54,7 +54,6 @@ from hrc_avoidance.shield import (
     ShieldMode,
     ShieldParams,
     ShieldVerdict,
-    evasive_velocities,
 )
 
 __all__ = [
@@ -308,7 +307,7 @@ class AvoidanceLoop:
     ) -> tuple[FloatArray, FloatArray, ShieldVerdict, bool]:
         """The first verified evasive command, else the failed verdict (and the flag False).
 
-        Each proposal (:func:`~hrc_avoidance.shield.evasive_velocities`) is clamped and verified
+        Each proposal (:meth:`~hrc_avoidance.shield.Shield.evasive_velocities`) is clamped and verified
         exactly like the controller's command.
         """
         assert self.q_cmd is not None and self.v_cmd is not None
@@ -317,8 +316,7 @@ class AvoidanceLoop:
         if self.shield.params.mode == ShieldMode.TRACKED:  # where the arm will be then
             t_model = now + (self.delay + 1) * self.T
         spent = failed.check_time_s
-        for vel in evasive_velocities(self.robot, self.limits, self.T, q0, v0, v_candidate,
-                                      model, t_model):  # fmt: skip
+        for vel in self.shield.evasive_velocities(q0, v0, v_candidate, model, t_model):
             q, v = clamp_command(q0 + vel * self.T, q0, v0, self.limits, self.T)
             verdict = self.shield.check(now, sent, q, v, model, stop_below=0.0)
             spent += verdict.check_time_s

@@ -35,7 +35,7 @@ from hrc_kinematics.limits import JointLimits
 from hrc_kinematics.obstacles import HumanModel
 from numpy.typing import NDArray
 
-from hrc_avoidance._shield_kernel import path_kernel, verify_kernel
+from hrc_avoidance._shield_kernel import path_kernel, repel_kernel, verify_kernel
 from hrc_avoidance.errors import InvalidParameter
 
 __all__ = [
@@ -43,7 +43,6 @@ __all__ = [
     "ShieldMode",
     "ShieldParams",
     "ShieldVerdict",
-    "evasive_velocities",
     "link_reach",
 ]
 
@@ -171,6 +170,7 @@ class Shield:
         self.history = max(1, math.ceil(params.lag / self.period))
         self._args = (robot._mats, robot._axes, robot._cap_frames, robot._cap_offsets,
                       np.ascontiguousarray(robot.capsule_radii, dtype=float))  # fmt: skip
+        self._cap_last = np.array([min(c.link, robot.n) for c in robot.capsules], dtype=np.int64)
         self.last_verdict: ShieldVerdict | None = None
         self._first_seen: dict[int, float] = {}  # track id -> first model stamp (new_track_s)
 
@@ -253,63 +253,48 @@ class Shield:
         self.last_verdict = verdict
         return verdict
 
+    def evasive_velocities(
+        self,
+        q_last: FloatArray,
+        v_last: FloatArray,
+        v_candidate: FloatArray,
+        model: HumanModel,
+        t_model: float | None,
+    ) -> list[FloatArray]:
+        """Velocities to try, in order, when the controller's command fails the check.
 
-def evasive_velocities(
-    robot: Any,
-    limits: JointLimits,
-    period: float,
-    q_last: FloatArray,
-    v_last: FloatArray,
-    v_candidate: FloatArray,
-    model: HumanModel,
-    t_model: float | None,
-) -> list[FloatArray]:
-    """Velocities to try, in order, when the controller's command fails the shield.
+        1. **repel**, once per share in :data:`REPEL_SHARES`: the corner of the box
+           ``v_last ± a_max·T`` that moves the arm point nearest the person (at ``q_last``;
+           spheres predicted to ``t_model`` on the model's clock, None: as measured)
+           straight away from it: joints whose gradient ``|Jᵀn|`` is at least that share of
+           the largest accelerate along it at the limit, the others brake (few joints: a
+           short, direct dodge; more: a larger one that moves more of the arm);
+        2. **controller**: the controller's own change of velocity, scaled up to the limit
+           (its evasive intent, continued harder).
 
-    1. **repel**, once per share in :data:`REPEL_SHARES`: the corner of the box
-       ``v_last ± a_max·T`` that moves the arm point nearest the person (at ``q_last``;
-       spheres predicted to ``t_model`` on the model's clock, None: as measured) straight
-       away from it: joints whose gradient ``|Jᵀn|`` is at least that share of the largest
-       accelerate along it at the limit, the others brake (few joints: a short, direct
-       dodge; more: a larger one that moves more of the arm);
-    2. **controller**: the controller's own change of velocity, scaled up to the limit (its
-       evasive intent, continued harder).
-
-    Each is only a proposal: the caller clamps it and verifies it like any candidate.
-    """
-    from hrc_kinematics.separation import separation
-
-    out: list[FloatArray] = []
-    dv = limits.acceleration * period
-    brake = np.sign(v_last) * np.maximum(np.abs(v_last) - dv, 0.0)
-    if not model.is_empty:
-        st = robot.state(q_last)
-        sep = separation(st, model, t_model)
-        c = sep.capsule
-        if c >= 0:
-            a, b = st.capsule_segments[c]
-            if sep.obstacle >= 0:
-                cs = model.centers if t_model is None else model.predicted_centers(t_model)
-                p0 = np.asarray(cs[sep.obstacle], dtype=float)
-                u = b - a
-                s = float(np.clip((p0 - a) @ u / max(float(u @ u), 1e-18), 0.0, 1.0))
-                p = a + s * u
-                n = p - p0
+        Each is only a proposal: the caller clamps it and verifies it like any candidate.
+        """
+        lim = self.limits
+        dv = lim.acceleration * self.period
+        v_last = np.asarray(v_last, dtype=float)
+        out: list[FloatArray] = []
+        if not model.is_empty:
+            centers = model.centers if t_model is None else model.predicted_centers(t_model)
+            if model.planes:
+                normals = np.array([pl.normal for pl in model.planes], dtype=float)
+                offsets = np.array([pl.offset for pl in model.planes], dtype=float)
             else:
-                pl = model.planes[-1 - sep.obstacle]
-                n = np.asarray(pl.normal, dtype=float)
-                p = a if float(n @ a) <= float(n @ b) else b
-            norm = float(np.linalg.norm(n))
-            if norm > 1e-9:
-                g = st.capsule_point_jacobian(c, p).T @ (n / norm)
-                top = float(np.max(np.abs(g)))
+                normals, offsets = np.zeros((0, 3)), np.zeros(0)
+            g = repel_kernel(np.asarray(q_last, dtype=float), *self._args[:4], self._args[4],
+                             self._cap_last, np.ascontiguousarray(centers, dtype=float),
+                             np.ascontiguousarray(model.radii, dtype=float), normals, offsets)  # fmt: skip
+            top = float(np.max(np.abs(g)))
+            if top > 0.0:
+                brake = np.sign(v_last) * np.maximum(np.abs(v_last) - dv, 0.0)
                 for share in REPEL_SHARES:
-                    if top > 0.0:
-                        out.append(
-                            np.where(np.abs(g) >= share * top, v_last + dv * np.sign(g), brake)
-                        )
-    d = np.asarray(v_candidate, dtype=float) - v_last
-    scale = np.max(np.abs(d) / dv)
-    if scale > 1e-9:
-        out.append(v_last + d / scale)
-    return out
+                    out.append(np.where(np.abs(g) >= share * top, v_last + dv * np.sign(g), brake))
+        d = np.asarray(v_candidate, dtype=float) - v_last
+        scale = float(np.max(np.abs(d) / dv))
+        if scale > 1e-9:
+            out.append(v_last + d / scale)
+        return out

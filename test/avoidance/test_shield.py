@@ -191,3 +191,32 @@ def test_the_check_is_fast_enough_for_a_30_hz_loop(mode):
         sh.check(0.01, sent[:-1], q, v, model)
         times.append(time.perf_counter() - t0)
     assert np.median(times) < 2e-4
+
+
+def test_the_repel_proposal_moves_the_nearest_point_straight_away_from_the_person():
+    """The compiled gradient equals Jᵀn from the kinematics and separation modules, and the
+    first proposal increases the separation to first order (a step along it)."""
+    from hrc_kinematics.separation import separation
+
+    rng = np.random.default_rng(5)
+    sh = Shield(ELFIN, LIM, T, DELAY, ShieldParams())
+    for _ in range(30):
+        q = ELFIN.random_q(rng, margin=0.3)
+        tool = ELFIN.fk(q)[:3, 3]
+        model = HumanModel(centers=tool + rng.uniform(-0.4, 0.4, (3, 3)), radii=[0.05] * 3,
+                           stamp=0.0)  # fmt: skip
+        st_ = ELFIN.state(q)
+        sep = separation(st_, model)
+        a, b = st_.capsule_segments[sep.capsule]
+        c = model.centers[sep.obstacle]
+        s = np.clip((c - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
+        p = a + s * (b - a)
+        n = (p - c) / np.linalg.norm(p - c)
+        g_ref = st_.capsule_point_jacobian(sep.capsule, p).T @ n
+        v = sh.evasive_velocities(q, np.zeros(6), np.zeros(6), model, None)[0]
+        big = np.abs(g_ref) >= 0.5 * np.abs(g_ref).max() + 1e-9  # REPEL_SHARES[0]
+        small = np.abs(g_ref) < 0.5 * np.abs(g_ref).max() - 1e-9
+        np.testing.assert_allclose(v[big], LIM.acceleration[big] * T * np.sign(g_ref[big]))
+        assert np.all(v[small] == 0.0)  # from rest: the other joints stay
+        d1 = separation(ELFIN.state(q + 1e-4 * v / np.abs(v).max()), model).distance
+        assert d1 > sep.distance

@@ -8,6 +8,10 @@ Inputs per check: 8 spheres + 1 plane, τ_d = 2 commands in flight plus the lag 
 candidate at speed (every joint at 70 % of v_max, so the braking part is long), both modes.
 Baseline in the same run: ``robot.state(q)`` (one FK + Jacobian + capsules), the kernel the
 check calls once per path point.
+
+``shield_period_evading_*``: the worst period with evasion on (the loop's ``_evade``): the
+failed check, the evasive proposals (one separation + Jacobian) and every proposal clamped and
+checked in full (no early stop: an upper bound on what the loop spends when all fail).
 """
 
 from __future__ import annotations
@@ -71,6 +75,18 @@ def run(args: argparse.Namespace) -> int:
         cpu_row = stats(cpu, f"elfin5.shield_check_{mode} (thread CPU)", goal_p99_s=GOAL_P99_S)
         cpu_row["meets_goal"] = cpu_row["p99_s"] <= GOAL_P99_S
         rows += [row, cpu_row]
+
+        def evading(sh=sh, hist=hist) -> None:  # type: ignore[no-untyped-def]
+            sh.check(0.02, hist, q, v, model)
+            for vel in sh.evasive_velocities(hist[-1], v, 0.5 * v, model, 0.1):
+                qe, ve = clamp_command(hist[-1] + vel * T, hist[-1], v, lim, T)
+                sh.check(0.02, hist, qe, ve, model)
+
+        ev = _cpu_times(evading, args.n)
+        ev_row = stats(ev, f"elfin5.shield_period_evading_{mode} (thread CPU)",
+                       goal_p99_s=GOAL_P99_S, checks=1 + len(sh.evasive_velocities(hist[-1], v, 0.5 * v, model, 0.1)))  # fmt: skip
+        ev_row["meets_goal"] = ev_row["p99_s"] <= GOAL_P99_S
+        rows.append(ev_row)
     rows.append(time_calls(lambda: robot.state(q), args.n, "elfin5.state (baseline)", warmup=200))
     write_report(rows, args.json, benchmark="shield")
     print_table(rows)
