@@ -75,13 +75,15 @@ def margins_kernel(path, rho):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def verify_kernel(
-    sent, q, v, lower, upper, amax, T, i_now, now_rel, lag, latency, rho,
+    sent, q, v, lower, upper, amax, T, i_now, now_rel, lag, latency, settle, rho,
     mats, axes, cap_frames, cap_offsets, cap_radii,
     centers, velocities, radii, grow, normals, offsets, plane_grow, stop_below,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Path, margins, time intervals and the check in one call; returns (clearance, point).
 
     ``stop_below``: return as soon as the clearance is below it (−inf: the full minimum).
+    ``settle``: the last ``i_now + 1`` points (where a trailing arm still is when the path
+    rests) stay occupied that much longer (a servo settling onto the rest).
     """
     path = path_kernel(sent, q, v, lower, upper, amax, T, 1000)
     margin = margins_kernel(path, rho)
@@ -93,6 +95,9 @@ def verify_kernel(
         t0[j] = max(tj - T, now_rel)
         end = tj if j == m - 1 else tj + T  # the last point is the rest
         t1[j] = max(max(end, now_rel) + lag + latency, t0[j])
+    if settle > 0.0:
+        for j in range(max(m - 1 - i_now, 0), m):
+            t1[j] = max(t1[j], t1[m - 1] + settle)
     return shield_kernel(path, t0, t1, margin, mats, axes, cap_frames, cap_offsets, cap_radii,
                          centers, velocities, radii, grow, normals, offsets, plane_grow,
                          stop_below)  # fmt: skip

@@ -78,6 +78,10 @@ class ShieldParams:
             every prediction time.
         lag: time (s) the arm may trail its command path (servo lag, extra delay, servo
             sampling); the path is checked for this much longer.
+        settle: time (s) a servo may still creep onto the rest after the command path has
+            stopped (and the lag passed): the last points stay occupied this much longer. A
+            first-order servo lag τ_s decays as e^(−t/τ_s): 0.3 s takes a 50 ms lag's speed
+            to e^(−6) ≈ 0.25 % (below 1 mm/s from ≤ 0.4 m/s). 0: an exact position servo.
         new_track_s: tracked: a sphere whose track id was first seen less than this long
             before the model's stamp grows at ``sphere_speed`` (worst case) on top of its
             velocity: a new track's velocity estimate starts at 0 and needs a few frames to
@@ -98,6 +102,7 @@ class ShieldParams:
     margin: float = 0.01
     latency: float = 0.0
     lag: float = 0.1
+    settle: float = 0.3
     new_track_s: float = 0.0
     evade: bool = True
 
@@ -242,7 +247,7 @@ class Shield:
         best, j = verify_kernel(
             np.ascontiguousarray(np.array(sent, dtype=float)), np.asarray(q, dtype=float),
             np.asarray(v, dtype=float), lim.lower, lim.upper, lim.acceleration, self.period,
-            self.history, now - model.stamp, p.lag, p.latency, self.rho, *self._args,
+            self.history, now - model.stamp, p.lag, p.latency, p.settle, self.rho, *self._args,
             np.ascontiguousarray(model.centers, dtype=float), vel,
             np.ascontiguousarray(model.radii + p.margin, dtype=float), grow,
             normals, offsets, float(plane_grow), float(stop_below),
