@@ -75,11 +75,16 @@ def margins_kernel(path, rho):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def verify_kernel(
-    sent, q, v, lower, upper, amax, T, i_now, now_rel, lag, latency, rho,
+    sent, q, v, lower, upper, amax, T, i_now, now_rel, lag, latency, settle, rho,
     mats, axes, cap_frames, cap_offsets, cap_radii,
-    centers, velocities, radii, grow, normals, offsets, plane_grow,
+    centers, velocities, radii, grow, normals, offsets, plane_grow, stop_below,
 ):  # pragma: no cover - compiled  # fmt: skip
-    """Path, margins, time intervals and the check in one call; returns (clearance, point)."""
+    """Path, margins, time intervals and the check in one call; returns (clearance, point).
+
+    ``stop_below``: return as soon as the clearance is below it (−inf: the full minimum).
+    ``settle``: the last ``i_now + 1`` points (where a trailing arm still is when the path
+    rests) stay occupied that much longer (a servo settling onto the rest).
+    """
     path = path_kernel(sent, q, v, lower, upper, amax, T, 1000)
     margin = margins_kernel(path, rho)
     m = path.shape[0]
@@ -90,8 +95,12 @@ def verify_kernel(
         t0[j] = max(tj - T, now_rel)
         end = tj if j == m - 1 else tj + T  # the last point is the rest
         t1[j] = max(max(end, now_rel) + lag + latency, t0[j])
+    if settle > 0.0:
+        for j in range(max(m - 1 - i_now, 0), m):
+            t1[j] = max(t1[j], t1[m - 1] + settle)
     return shield_kernel(path, t0, t1, margin, mats, axes, cap_frames, cap_offsets, cap_radii,
-                         centers, velocities, radii, grow, normals, offsets, plane_grow)  # fmt: skip
+                         centers, velocities, radii, grow, normals, offsets, plane_grow,
+                         stop_below)  # fmt: skip
 
 
 @njit(cache=True, nogil=True)
@@ -112,6 +121,7 @@ def shield_kernel(
     normals,  # (p, 3)
     offsets,  # (p,)
     plane_grow,  # plane speed toward the robot (m/s)
+    stop_below=-np.inf,  # return as soon as the clearance falls below this
 ):  # pragma: no cover - compiled
     m = path.shape[0]
     nc = cap_radii.shape[0]
@@ -154,4 +164,60 @@ def shield_kernel(
                 if d < best:
                     best = d
                     worst_j = j
+        if best < stop_below:
+            break
     return best, worst_j
+
+
+@njit(cache=True, nogil=True)
+def repel_kernel(
+    q, mats, axes, cap_frames, cap_offsets, cap_radii, cap_last,
+    centers, radii, normals, offsets,
+):  # pragma: no cover - compiled  # fmt: skip
+    """(n,) gradient ``Jᵀn`` of the smallest capsule–obstacle distance at ``q`` (zeros: none).
+
+    n is the unit direction from the obstacle to the capsule's closest point (a plane: its
+    normal); J the point's linear Jacobian (joints ``0..cap_last[c]−1`` move capsule c).
+    """
+    _, _, axes_w, origins_w, segs = state_kernel(q, mats, axes, cap_frames, cap_offsets)
+    nj = q.shape[0]
+    nc = cap_radii.shape[0]
+    best = np.inf
+    bc = -1
+    px = py = pz = 0.0
+    dx = dy = dz = 0.0
+    for c in range(nc):
+        ax, ay, az = segs[c, 0, 0], segs[c, 0, 1], segs[c, 0, 2]
+        ux, uy, uz = segs[c, 1, 0] - ax, segs[c, 1, 1] - ay, segs[c, 1, 2] - az
+        uu = ux * ux + uy * uy + uz * uz
+        for i in range(centers.shape[0]):
+            cx, cy, cz = centers[i, 0], centers[i, 1], centers[i, 2]
+            s = 0.0
+            if uu > 1e-18:
+                s = min(max(((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / uu, 0.0), 1.0)
+            qx, qy, qz = ax + s * ux, ay + s * uy, az + s * uz
+            ex, ey, ez = qx - cx, qy - cy, qz - cz
+            dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+            d = dist - cap_radii[c] - radii[i]
+            if d < best and dist > 1e-9:
+                best, bc = d, c
+                px, py, pz = qx, qy, qz
+                dx, dy, dz = ex / dist, ey / dist, ez / dist
+        for i in range(offsets.shape[0]):
+            nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
+            for e in range(2):
+                ex, ey, ez = segs[c, e, 0], segs[c, e, 1], segs[c, e, 2]
+                d = nx * ex + ny * ey + nz * ez + offsets[i] - cap_radii[c]
+                if d < best:
+                    best, bc = d, c
+                    px, py, pz = ex, ey, ez
+                    dx, dy, dz = nx, ny, nz
+    g = np.zeros(nj)
+    if bc < 0:
+        return g
+    for j in range(min(cap_last[bc], nj)):
+        # column j of the point Jacobian: axis_j × (p − origin_j); g_j = column · n
+        kx, ky, kz = axes_w[j, 0], axes_w[j, 1], axes_w[j, 2]
+        rx, ry, rz = px - origins_w[j, 0], py - origins_w[j, 1], pz - origins_w[j, 2]
+        g[j] = (ky * rz - kz * ry) * dx + (kz * rx - kx * rz) * dy + (kx * ry - ky * rx) * dz
+    return g

@@ -35,12 +35,22 @@ from hrc_kinematics.limits import JointLimits
 from hrc_kinematics.obstacles import HumanModel
 from numpy.typing import NDArray
 
-from hrc_avoidance._shield_kernel import path_kernel, verify_kernel
+from hrc_avoidance._shield_kernel import path_kernel, repel_kernel, verify_kernel
 from hrc_avoidance.errors import InvalidParameter
 
-__all__ = ["Shield", "ShieldMode", "ShieldParams", "ShieldVerdict", "link_reach"]
+__all__ = [
+    "Shield",
+    "ShieldMode",
+    "ShieldParams",
+    "ShieldVerdict",
+    "link_reach",
+]
 
 FloatArray = NDArray[np.float64]
+
+#: Shares of the largest repulsion gradient above which a joint takes part in an evasive
+#: command (one proposal each, in this order; see :func:`evasive_velocities`).
+REPEL_SHARES = (0.5, 0.2)
 
 
 class ShieldMode(StrEnum):
@@ -68,12 +78,19 @@ class ShieldParams:
             every prediction time.
         lag: time (s) the arm may trail its command path (servo lag, extra delay, servo
             sampling); the path is checked for this much longer.
+        settle: time (s) a servo may still creep onto the rest after the command path has
+            stopped (and the lag passed): the last points stay occupied this much longer. A
+            first-order servo lag τ_s decays as e^(−t/τ_s): 0.3 s takes a 50 ms lag's speed
+            to e^(−6) ≈ 0.25 % (below 1 mm/s from ≤ 0.4 m/s). 0: an exact position servo.
         new_track_s: tracked: a sphere whose track id was first seen less than this long
             before the model's stamp grows at ``sphere_speed`` (worst case) on top of its
             velocity: a new track's velocity estimate starts at 0 and needs a few frames to
             converge (``hrc bench crossings --perception``: a 1.3 m/s hand seen at 0, 0.26,
             0.54, 0.78 m/s in its first frames, far outside the e_abs + e_rel·|v| bound).
             0: off.
+        evade: when the controller's command fails, first try evasive commands (moving the
+            arm point nearest the person straight away from it; the controller's own
+            acceleration at the limit), each verified exactly as a candidate, before braking.
     """
 
     mode: ShieldMode = ShieldMode.TRACKED
@@ -85,7 +102,9 @@ class ShieldParams:
     margin: float = 0.01
     latency: float = 0.0
     lag: float = 0.1
+    settle: float = 0.3
     new_track_s: float = 0.0
+    evade: bool = True
 
     def __post_init__(self) -> None:
         try:
@@ -96,6 +115,10 @@ class ShieldParams:
             ) from None
         for name in self.__dataclass_fields__:
             if name == "mode":
+                continue
+            if name == "evade":
+                if not isinstance(self.evade, bool):
+                    raise InvalidParameter("evade", self.evade, "must be true or false")
                 continue
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
@@ -152,6 +175,7 @@ class Shield:
         self.history = max(1, math.ceil(params.lag / self.period))
         self._args = (robot._mats, robot._axes, robot._cap_frames, robot._cap_offsets,
                       np.ascontiguousarray(robot.capsule_radii, dtype=float))  # fmt: skip
+        self._cap_last = np.array([min(c.link, robot.n) for c in robot.capsules], dtype=np.int64)
         self.last_verdict: ShieldVerdict | None = None
         self._first_seen: dict[int, float] = {}  # track id -> first model stamp (new_track_s)
 
@@ -191,8 +215,13 @@ class Shield:
         q: FloatArray,
         v: FloatArray,
         model: HumanModel | None,
+        stop_below: float = -math.inf,
     ) -> ShieldVerdict:
-        """Is the arm safe following ``sent`` (oldest first), then (q, v), then braking?"""
+        """Is the arm safe following ``sent`` (oldest first), then (q, v), then braking?
+
+        ``stop_below``: stop at the first path point whose clearance is below it (0: only
+        the verdict is wanted; the clearance is then that point's, not the minimum).
+        """
         t_start = time.perf_counter()
         if not self.enabled or model is None or model.is_empty:
             verdict = ShieldVerdict(True, math.inf, -1, time.perf_counter() - t_start)
@@ -218,13 +247,59 @@ class Shield:
         best, j = verify_kernel(
             np.ascontiguousarray(np.array(sent, dtype=float)), np.asarray(q, dtype=float),
             np.asarray(v, dtype=float), lim.lower, lim.upper, lim.acceleration, self.period,
-            self.history, now - model.stamp, p.lag, p.latency, self.rho, *self._args,
+            self.history, now - model.stamp, p.lag, p.latency, p.settle, self.rho, *self._args,
             np.ascontiguousarray(model.centers, dtype=float), vel,
             np.ascontiguousarray(model.radii + p.margin, dtype=float), grow,
-            normals, offsets, float(plane_grow),
+            normals, offsets, float(plane_grow), float(stop_below),
         )  # fmt: skip
         verdict = ShieldVerdict(
             bool(best >= 0.0), float(best), int(j), time.perf_counter() - t_start
         )
         self.last_verdict = verdict
         return verdict
+
+    def evasive_velocities(
+        self,
+        q_last: FloatArray,
+        v_last: FloatArray,
+        v_candidate: FloatArray,
+        model: HumanModel,
+        t_model: float | None,
+    ) -> list[FloatArray]:
+        """Velocities to try, in order, when the controller's command fails the check.
+
+        1. **repel**, once per share in :data:`REPEL_SHARES`: the corner of the box
+           ``v_last ± a_max·T`` that moves the arm point nearest the person (at ``q_last``;
+           spheres predicted to ``t_model`` on the model's clock, None: as measured)
+           straight away from it: joints whose gradient ``|Jᵀn|`` is at least that share of
+           the largest accelerate along it at the limit, the others brake (few joints: a
+           short, direct dodge; more: a larger one that moves more of the arm);
+        2. **controller**: the controller's own change of velocity, scaled up to the limit
+           (its evasive intent, continued harder).
+
+        Each is only a proposal: the caller clamps it and verifies it like any candidate.
+        """
+        lim = self.limits
+        dv = lim.acceleration * self.period
+        v_last = np.asarray(v_last, dtype=float)
+        out: list[FloatArray] = []
+        if not model.is_empty:
+            centers = model.centers if t_model is None else model.predicted_centers(t_model)
+            if model.planes:
+                normals = np.array([pl.normal for pl in model.planes], dtype=float)
+                offsets = np.array([pl.offset for pl in model.planes], dtype=float)
+            else:
+                normals, offsets = np.zeros((0, 3)), np.zeros(0)
+            g = repel_kernel(np.asarray(q_last, dtype=float), *self._args[:4], self._args[4],
+                             self._cap_last, np.ascontiguousarray(centers, dtype=float),
+                             np.ascontiguousarray(model.radii, dtype=float), normals, offsets)  # fmt: skip
+            top = float(np.max(np.abs(g)))
+            if top > 0.0:
+                brake = np.sign(v_last) * np.maximum(np.abs(v_last) - dv, 0.0)
+                for share in REPEL_SHARES:
+                    out.append(np.where(np.abs(g) >= share * top, v_last + dv * np.sign(g), brake))
+        d = np.asarray(v_candidate, dtype=float) - v_last
+        scale = float(np.max(np.abs(d) / dv))
+        if scale > 1e-9:
+            out.append(v_last + d / scale)
+        return out
