@@ -61,6 +61,14 @@ class ShieldMode(StrEnum):
     WORST_CASE = "worst_case"
 
 
+#: ``new_track_s`` for models from hrc perception (s): a new track's velocity starts at 0 and
+#: the tracker's Kalman filter (σ_z 3 cm, q 2 (m/s²)²·s, σ_v0 1 m/s) needs 4–5 frames to settle
+#: on a constant velocity (1.3 m/s: 0, 0.51, 0.96, 1.16, 1.25 m/s in frames 1–5), so for 6
+#: frames (0.2 s) a track grows at the worst-case sphere speed on top of it. The avoidance node's
+#: default (``shield_new_track_s``) and ``hrc_sim.perceived``'s.
+PERCEIVED_NEW_TRACK_S = 0.2
+
+
 @dataclass(frozen=True)
 class ShieldParams:
     """Shield parameters (SI units). See the module docstring and SHIELD.md.

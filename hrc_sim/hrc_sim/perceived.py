@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from hrc_avoidance.shield import PERCEIVED_NEW_TRACK_S
 from hrc_kinematics.geometry import capsule_capsule, capsule_plane
 from hrc_kinematics.obstacles import HumanModel, Plane
 from numpy.typing import NDArray
@@ -78,11 +79,8 @@ GRAPH_CONFIG = "perception_synthetic.yaml"
 #: Where the standing body is (base frame, m): beyond the table's far end (x ≤ 0.72 m), 2.0 m
 #: from the base: outside the arm's reach (< 1 m) and the workspace crop (x ≤ 1.3 m; rest wrists at 1.7 m).
 BODY_XY = (2.0, 0.0)
-#: The shield's ``new_track_s`` for perceived models (s): a new track's velocity starts at 0
-#: and the tracker's Kalman filter (σ_z 3 cm, q 2 (m/s²)²·s, σ_v0 1 m/s) needs 4–5 frames
-#: to settle on a constant velocity (1.3 m/s: 0, 0.51, 0.96, 1.16, 1.25 m/s in frames 1–5),
-#: so for 6 frames (0.2 s) a track grows at the worst-case sphere speed on top of it.
-NEW_TRACK_S = 0.2
+#: The shield's ``new_track_s`` for perceived models (s), the node's default too.
+NEW_TRACK_S = PERCEIVED_NEW_TRACK_S
 #: Half axis of a sphere part (m): a capsule 0.1 mm long (the ray caster needs a length > 0).
 _HALF = np.array([0.0, 0.0, 5e-5])
 

@@ -71,7 +71,7 @@ class AvoidanceNode(Node):
                        delay_samples=int(p["delay_samples"]))  # fmt: skip
         self.loop = AvoidanceLoop(self.robot, self.ctrl, task, period=self.T,
                                   delay_samples=int(p["delay_samples"]), gates=gates,
-                                  shield=ShieldParams(mode=p["shield"]))  # fmt: skip
+                                  shield=ShieldParams(mode=p["shield"], new_track_s=p["shield_new_track_s"]))  # fmt: skip
         self.names = list(self.robot.joint_names)
         self.model_latency, self.model_stamp = np.inf, None
         self.sync = PhaseLock(self.T, max_adjust=p["sync_max_adjust"], margin_s=p["sync_margin"],

@@ -10,7 +10,7 @@ from hrc_ros.errors import ParameterError
 from hrc_ros.params import Param, in_range, one_of, positive
 
 from hrc_avoidance.controllers import available_controllers
-from hrc_avoidance.shield import ShieldMode
+from hrc_avoidance.shield import PERCEIVED_NEW_TRACK_S, ShieldMode
 
 __all__ = ["PARAMS"]
 
@@ -27,6 +27,9 @@ PARAMS = (
     Param("controller_config", "", "Optional YAML mapping of controller parameters.", read_only=True),
     Param("shield", "tracked", "Safety shield: off, tracked or worst_case (hrc_avoidance/SHIELD.md).",
           one_of(*(m.value for m in ShieldMode)), read_only=True),
+    Param("shield_new_track_s", PERCEIVED_NEW_TRACK_S, "tracked: a sphere whose track is younger "
+          "than this (s) grows at the worst-case speed (perception's new tracks start at 0 m/s).",
+          in_range(0.0, 2.0), read_only=True),
     Param("rate_hz", 30.0, "Control rate (Hz).", in_range(1.0, 500.0), read_only=True),
     Param("delay_samples", 0, "Command delay of the arm in periods (τ_d).", read_only=True),
     Param("poses", [0.4, 0.1, 0.3, np.pi, 0.0, np.pi / 2], "Task poses, 6 per pose "

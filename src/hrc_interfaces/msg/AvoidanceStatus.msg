@@ -8,6 +8,7 @@ string MODE_STOPPED=stopped
 string SHIELD_OFF=off
 string SHIELD_VERIFIED=verified
 string SHIELD_INTERVENING=intervening
+string SHIELD_EVADING=evading
 string SHIELD_IDLE=idle
 
 # stamp: time of the command this status belongs to; frame_id: robot base frame.
