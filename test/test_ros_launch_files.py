@@ -31,7 +31,13 @@ def test_the_shipped_launch_and_parameter_files_are_generated_from_the_graph(gra
     p = yaml.safe_load(params)
     for s in specs:
         pkg, name = exe[s.module]
-        assert f"package='{pkg}', executable='{name}', name='{s.name}'" in launch
+        node = f"package='{pkg}', executable='{name}', name='{s.name}'"
+        assert node in launch
+        # A respawning node of the graph respawns under ros2 launch too, with its delay.
+        line = launch[launch.index(node) :].split("\n")[1]
+        assert ("respawn=True" in line) == s.respawn, (s.name, line)
+        if s.respawn:
+            assert f"respawn_delay={s.respawn_delay}" in line
         assert set(p[s.name]["ros__parameters"]) == set(s.params)
     # No placeholder is left for ROS to read literally.
     assert "CONFIG_DIR" not in params and "BAG" not in params.replace("$(var bag)", "")

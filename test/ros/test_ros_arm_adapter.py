@@ -140,13 +140,14 @@ def test_duplicate_joints_are_a_parameter_error(ros_context):
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("interface", "servo_hz"), [
-    # Open (issue 12): behind joint_trajectory at 50 Hz the goal was reached on a warm install but
-    # not within 60 s in 2 of 3 fresh-clone runs (2026-12-16); at 250 Hz behind forward_position
-    # not on a quiet machine either (shield off). Causes not found yet: kept as visible xfails.
+    # Cause found (issue 12): the sim arm, stepped at the servo rate with the plain acceleration
+    # limit, oscillated behind the set-point path (0.6 rad tracking error at 50 Hz, the goal never
+    # reached at 250 Hz); test/avoidance/test_setpoint.py shows it without ROS. Fixed by
+    # servo_rate_limits + the adapter's forward_position stream; xfail until seen passing here.
     pytest.param("joint_trajectory", 50.0, marks=pytest.mark.xfail(
-        reason="goal not reached within 60 s in fresh-clone runs behind joint_trajectory (open)")),
+        reason="until seen passing after the servo-rate limit fix (issue 12)")),
     pytest.param("forward_position", 250.0, marks=pytest.mark.xfail(
-        reason="goal not reached with the sim at 250 Hz behind forward_position (open)")),
+        reason="until seen passing after the servo-rate limit fix (issue 12)")),
 ])  # fmt: skip
 def test_the_graph_reaches_its_goal_behind_each_arm_interface(tmp_path, domain_id, interface,
                                                               servo_hz):  # fmt: skip
@@ -166,6 +167,7 @@ def test_the_graph_reaches_its_goal_behind_each_arm_interface(tmp_path, domain_i
                                                "rate_hz": servo_hz, "joints": joints})  # fmt: skip
             specs.append(NodeSpec("arm_adapter", "hrc_avoidance.ros.arm_adapter", {
                 "interface": interface, "joints": joints,
+                "stream_rate_hz": servo_hz if interface == "forward_position" else 0.0,
                 "require_enabled": interface == "joint_trajectory"}, group="control"))  # fmt: skip
         specs.append(s)
     lines: list[str] = []

@@ -14,7 +14,11 @@ directly), ``joint_trajectory`` (like a JointTrajectoryController on
 the point over its ``time_from_start``; it also publishes the Elfin driver's
 ``enable_state``/``fault_state``) or ``forward_position`` (``Float64MultiArray`` in ``joints``
 order: the set-point itself). ``rate_hz`` is the servo rate, the rate of ``/joint_states``
-(the Elfin's controller runs at 50 Hz).
+(the Elfin's controller runs at 50 Hz). Behind a servo faster than the commands
+(``command_rate_hz``) the arm model's acceleration limit is scaled by the rate ratio
+(:func:`hrc_avoidance.setpoint.servo_rate_limits`): a linear set-point path puts a command
+period's velocity change into one servo tick, and with the plain limit the arm oscillated
+(issue 12: 0.6 rad tracking errors at 50 Hz, the goal never reached at 250 Hz).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from collections import Counter, deque
 from typing import Any
 
 import numpy as np
+from hrc_avoidance.setpoint import Segment, next_segment, servo_rate_limits
 from hrc_ros.conversions import (
     arrays_to_pointcloud2,
     forward_position_from_msg,
@@ -61,6 +66,9 @@ PARAMS = (
           one_of(*topics.ARM_INTERFACES), read_only=True),
     Param("joints", [], "Joint order of forward_position commands (empty: the robot's).",
           string_list, read_only=True),
+    Param("command_rate_hz", 30.0, "Rate the commands are planned at (Hz): a faster servo "
+          "scales the acceleration limit by rate_hz / command_rate_hz.", in_range(1.0, 1000.0),
+          read_only=True),
 )  # fmt: skip
 
 
@@ -78,8 +86,9 @@ class SimNode(Node):
             raise ParameterError(
                 self.get_name(), [f"q0: needs {self.robot.n} angles, got {q0.size}"]
             )
-        self.arm = DelayedArm(q0, ArmLimits.from_robot(self.robot), period=self.T,
-                              delay=self.p["delay_samples"])  # fmt: skip
+        limits = servo_rate_limits(ArmLimits.from_robot(self.robot), self.T,
+                                   1.0 / self.p["command_rate_hz"])  # fmt: skip
+        self.arm = DelayedArm(q0, limits, period=self.T, delay=self.p["delay_samples"])
         self.q_target = q0.copy()
         self.commands = self.dropped = 0
         self._new = 0  # commands since the last tick
@@ -92,7 +101,7 @@ class SimNode(Node):
         if sorted(self.order) != list(range(len(self.names))):
             raise ParameterError(self.get_name(), [
                 f"joints: need each of {self.names} once, got {self.p['joints']}"])  # fmt: skip
-        self._segment: tuple[float, np.ndarray, np.ndarray, float] | None = None
+        self._segment: Segment | None = None
         if self.interface == "joint_state":
             self.create_subscription(JointState, topics.JOINT_COMMAND, self._on_command, qos)
         elif self.interface == "joint_trajectory":
@@ -126,7 +135,7 @@ class SimNode(Node):
             self.get_logger().warning(f"dropped command: {exc}", throttle_duration_sec=1.0)
             return
         now = self.get_clock().now().nanoseconds * 1e-9
-        self._segment = (now, self._target(now), q, lead)
+        self._segment = next_segment(self._segment, self.q_target, now, q, lead)
         self.commands += 1
         self._new += 1
 
@@ -144,11 +153,7 @@ class SimNode(Node):
 
     def _target(self, now: float) -> np.ndarray:
         """The set-point now: a trajectory segment is followed linearly over its lead."""
-        if self._segment is None:
-            return self.q_target
-        t0, a, b, lead = self._segment
-        s = 1.0 if lead <= 0 else min(max((now - t0) / lead, 0.0), 1.0)
-        return a + s * (b - a)
+        return self.q_target if self._segment is None else self._segment.at(now)
 
     def _driver_status(self) -> None:
         self.pub_enable.publish(Bool(data=True))

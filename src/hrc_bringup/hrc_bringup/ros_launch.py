@@ -59,14 +59,14 @@ def render(graph: str) -> tuple[str, str]:
     for n in data.get("external", []):
         key = f"/{n['namespace']}/{n['name']}" if n.get("namespace") else n["name"]
         params[key] = {"ros__parameters": dict(n.get("params", {}))}
-        nodes.append((n["package"], n["executable"], n["name"], n.get("namespace", "")))
+        nodes.append((n["package"], n["executable"], n["name"], n.get("namespace", ""), n))
     for n in data["nodes"]:
         if n["module"] not in exe:
             raise ValueError(f"graphs/{graph}.yaml: {n['module']} has no console script")
         pkg, name = exe[n["module"]]
         params[n["name"]] = {"ros__parameters": {k: _subst(v) for k, v in
                                                  n.get("params", {}).items()}}  # fmt: skip
-        nodes.append((pkg, name, n["name"], ""))
+        nodes.append((pkg, name, n["name"], "", n))
     head = (f"# Generated from hrc_bringup/graphs/{graph}.yaml by hrc_bringup.ros_launch: "
             "do not edit (python -m hrc_bringup.ros_launch --write).\n")  # fmt: skip
     param_text = head + yaml.safe_dump(params, sort_keys=False, default_flow_style=None,
@@ -92,10 +92,14 @@ def render(graph: str) -> tuple[str, str]:
         "    return LaunchDescription([",
         *([bag.rstrip("\n")] if bag else []),
     ]
-    for pkg, name, node, ns in nodes:
+    for pkg, name, node, ns, n in nodes:
         ns_arg = f", namespace='{ns}'" if ns else ""
         lines.append(f"        Node(package='{pkg}', executable='{name}', name='{node}'{ns_arg},")
-        lines.append("             parameters=[params], output='screen'),")
+        # respawn as hrc launch does it (launch_ros restarts on any exit, hrc launch on a
+        # non-zero one: perception's watchdog exits 75).
+        respawn = (f" respawn=True, respawn_delay={float(n.get('respawn_delay', 1.0))},"
+                   if n.get("respawn") else "")  # fmt: skip
+        lines.append(f"             parameters=[params],{respawn} output='screen'),")
     lines += ["    ])", ""]
     return "\n".join(lines), param_text
 

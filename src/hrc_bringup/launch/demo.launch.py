@@ -16,9 +16,9 @@ def generate_launch_description():
         DeclareLaunchArgument('bag', default_value=PathJoinSubstitution(
             [FindPackageShare('hrc_bringup'), 'bags', 'synthetic_reach'])),
         Node(package='hrc_sim', executable='bag_replay', name='bag_replay',
-             parameters=[params], output='screen'),
+             parameters=[params], respawn=True, respawn_delay=1.0, output='screen'),
         Node(package='hrc_perception', executable='perception_node', name='perception_node',
-             parameters=[params], output='screen'),
+             parameters=[params], respawn=True, respawn_delay=1.0, output='screen'),
         Node(package='hrc_perception', executable='tf_publisher', name='tf_publisher',
              parameters=[params], output='screen'),
         Node(package='hrc_avoidance', executable='avoidance_node', name='avoidance_node',
