@@ -13,7 +13,7 @@ export MKL_NUM_THREADS := 1
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: setup test demo lint bench clean distclean
+.PHONY: setup test demo lint bench clean distclean wheel-check chromium
 
 setup: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs
 
@@ -60,11 +60,24 @@ $(VENV)/.stamp-msgs: $(VENV)/.stamp-sys $(VENV)/.stamp-reqs requirements-msgs.lo
 	bash src/hrc_bringup/scripts/build_interfaces.sh $(VENV) $(TF_PKG) build/tf2_msgs
 	@touch $@
 
-test: setup
+# Headless Chromium (Debian's package) renders the demo report in test/test_demo_report.py:
+# installed when missing (root or sudo); if apt cannot, that test skips and says why.
+chromium:
+	@command -v chromium >/dev/null || { echo ">> installing Debian's chromium (the report test)"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  { $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq \
+	    chromium >/dev/null; } || echo ">> could not install chromium: the report test will skip"; }
+
+test: setup chromium
 	$(PY) -m pytest
 
 demo: setup
 	$(VENV)/bin/hrc demo
+
+# A clean, non-editable wheel install of every package in a temporary venv runs `hrc demo`
+# from outside the checkout (minutes; not part of `make test`). DEMO_ARGS go to hrc demo.
+wheel-check: $(VENV)/.stamp-sys
+	bash src/hrc_bringup/scripts/wheel_check.sh "" $(DEMO_ARGS)
 
 # Every benchmark, one JSON each under out/bench/ (long: minutes; not part of `make test`).
 BENCHES := kinematics clikfr nmpc perception camera thesis graph

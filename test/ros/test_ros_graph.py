@@ -140,6 +140,33 @@ def test_plain_tracking_runs_into_the_replayed_person(tmp_path, domain_id):
     s = summarize_run(load_run(out))
     assert s["separation_samples"] > 30
     assert s["min_separation_m"] < -0.02, s
+    _the_recording_replays_in_foxglove(out)
+
+
+def _the_recording_replays_in_foxglove(out: Path) -> None:
+    """The demo MCAP (read with rosbags) holds TF, the markers and the decimated camera cloud."""
+    from hrc_bringup.run_report import CLOUD_EVERY, CLOUD_TOPIC
+    from hrc_sim.ros.bags import bag_topics, read_bag
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import PointCloud2
+
+    from tf2_msgs.msg import TFMessage
+
+    held = bag_topics(out)
+    for t, typ in [("/tf", "tf2_msgs/msg/TFMessage"), ("/tf_static", "tf2_msgs/msg/TFMessage"),
+                   ("/hrc/markers/human", "visualization_msgs/msg/MarkerArray"),
+                   ("/hrc/markers/arm", "visualization_msgs/msg/MarkerArray"),
+                   (CLOUD_TOPIC, "sensor_msgs/msg/PointCloud2")]:  # fmt: skip
+        assert held.get(t, ("", 0))[0] == typ and held[t][1] > 0, (t, held)
+    clouds = [deserialize_message(m.data, PointCloud2) for m in read_bag(out, [CLOUD_TOPIC])]
+    assert all(c.width * c.height > 0 for c in clouds)
+    # Decimated: one cloud of every CLOUD_EVERY camera frames (30 Hz, stamped when replayed).
+    stamps = np.array([c.header.stamp.sec + c.header.stamp.nanosec * 1e-9 for c in clouds])
+    assert np.median(np.diff(stamps)) >= 0.8 * CLOUD_EVERY / 30.0, np.diff(stamps)
+    # The cloud's frame is in the recorded static TF (camera → robot base), so it can be drawn.
+    static = [deserialize_message(m.data, TFMessage) for m in read_bag(out, ["/tf_static"])]
+    children = {tr.child_frame_id for m in static for tr in m.transforms}
+    assert {c.header.frame_id for c in clouds} <= children, children
 
 
 def _running(status: list) -> list:

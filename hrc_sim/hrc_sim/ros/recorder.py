@@ -1,6 +1,8 @@
 """bag_record: write chosen topics to a zstd-compressed MCAP bag (CDR bytes as received).
 
-Subscriptions are raw (no deserialization). A topic is subscribed once a publisher of it
+Subscriptions are raw (no deserialization). ``decimate`` keeps every n-th message of a topic
+(``"topic:n"``): ``hrc demo`` records the camera cloud at 3 Hz, so Foxglove/RViz can replay it
+without a 30 Hz cloud stream in the recording. A topic is subscribed once a publisher of it
 appears, with its type from the graph: reliable when every publisher is reliable (so a busy
 recorder loses nothing), best effort otherwise (which matches any publisher).
 """
@@ -25,9 +27,29 @@ PARAMS = (
           check=lambda v: None if v else "must name the output bag"),
     Param("topics", [], "Topics to record.", lambda v: string_list(v) or (None if v else "empty"),
           read_only=True),
+    Param("decimate", [""], "Record only every n-th message of a topic: \"topic:n\" entries.",
+          lambda v: _decimate_error(v), read_only=True),
     Param("depth", 10, "Subscription queue depth per topic.",
           lambda v: None if isinstance(v, int) and v > 0 else f"must be an int > 0, got {v!r}"),
 )  # fmt: skip
+
+
+def _parse_decimate(v: list[str]) -> dict[str, int]:
+    out = {}
+    for e in v:
+        if not e:
+            continue
+        topic, _, n = e.rpartition(":")
+        out[topic.lstrip("/")] = int(n)
+    return out
+
+
+def _decimate_error(v: object) -> str | None:
+    try:
+        ok = isinstance(v, list) and all(n >= 1 for n in _parse_decimate(v).values())
+    except (TypeError, ValueError):
+        ok = False
+    return None if ok else f'must be "topic:n" strings with n >= 1, got {v!r}'
 
 
 class Recorder(Node):
@@ -39,6 +61,7 @@ class Recorder(Node):
         self.bag = BagRecorder(self.p["output"])
         self._closed = False
         self._pending = set(self.p["topics"])
+        self._every = _parse_decimate(self.p["decimate"])
         self._discover()
         self.create_timer(0.2, self._discover)
         self.get_logger().info(f"recording {sorted(self._pending)} to {self.p['output']}")
@@ -65,8 +88,13 @@ class Recorder(Node):
             self._pending.discard(topic)
 
     def _writer(self, topic: str):
+        every = self._every.get(topic.lstrip("/"), 1)
+        seen = [0]
+
         def write(data: bytes) -> None:
-            self.bag.write(topic, self.get_clock().now().nanoseconds, data)
+            seen[0] += 1
+            if (seen[0] - 1) % every == 0:
+                self.bag.write(topic, self.get_clock().now().nanoseconds, data)
 
         return write
 

@@ -27,12 +27,15 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from hrc_ros import topics
+
 __all__ = [
     "RUN_TOPICS",
     "Separation",
     "command_timing",
     "load_run",
     "plot_run",
+    "report_html",
     "robot_separation",
     "summarize_run",
 ]
@@ -40,6 +43,9 @@ __all__ = [
 RUN_TOPICS = ["/hrc/status", "/hrc/joint_command", "/joint_states", "/hrc/human_model"]
 # Also recorded by hrc demo, for RViz/Foxglove replay (not read by the summary).
 VIEW_TOPICS = ["/tf", "/tf_static", "/hrc/markers/human", "/hrc/markers/arm"]
+# The camera cloud, recorded decimated (every CLOUD_EVERY-th frame: 3 Hz of the 30 Hz camera).
+CLOUD_TOPIC = topics.absolute(topics.CLOUD)
+CLOUD_EVERY = 10
 
 
 def _sec(stamp: Any) -> float:
@@ -50,12 +56,13 @@ def load_run(bag: str | Path) -> dict[str, Any]:
     """Deserialize the recorded topics of a run into plain arrays."""
     from hrc_sim.ros.bags import read_bag
     from rclpy.serialization import deserialize_message
-    from sensor_msgs.msg import JointState
+    from sensor_msgs.msg import JointState, PointCloud2
 
     from hrc_interfaces.msg import AvoidanceStatus, HumanModel
 
     types = {"/hrc/status": AvoidanceStatus, "/hrc/human_model": HumanModel,
-             "/hrc/joint_command": JointState, "/joint_states": JointState}  # fmt: skip
+             "/hrc/joint_command": JointState, "/joint_states": JointState,
+             CLOUD_TOPIC: PointCloud2}  # fmt: skip
     rows: dict[str, list[tuple[float, Any]]] = {t: [] for t in types}
     for m in read_bag(bag):
         if m.topic in types:
@@ -223,6 +230,12 @@ def summarize_run(
         "solve_time_median_s": _pct(solve, 50),
         "solve_time_p99_s": _pct(solve, 99),
     }  # fmt: skip
+    # First start (issue 12): the first human model's receipt after the first camera frame's stamp
+    # (the replay restamps frames with their publish time); NaN without a recorded cloud.
+    clouds, models_rx = rows.get(CLOUD_TOPIC, []), rows["/hrc/human_model"]
+    out["first_model_after_first_frame_s"] = (
+        min(t for t, _ in models_rx) - min(_stamp_or(c.header.stamp, t) for t, c in clouds)
+        if clouds and models_rx else float("nan"))  # fmt: skip
     servo = np.array([t for t, _ in rows["/joint_states"]])
     if dt.size:
         out.update({f"command_{k}": v for k, v in command_timing(cmd_t, servo, period).items()})
@@ -292,3 +305,33 @@ def plot_run(rows: dict[str, Any], out_dir: str | Path, robot: str = "elfin5") -
     fig.savefig(p2, dpi=110)
     plt.close(fig)
     return [p1, p2]
+
+
+def report_html(summary: dict[str, float], plots: Sequence[Path], out_dir: str | Path,
+                title: str, verdict: str) -> Path:  # fmt: skip
+    """``report.html`` in ``out_dir``: the verdict, the summary table and the plots (relative)."""
+    import html
+
+    out_dir = Path(out_dir)
+    rows = "\n".join(f"<tr><td>{html.escape(k)}</td><td>{v:.4g}</td></tr>"
+                     for k, v in summary.items())  # fmt: skip
+    imgs = "\n".join(f'<figure><img src="{html.escape(Path(p).name)}" alt="{html.escape(Path(p).stem)}">'
+                     f"<figcaption>{html.escape(Path(p).stem)}</figcaption></figure>"
+                     for p in plots)  # fmt: skip
+    text = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;margin:1.5em}} table{{border-collapse:collapse}}
+td{{border:1px solid #bbb;padding:2px 8px}} img{{max-width:100%}}</style></head>
+<body><h1>{html.escape(title)}</h1>
+<p id="verdict"><b>{html.escape(verdict)}</b></p>
+<h2>Plots</h2>
+{imgs}
+<h2>Summary (s, m, Hz)</h2>
+<table id="summary">
+{rows}
+</table>
+</body></html>
+"""
+    path = out_dir / "report.html"
+    path.write_text(text)
+    return path

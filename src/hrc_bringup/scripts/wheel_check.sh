@@ -3,13 +3,15 @@
 # from outside the checkout: the data (presets, graphs, configs, the demo bag) must come from
 # the installed packages, not from the repository.
 #
-#   bash src/hrc_bringup/scripts/wheel_check.sh [VENV_DIR [hrc demo args...]]  (default: a mktemp dir)
+#   bash src/hrc_bringup/scripts/wheel_check.sh [VENV_DIR [hrc demo args...]]  (VENV_DIR "" or
+#   absent: a mktemp dir);  make wheel-check DEMO_ARGS="--seconds 40"
 #
 # Third-party wheels come from requirements.lock (pip's cache makes this minutes, not tens);
 # the message packages are built into the venv with build_interfaces.sh, as make setup does.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../../.." && pwd)
-venv=${1:-$(mktemp -d /tmp/hrc-wheel-XXXXXX)}
+venv=${1:-}
+[ -n "$venv" ] || venv=$(mktemp -d /tmp/hrc-wheel-XXXXXX)
 shift || true  # the rest goes to hrc demo
 py=${PYTHON:-$(command -v python3.11 || command -v python3)}
 echo ">> venv $venv"

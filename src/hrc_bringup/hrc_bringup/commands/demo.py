@@ -26,7 +26,7 @@ DEMO_SHIELD = "off"
 
 def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "tracked") -> list:
     from hrc_bringup.launcher import NodeSpec, load_graph
-    from hrc_bringup.run_report import RUN_TOPICS, VIEW_TOPICS
+    from hrc_bringup.run_report import CLOUD_EVERY, CLOUD_TOPIC, RUN_TOPICS, VIEW_TOPICS
 
     cfg_dir = Path(str(resources.files("hrc_bringup") / "config"))
     text = (Path(str(resources.files("hrc_bringup") / "graphs" / "demo.yaml"))).read_text()
@@ -38,14 +38,15 @@ def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "trac
             n["params"]["shield"] = shield
     specs, _ = load_graph(data, "demo.yaml")
     rec = NodeSpec("bag_record", "hrc_sim.ros.recorder",
-                   {"output": str(out), "topics": RUN_TOPICS + VIEW_TOPICS}, on_exit="ignore",
+                   {"output": str(out), "topics": [*RUN_TOPICS, *VIEW_TOPICS, CLOUD_TOPIC],
+                    "decimate": [f"{CLOUD_TOPIC}:{CLOUD_EVERY}"]}, on_exit="ignore",
                    group="control")  # fmt: skip
     return [rec, *specs]
 
 
 def _run(args: argparse.Namespace) -> int:
     from hrc_bringup.launcher import run_graph
-    from hrc_bringup.run_report import load_run, plot_run, summarize_run
+    from hrc_bringup.run_report import load_run, plot_run, report_html, summarize_run
     from hrc_kinematics import load_robot
 
     controller = args.controller or os.environ.get("CONTROLLER", "clikfr")
@@ -80,13 +81,18 @@ def _run(args: argparse.Namespace) -> int:
     print(f"[demo] min separation (recorded arm ↔ recorded human model) "
           f"{s['min_separation_m']:.3f} m on capsule {where}; the controller's own minimum "
           f"{s['controller_min_distance_m']:.3f} m")  # fmt: skip
+    print(f"[demo] first human model {s['first_model_after_first_frame_s']:.2f} s after the "
+          "first camera frame (goal: within 1 s)")  # fmt: skip
     if controller != "none":
         print("[demo] compare without avoidance: CONTROLLER=none hrc demo (plain tracking)")
     rate_ok = abs(s["command_rate_hz"] - 30.0) <= 3.0
     ok = s["goal_reached"] == 1.0 and s["min_separation_m"] >= 0 and rate_ok
-    print(f"[demo] {'PASS' if ok else 'FAIL'}: goal reached {bool(s['goal_reached'])}, "
-          f"min separation {s['min_separation_m']:.3f} m >= 0, "
-          f"commands {s['command_rate_hz']:.1f} Hz (30 ± 3)")  # fmt: skip
+    verdict = (f"{'PASS' if ok else 'FAIL'}: goal reached {bool(s['goal_reached'])}, "
+               f"min separation {s['min_separation_m']:.3f} m >= 0, "
+               f"commands {s['command_rate_hz']:.1f} Hz (30 ± 3)")  # fmt: skip
+    page = report_html(s, plots, out, f"hrc demo: {controller}, shield {shield}", verdict)
+    print(f"[demo] report {page}")
+    print(f"[demo] {verdict}")
     return 0 if ok else 1
 
 
