@@ -15,7 +15,14 @@ export PYTHONDONTWRITEBYTECODE := 1
 
 .PHONY: setup test demo lint bench clean distclean wheel-check chromium
 
-setup: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs
+setup: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs $(VENV)/.stamp-kernels
+
+# The nodes' numba kernels, compiled once into the on-disk cache (a fresh clone's first
+# `make demo` otherwise compiles for ~20 s inside its 20 s run; hrc_bringup/warm_kernels.py).
+KERNEL_SRC := $(shell find hrc_perception/hrc_perception hrc_avoidance/hrc_avoidance hrc_kinematics/hrc_kinematics -name '*.py' 2>/dev/null)
+$(VENV)/.stamp-kernels: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs $(KERNEL_SRC)
+	$(PY) -m hrc_bringup.warm_kernels
+	@touch $@
 
 # Debian packages: open3d's wheel links libusb-1.0; the message package builds with cmake + a C++
 # compiler (also used by NMPC code generation). Installed only when missing.
