@@ -117,6 +117,28 @@ def test_avoidance_node_with_an_unknown_robot(tmp_path):
     _one_error(rc, lines, "robot", "nosuchbot")
 
 
+@pytest.mark.parametrize(
+    ("module", "arg", "needles"),
+    [
+        (
+            "hrc_avoidance.ros.avoidance_node",
+            "shield:=off",
+            ("shield", "must be of type str", "quote"),
+        ),
+        ("hrc_sim.ros.sim_node", "delay_samples:=2.5", ("delay_samples", "must be of type int")),
+        (
+            "hrc_perception.ros.perception_node",
+            "markers:=maybe",
+            ("markers", "must be of type bool"),
+        ),
+    ],
+)
+def test_a_node_parameter_of_the_wrong_type(module, arg, needles, tmp_path):
+    # -p shield:=off is a YAML bool: rclpy's own type check raised a traceback here
+    rc, lines = _run(["-m", module, "--ros-args", "-p", arg], tmp_path)
+    _one_error(rc, lines, *needles)
+
+
 def _pcd(path: Path, counts: str, rows: list[str]) -> Path:
     path.write_text(
         "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"

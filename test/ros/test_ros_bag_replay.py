@@ -98,6 +98,15 @@ def test_replay_refuses_a_bag_without_the_requested_topic_and_bad_rates(bag, ros
     with pytest.raises(ParameterError, match="rate: must be a finite number > 0"):
         BagReplay(context=ros_context, parameter_overrides=[
             Parameter("bag", value=str(bag)), Parameter("rate", value=-1.0)])  # fmt: skip
+    with pytest.raises(ParameterError, match="loop: must be of type bool, got 'yes'"):
+        BagReplay(context=ros_context, parameter_overrides=[
+            Parameter("bag", value=str(bag)), Parameter("loop", value="yes")])  # fmt: skip
+    two = BagReplay(
+        context=ros_context,
+        parameter_overrides=[Parameter("bag", value=str(bag)), Parameter("rate", value=2)],
+    )  # -p rate:=2 is an int
+    assert two.p["rate"] == 2.0 and isinstance(two.p["rate"], float)
+    two.destroy_node()
 
 
 @pytest.mark.ros

@@ -152,9 +152,12 @@ class AvoidanceNode(Node):
                                     f"braking: {self.loop.last_error}", throttle_duration_sec=1.0)  # fmt: skip
         mode = (st.command.mode, st.stop_reason)
         if mode != self.mode:
-            self.get_logger().info(f"mode {st.command.mode}"
-                                   + (f" ({st.stop_reason}, model age {st.model_age * 1e3:.0f} ms)"
-                                      if st.stop_reason else ""))  # fmt: skip
+            # Functional redundancy can flip full_pose/position_only every period near its
+            # threshold (thesis 4.51-4.53 has no hysteresis): those flips are debug, stops are info.
+            stop_changed = self.mode is None or mode[1] != self.mode[1]
+            log = self.get_logger().info if stop_changed else self.get_logger().debug
+            why = f" ({st.stop_reason}, model age {st.model_age * 1e3:.0f} ms)" if mode[1] else ""
+            log(f"mode {st.command.mode}{why}")
             self.mode = mode
         self.pub_status.publish(cv.status_to_msg(
             st, controller=self.ctrl.name, shield_mode=self.p["shield"], frame=self.robot.base_frame,

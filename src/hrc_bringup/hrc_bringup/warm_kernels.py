@@ -23,10 +23,11 @@ def main() -> int:
     """Warm the perception pipeline (the demo's config) and the avoidance loop (CLIKFR, NMPC)."""
     from hrc_avoidance.controllers import make_controller
     from hrc_avoidance.loop import Task, warm_up
-    from hrc_kinematics import load_robot
     from hrc_kinematics.transforms import homogeneous, rpy_to_matrix
     from hrc_perception.config import load_config
     from hrc_perception.warmup import warm_up as warm_perception
+
+    from hrc_kinematics import load_robot
 
     t0 = time.perf_counter()
     cfg = load_config(resources.files("hrc_bringup") / "config" / "perception_synthetic.yaml")

@@ -75,33 +75,47 @@ def declare_params(node: Node, specs: Sequence[Param]) -> dict[str, Any]:
     """
     by_name = {s.name: s for s in specs}
     for s in specs:
-        # Lists are dynamically typed: an empty default would otherwise be typed BYTE_ARRAY.
-        dynamic = isinstance(s.default, list | tuple)
+        # Declared dynamically typed so a value of the wrong type (``-p shield:=off`` is a YAML
+        # bool, ``-p max_age:=1`` an int) reaches the checks below and ends in a one-line
+        # ParameterError, not in rclpy's InvalidParameterTypeException traceback.
         node.declare_parameter(
             s.name,
-            list(s.default) if dynamic else s.default,
+            list(s.default) if isinstance(s.default, list | tuple) else s.default,
             ParameterDescriptor(description=s.description, read_only=s.read_only,
-                                dynamic_typing=dynamic),
+                                dynamic_typing=True),
         )  # fmt: skip
-    values = {s.name: _plain(node.get_parameter(s.name).value) for s in specs}
-    problems = [
-        f"{s.name}: {why}"
-        for s in specs
-        if s.check and (why := s.check(values[s.name])) is not None
-    ]
+    values = {s.name: _typed(s, _plain(node.get_parameter(s.name).value)) for s in specs}
+    problems = [f"{s.name}: {why}" for s in specs if (why := _why(s, values[s.name])) is not None]
     if problems:
         raise ParameterError(node.get_name(), problems)
 
     def on_set(params: list[Parameter]) -> SetParametersResult:
         for p in params:
             s = by_name.get(p.name)
-            why = s.check(_plain(p.value)) if s is not None and s.check else None
+            why = _why(s, _typed(s, _plain(p.value))) if s is not None else None
             if why is not None:
                 return SetParametersResult(successful=False, reason=f"{p.name}: {why}")
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)
     return values
+
+
+def _typed(s: Param, v: Any) -> Any:
+    """An int given for a float parameter is that float (``-p rate:=2`` means 2.0)."""
+    if isinstance(s.default, float) and isinstance(v, int) and not isinstance(v, bool):
+        return float(v)
+    return v
+
+
+def _why(s: Param, v: Any) -> str | None:
+    """Why ``v`` is not a value of ``s`` (its default's type, then its check), or None."""
+    kind = type(s.default)
+    if kind in (bool, int, float, str) and type(v) is not kind:
+        hint = (" (YAML reads off/on/yes/no/true/false as booleans: quote it, e.g. "
+                f"-p {s.name}:=\"'off'\")" if kind is str and isinstance(v, bool) else "")  # fmt: skip
+        return f"must be of type {kind.__name__}, got {v!r}{hint}"
+    return s.check(v) if s.check else None
 
 
 def _plain(v: Any) -> Any:
