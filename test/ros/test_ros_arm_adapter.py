@@ -144,12 +144,9 @@ def test_duplicate_joints_are_a_parameter_error(ros_context):
     # limit, oscillated behind the set-point path (0.6 rad tracking error at 50 Hz, the goal never
     # reached at 250 Hz); test/avoidance/test_setpoint.py shows it without ROS. Fixed by
     # servo_rate_limits + the adapter's forward_position stream (250 Hz tracking error p99
-    # 0.9 → 0.004 rad). Still xfail: not yet seen reaching the goal, the session's machine
-    # starved perception (9.6 models/s, the arm correctly braked on stale models).
-    pytest.param("joint_trajectory", 50.0, marks=pytest.mark.xfail(
-        reason="cause fixed (servo-rate limits); goal not yet seen reached on a quiet machine")),
-    pytest.param("forward_position", 250.0, marks=pytest.mark.xfail(
-        reason="cause fixed (servo-rate limits); goal not yet seen reached on a quiet machine")),
+    # 0.9 → 0.004 rad). Seen passing 8 of 8 times on a quiet machine (fresh-clone CI + 7 reruns).
+    ("joint_trajectory", 50.0),
+    ("forward_position", 250.0),
 ])  # fmt: skip
 def test_the_graph_reaches_its_goal_behind_each_arm_interface(tmp_path, domain_id, interface,
                                                               servo_hz):  # fmt: skip
