@@ -21,7 +21,7 @@ setup: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs $(VENV)/.stamp-kernels
 # `make demo` otherwise compiles for ~20 s inside its 20 s run; hrc_bringup/warm_kernels.py).
 KERNEL_SRC := $(shell find hrc_perception/hrc_perception hrc_avoidance/hrc_avoidance hrc_kinematics/hrc_kinematics -name '*.py' 2>/dev/null)
 $(VENV)/.stamp-kernels: $(VENV)/.stamp-pkgs $(VENV)/.stamp-msgs $(KERNEL_SRC)
-	$(PY) -m hrc_bringup.warm_kernels
+	$(VENV)/bin/hrc warm
 	@touch $@
 
 # Debian packages: open3d's wheel links libusb-1.0; the message package builds with cmake + a C++

@@ -33,4 +33,5 @@ done
 out=$(mktemp -d /tmp/hrc-wheel-run-XXXXXX)
 cd "$out"  # not the checkout: nothing may be found through the repository
 "$venv/bin/python" -c "import hrc_bringup, sys; assert '$repo' not in hrc_bringup.__file__, hrc_bringup.__file__; print('>> hrc_bringup from', hrc_bringup.__file__)"
+"$venv/bin/hrc" warm  # once per install, as make setup does (README)
 "$venv/bin/hrc" demo "$@"
