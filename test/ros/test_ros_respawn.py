@@ -168,6 +168,9 @@ def test_the_soak_tells_a_gap_on_the_way_from_a_gap_in_publishing():
     late = [s for s in stamps if not 1e9 + 10.0 < s < 1e9 + 10.1]  # not published for 0.1 s
     row = stamp_gaps([s - 1e9 for s in late], late, t_lo=1.0, t_hi=19.0)
     assert row["longest_gap_s"] == pytest.approx(0.1 + 1 / 30, abs=0.034)
+    stepped = [s + (28.0 if s > 1e9 + 12.0 else 0.0) for s in stamps]  # the wall clock stepped
+    row = stamp_gaps(arrival, stepped, t_lo=1.0, t_hi=19.0)
+    assert row["clock_steps"] == 1 and row["longest_gap_s"] == pytest.approx(1 / 30, abs=1e-6)
 
 
 def test_a_spun_process_has_its_start_up_heap_frozen():

@@ -201,23 +201,29 @@ def summarize(cmd_t: list[float], model_t: list[float], samples: list[dict[str, 
 
 
 def stamp_gaps(arrival: list[float], stamps: list[float], *, t_lo: float,
-               t_hi: float) -> dict[str, Any]:  # fmt: skip
+               t_hi: float, step_s: float = 0.5) -> dict[str, Any]:  # fmt: skip
     """Intervals of the commands' header stamps (as published) over the measured window.
 
     Beside the arrival intervals: a gap in both is the avoidance node's; one in the arrivals
-    only happened on the way (transport, or this probe's own process).
+    only happened on the way (transport, or this probe's own process). The stamps are wall
+    clock: an interval whose stamp step differs from its arrival step by more than ``step_s``
+    is the system clock being stepped (seen here: +28 s once in a 3-min soak on a freshly
+    booted VM, besides a 500 ppm slew), not a publishing gap; those are counted, not pooled.
     """
     import numpy as np
 
     from hrc_bringup.bench import stats
 
-    t = np.asarray([s for a, s in zip(arrival, stamps, strict=True) if t_lo <= a <= t_hi])
-    if t.size < 3:
+    pairs = [(a, s) for a, s in zip(arrival, stamps, strict=True) if t_lo <= a <= t_hi]
+    if len(pairs) < 3:
         return {"name": "soak_command_stamp_interval", "median_s": float("nan"),
-                "p99_s": float("nan"), "n": int(t.size), "longest_gap_s": float("inf")}  # fmt: skip
-    dt = np.diff(t)
+                "p99_s": float("nan"), "n": len(pairs), "longest_gap_s": float("inf")}  # fmt: skip
+    a, t = np.asarray(pairs).T
+    dt, da = np.diff(t), np.diff(a)
+    step = np.abs(dt - da) > step_s
+    dt = dt[~step]
     return stats(dt, "soak_command_stamp_interval", longest_gap_s=float(dt.max()),
-                 gaps_over_50ms=int(np.sum(dt > 0.050)))  # fmt: skip
+                 gaps_over_50ms=int(np.sum(dt > 0.050)), clock_steps=int(step.sum()))  # fmt: skip
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -283,7 +289,8 @@ def _run(args: argparse.Namespace) -> int:
                  launcher_log=log_lines)  # fmt: skip
     print(f"[bench soak] commands {cmd.get('rate_hz', 0):.2f} Hz, longest gap "
           f"{cmd.get('longest_gap_s', float('inf')) * 1e3:.0f} ms (as published "
-          f"{verdict['longest_command_stamp_gap_s'] * 1e3:.0f} ms); models "
+          f"{verdict['longest_command_stamp_gap_s'] * 1e3:.0f} ms, wall-clock steps "
+          f"{by['soak_command_stamp_interval'].get('clock_steps', 0)}); models "
           f"{model.get('rate_hz', 0):.2f} Hz; stalls {stalls}; restarts {restarts or 0}")  # fmt: skip
     for name, g in growth.items():
         print(f"[bench soak]   RSS {name}: {by['soak_rss_' + name]['rss_first_mb']:.0f} → "
