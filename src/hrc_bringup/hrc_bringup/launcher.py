@@ -20,6 +20,11 @@ Config::
                                               # or a signal; a stalled node exits itself, see
                                               # hrc_perception.ros.watchdog), as ros2 launch does
         respawn_delay: 1.0                    # seconds before the restart (default 1)
+        priority: 50                          # SCHED_FIFO priority 1-99 of the node's process
+                                              # (the control loop, as ros2_control runs its
+                                              # update thread); 0 (default): normal. Started
+                                              # under ``chrt -f`` when this machine permits it
+                                              # (root, or ulimit -r), else normal, with a log line
 
 Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
 localhost discovery). Ctrl-C is forwarded to every node (SIGINT), then SIGTERM/SIGKILL after
@@ -33,6 +38,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import signal
 import subprocess
 import sys
@@ -72,6 +78,7 @@ class NodeSpec:
     group: str | None = None
     respawn: bool = False
     respawn_delay: float = 1.0
+    priority: int = 0  # SCHED_FIFO priority of the node's process (0: normal scheduling)
 
 
 def partition(specs: list[NodeSpec], mode: str) -> list[tuple[str, list[NodeSpec]]]:
@@ -111,7 +118,7 @@ def load_graph(
         if not isinstance(n, dict) or not isinstance(n.get("module"), str):
             raise GraphConfigError(source, where, "needs a 'module' string")
         unknown = set(n) - {"name", "module", "params", "remap", "on_exit", "group", "respawn",
-                            "respawn_delay"}  # fmt: skip
+                            "respawn_delay", "priority"}  # fmt: skip
         if unknown:
             raise GraphConfigError(source, f"{where}.{sorted(unknown)[0]}", "unknown key")
         if n.get("on_exit", "shutdown") not in ("shutdown", "ignore"):
@@ -127,10 +134,13 @@ def load_graph(
         if (isinstance(delay, bool) or not isinstance(delay, int | float)
                 or not math.isfinite(delay) or not 0.0 <= delay <= 600.0):  # fmt: skip
             raise GraphConfigError(source, f"{where}.respawn_delay", "must be in [0, 600] s")
+        prio = n.get("priority", 0)
+        if isinstance(prio, bool) or not isinstance(prio, int) or not 0 <= prio <= 99:
+            raise GraphConfigError(source, f"{where}.priority", "must be an integer in [0, 99]")
         specs.append(NodeSpec(str(n.get("name", n["module"].rsplit(".", 1)[-1])), n["module"],
                               dict(n.get("params", {})), dict(n.get("remap", {})),
                               n.get("on_exit", "shutdown"), n.get("group"),
-                              n.get("respawn", False), float(delay)))  # fmt: skip
+                              n.get("respawn", False), float(delay), prio))  # fmt: skip
     dom = data.get("domain_id")
     if dom is not None and not isinstance(dom, int):
         raise GraphConfigError(source, "domain_id", f"must be an integer, got {dom!r}")
@@ -163,6 +173,30 @@ def single_process_command(specs: list[NodeSpec], params_dir: Path) -> list[str]
     f = params_dir / "graph.json"
     f.write_text(json.dumps(graph, indent=1))
     return [sys.executable, "-m", "hrc_bringup.single_process", str(f)]
+
+
+_RT_PERMITTED: dict[int, bool] = {}
+
+
+def realtime_prefix(priority: int, label: str, log=print) -> list[str]:
+    """``["chrt", "-f", P]`` when ``priority`` > 0 and this machine lets us use SCHED_FIFO, else [].
+
+    Tried once per priority with ``chrt -f P true`` (root in a container may still lack
+    CAP_SYS_NICE or real-time bandwidth); refused, the process runs at normal priority and
+    the launcher says so.
+    """
+    if priority <= 0:
+        return []
+    chrt = shutil.which("chrt")
+    if priority not in _RT_PERMITTED:
+        ok = chrt is not None and subprocess.run([chrt, "-f", str(priority), "true"],
+                                                  capture_output=True).returncode == 0  # fmt: skip
+        _RT_PERMITTED[priority] = ok
+    if _RT_PERMITTED[priority]:
+        return [str(chrt), "-f", str(priority)]
+    log(f"[launch] {label}: SCHED_FIFO priority {priority} not permitted here (needs root or "
+        f"ulimit -r {priority}, and chrt): normal priority")  # fmt: skip
+    return []
 
 
 def run_graph(
@@ -214,6 +248,8 @@ def run_graph(
                     cmds[label] = node_command(members[0], d)
                 else:
                     cmds[label] = single_process_command(members, d)
+                cmds[label] = [*realtime_prefix(max(m.priority for m in members), label, log),
+                               *cmds[label]]  # fmt: skip
                 procs[label] = subprocess.Popen(cmds[label], env=env, cwd=tmp)
                 names = ", ".join(m.name for m in members)
                 log(f"[launch] started {label} (pid {procs[label].pid}): {names}")

@@ -33,6 +33,7 @@ nodes:
       duration: 4.0
       exit_after_goal: 1.0
     group: control
+    priority: 50  # the control process under SCHED_FIFO where permitted (launcher docstring)
   - name: sim_node
     module: hrc_sim.ros.sim_node
     params: {q0: [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]}
