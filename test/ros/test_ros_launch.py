@@ -57,6 +57,7 @@ def test_a_node_with_a_bad_parameter_ends_the_graph_with_exit_code_1(mode, domai
 
 def test_a_node_with_a_priority_runs_under_sched_fifo_where_permitted(bag, tmp_path, domain_id):
     import os
+    import time
 
     from hrc_bringup import launcher
 
@@ -64,24 +65,28 @@ def test_a_node_with_a_priority_runs_under_sched_fifo_where_permitted(bag, tmp_p
         NodeSpec("bag_record", "hrc_sim.ros.recorder",
                  {"output": str(tmp_path / "out"), "topics": [TOPIC]}, on_exit="ignore",
                  group="a", priority=50),
-        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": str(bag), "start_delay": 2.0},
+        NodeSpec("bag_replay", "hrc_sim.ros.bag_replay", {"bag": str(bag), "start_delay": 4.0},
                  group="b"),
     ]  # fmt: skip
     policies: dict[str, int] = {}
 
     def on_start(pids: dict[str, int]) -> None:
-        for label, pid in pids.items():
-            policies[label] = os.sched_getscheduler(pid)
+        t_end = time.monotonic() + 15.0  # the node raises its priority once built, not at exec
+        while time.monotonic() < t_end:
+            policies.update({label: os.sched_getscheduler(pid) for label, pid in pids.items()})
+            if policies["a"] == os.SCHED_FIFO:
+                break
+            time.sleep(0.1)
 
     lines: list[str] = []
     assert run_graph(specs, domain_id=domain_id, timeout_s=60, log=lines.append,
                      on_start=on_start) == 0  # fmt: skip
     assert policies["b"] == os.SCHED_OTHER
-    if launcher.realtime_prefix(50, "probe", log=lines.append):
+    if launcher.realtime_permitted(50, "probe", log=lines.append):
         assert policies["a"] == os.SCHED_FIFO
     else:  # not permitted on this machine: said, and the graph still ran at normal priority
         assert any("not permitted" in line for line in lines) and policies["a"] == os.SCHED_OTHER
-    assert 10 <= len(list(read_bag(tmp_path / "out"))) <= 20
+    assert 10 <= len(list(read_bag(tmp_path / "out"))) <= 20, lines
 
 
 @pytest.mark.parametrize("bad", [-1, 100, 2.5, True, "high"])

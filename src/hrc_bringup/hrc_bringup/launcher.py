@@ -22,9 +22,10 @@ Config::
         respawn_delay: 1.0                    # seconds before the restart (default 1)
         priority: 50                          # SCHED_FIFO priority 1-99 of the node's process
                                               # (the control loop, as ros2_control runs its
-                                              # update thread); 0 (default): normal. Started
-                                              # under ``chrt -f`` when this machine permits it
-                                              # (root, or ulimit -r), else normal, with a log line
+                                              # update thread); 0 (default): normal. Passed
+                                              # as HRC_RT_PRIORITY when this machine permits it
+                                              # (root, or ulimit -r; else a log line), applied
+                                              # by the node once warmed up (hrc_ros.spin)
 
 Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
 localhost discovery). Ctrl-C is forwarded to every node (SIGINT), then SIGTERM/SIGKILL after
@@ -178,25 +179,22 @@ def single_process_command(specs: list[NodeSpec], params_dir: Path) -> list[str]
 _RT_PERMITTED: dict[int, bool] = {}
 
 
-def realtime_prefix(priority: int, label: str, log=print) -> list[str]:
-    """``["chrt", "-f", P]`` when ``priority`` > 0 and this machine lets us use SCHED_FIFO, else [].
+def realtime_permitted(priority: int, label: str, log=print) -> bool:
+    """Whether this machine lets a process use SCHED_FIFO at ``priority`` (probed once).
 
-    Tried once per priority with ``chrt -f P true`` (root in a container may still lack
-    CAP_SYS_NICE or real-time bandwidth); refused, the process runs at normal priority and
-    the launcher says so.
+    Tried with ``chrt -f P true`` (root in a container may still lack CAP_SYS_NICE or
+    real-time bandwidth); refused, the process runs at normal priority and the launcher says so.
     """
     if priority <= 0:
-        return []
-    chrt = shutil.which("chrt")
+        return False
     if priority not in _RT_PERMITTED:
-        ok = chrt is not None and subprocess.run([chrt, "-f", str(priority), "true"],
-                                                  capture_output=True).returncode == 0  # fmt: skip
-        _RT_PERMITTED[priority] = ok
-    if _RT_PERMITTED[priority]:
-        return [str(chrt), "-f", str(priority)]
-    log(f"[launch] {label}: SCHED_FIFO priority {priority} not permitted here (needs root or "
-        f"ulimit -r {priority}, and chrt): normal priority")  # fmt: skip
-    return []
+        chrt = shutil.which("chrt")
+        _RT_PERMITTED[priority] = chrt is not None and subprocess.run(
+            [chrt, "-f", str(priority), "true"], capture_output=True).returncode == 0  # fmt: skip
+    if not _RT_PERMITTED[priority]:
+        log(f"[launch] {label}: SCHED_FIFO priority {priority} not permitted here (needs root or "
+            f"ulimit -r {priority}): normal priority")  # fmt: skip
+    return _RT_PERMITTED[priority]
 
 
 def run_graph(
@@ -240,6 +238,7 @@ def run_graph(
             # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
             # hrc_kinematics would shadow the installed package as a namespace package.
             cmds: dict[str, list[str]] = {}
+            envs: dict[str, dict[str, str]] = {}  # processes with their own environment
             supervised = []
             for label, members in partition(specs, mode):
                 d = Path(tmp) / label
@@ -248,9 +247,10 @@ def run_graph(
                     cmds[label] = node_command(members[0], d)
                 else:
                     cmds[label] = single_process_command(members, d)
-                cmds[label] = [*realtime_prefix(max(m.priority for m in members), label, log),
-                               *cmds[label]]  # fmt: skip
-                procs[label] = subprocess.Popen(cmds[label], env=env, cwd=tmp)
+                prio = max(m.priority for m in members)
+                if realtime_permitted(prio, label, log):  # raised by the node after warm-up
+                    envs[label] = {**env, "HRC_RT_PRIORITY": str(prio)}
+                procs[label] = subprocess.Popen(cmds[label], env=envs.get(label, env), cwd=tmp)
                 names = ", ".join(m.name for m in members)
                 log(f"[launch] started {label} (pid {procs[label].pid}): {names}")
                 ends = any(m.on_exit == "shutdown" for m in members)
@@ -272,7 +272,8 @@ def run_graph(
                     if s.name in due:
                         if now >= due[s.name]:
                             del due[s.name]
-                            procs[s.name] = subprocess.Popen(cmds[s.name], env=env, cwd=tmp)
+                            procs[s.name] = subprocess.Popen(cmds[s.name], env=envs.get(s.name, env),
+                                                             cwd=tmp)  # fmt: skip
                             restarts[s.name] = restarts.get(s.name, 0) + 1
                             log(f"[launch] restarted {s.name} (pid {procs[s.name].pid}), "
                                 f"restart {restarts[s.name]}")  # fmt: skip

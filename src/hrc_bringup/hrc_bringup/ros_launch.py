@@ -99,6 +99,11 @@ def render(graph: str) -> tuple[str, str]:
         # non-zero one: perception's watchdog exits 75).
         respawn = (f" respawn=True, respawn_delay={float(n.get('respawn_delay', 1.0))},"
                    if n.get("respawn") else "")  # fmt: skip
+        # priority: SCHED_FIFO applied by the node after warm-up (hrc_ros.spin.raise_priority;
+        # refused without root / ulimit -r: one line, normal priority)
+        prio = int(n.get("priority", 0))
+        if prio > 0:
+            lines.append(f"             additional_env={{'HRC_RT_PRIORITY': '{prio}'}},")
         lines.append(f"             parameters=[params],{respawn} output='screen'),")
     lines += ["    ])", ""]
     return "\n".join(lines), param_text

@@ -42,11 +42,11 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m hrc_bringup.single_process GRAPH.json", file=sys.stderr)
         return 2
     import rclpy
-    from hrc_ros.spin import make_executor, spin_until_done
+    from hrc_ros.spin import init_ros, make_executor, spin_until_done
     from rclpy.executors import ExternalShutdownException
 
     specs: list[dict[str, Any]] = json.loads(Path(argv[0]).read_text())
-    rclpy.init()
+    init_ros()
     nodes, until, code, executor = [], [], 0, None
     try:
         for s in specs:

@@ -9,15 +9,50 @@ from __future__ import annotations
 
 import gc
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
-__all__ = ["EXECUTORS", "freeze_heap", "make_executor", "run_node", "spin_until_done"]
+__all__ = [
+    "EXECUTORS",
+    "freeze_heap",
+    "init_ros",
+    "make_executor",
+    "raise_priority",
+    "run_node",
+    "spin_until_done",
+]
+
+_STOP = threading.Event()  # Ctrl-C while spinning: leave the spin loop between callbacks
+_SPINNING = threading.Event()
+
+
+def _on_sigint(signum: int, frame: object) -> None:
+    if not _SPINNING.is_set():
+        raise KeyboardInterrupt  # building / warming up: stop at once
+    _STOP.set()
+
+
+def init_ros(args: list[str] | None = None) -> None:
+    """``rclpy.init`` with hrc's Ctrl-C: a stop request, not an exception inside a callback.
+
+    rclpy's own SIGINT/SIGTERM handler lets Python raise KeyboardInterrupt wherever the main thread is,
+    mostly inside a subscription callback, which the executor logs as FATAL with a traceback on
+    every clean shutdown (seen in every demo). Here SIGINT or SIGTERM sets a flag the spin loop reads
+    between callbacks (within ``poll_s``); before spinning it still interrupts at once.
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, _on_sigint)
+        signal.signal(signal.SIGTERM, _on_sigint)  # as rclpy's: systemd / launch stop the same way
+
 
 EXECUTORS = ("events", "single")
 
@@ -48,6 +83,31 @@ def freeze_heap() -> None:
     gc.freeze()
 
 
+def raise_priority() -> int:
+    """Put every thread of this process under SCHED_FIFO at ``$HRC_RT_PRIORITY`` (if set > 0).
+
+    Called once the nodes are built and warmed up, right before spinning: loading kernels and
+    models at FIFO held a core for seconds (the kernel's RT throttling fired) and starved a
+    graph started beside it. All threads, so the middleware's receive threads keep up too.
+
+    Returns:
+        the priority applied (0: none; a refusal is printed, the node runs on unchanged).
+    """
+    try:
+        prio = int(os.environ.get("HRC_RT_PRIORITY", "0"))
+    except ValueError:
+        prio = 0
+    if prio <= 0:
+        return 0
+    try:
+        for tid in os.listdir("/proc/self/task"):
+            os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(prio))
+    except (OSError, AttributeError) as exc:
+        print(f"hrc: SCHED_FIFO {prio} refused ({exc}): normal priority", file=sys.stderr)
+        return 0
+    return prio
+
+
 def spin_until_done(
     nodes: Sequence[Node], executor: Executor, *, until: Sequence[Node] = (), poll_s: float = 0.1
 ) -> None:
@@ -58,14 +118,20 @@ def spin_until_done(
     for n in nodes:
         executor.add_node(n)
     freeze_heap()
+    raise_priority()
     context = nodes[0].context
-    while context.ok() and not any(getattr(n, "done", False) for n in until):
-        try:
-            executor.spin_once(timeout_sec=poll_s)
-        except Exception:
-            if context.ok():
-                raise
-            return  # Ctrl-C shut the context down under a running callback: not a failure
+    _SPINNING.set()
+    try:
+        while (context.ok() and not _STOP.is_set()
+               and not any(getattr(n, "done", False) for n in until)):  # fmt: skip
+            try:
+                executor.spin_once(timeout_sec=poll_s)
+            except Exception:
+                if context.ok():
+                    raise
+                return  # the context was shut down under a running callback: not a failure
+    finally:
+        _SPINNING.clear()
 
 
 def run_node(
@@ -84,7 +150,7 @@ def run_node(
         0, or ``fatal_code`` when building the node raised one of ``fatal`` (printed), or 1
         when the node stopped itself with a ``failed`` reason (printed).
     """
-    rclpy.init(args=args)
+    init_ros(args)
     node = executor = None
     try:
         node = factory()
