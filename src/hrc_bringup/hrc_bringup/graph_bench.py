@@ -62,8 +62,7 @@ class GraphCase:
                       "background": str(self.perception.parent / "background_synthetic.npz")},
                      group="perception"),
             NodeSpec("avoidance_node", "hrc_avoidance.ros.avoidance_node",
-                     {"poses": POSES, "cycle": True, "duration": 3.0}, group="control",
-                     priority=50),  # as graphs/demo.yaml
+                     {"poses": POSES, "cycle": True, "duration": 3.0}, group="control"),
             NodeSpec("sim_node", "hrc_sim.ros.sim_node", {"q0": Q0}, group="control"),
         ]  # fmt: skip
 

@@ -33,7 +33,9 @@ nodes:
       duration: 4.0
       exit_after_goal: 1.0
     group: control
-    priority: 50  # the control process under SCHED_FIFO where permitted (launcher docstring)
+    # priority: 50 would run this process under SCHED_FIFO after warm-up (launcher docstring);
+    # not set: in 4 demos each on this host, FIFO gave min separation -33/-24/+12/+14 mm,
+    # normal -7/+21/+21/+22 mm (no benefit shown; measure before turning it on)
   - name: sim_node
     module: hrc_sim.ros.sim_node
     params: {q0: [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]}

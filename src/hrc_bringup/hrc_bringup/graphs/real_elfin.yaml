@@ -28,8 +28,6 @@ nodes:
       controller: clikfr
       poses: [0.35, 0.4, 0.3, 3.141592653589793, 0.0, 1.5707963267948966]
       duration: 4.0
-    priority: 50  # SCHED_FIFO after warm-up where permitted (HRC_RT_PRIORITY in the launch file)
   - name: arm_adapter
     module: hrc_avoidance.ros.arm_adapter
     params: {interface: joint_trajectory, require_enabled: true}
-    priority: 50
