@@ -238,7 +238,7 @@ def run_graph(
             # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
             # hrc_kinematics would shadow the installed package as a namespace package.
             cmds: dict[str, list[str]] = {}
-            envs: dict[str, dict[str, str]] = {}  # processes with their own environment
+            envs: dict[str, dict[str, str]] = {}  # each process's environment
             supervised = []
             for label, members in partition(specs, mode):
                 d = Path(tmp) / label
@@ -248,9 +248,9 @@ def run_graph(
                 else:
                     cmds[label] = single_process_command(members, d)
                 prio = max(m.priority for m in members)
-                if realtime_permitted(prio, label, log):  # raised by the node after warm-up
-                    envs[label] = {**env, "HRC_RT_PRIORITY": str(prio)}
-                procs[label] = subprocess.Popen(cmds[label], env=envs.get(label, env), cwd=tmp)
+                rt = realtime_permitted(prio, label, log)  # raised by the node after warm-up
+                envs[label] = {**env, "HRC_RT_PRIORITY": str(prio)} if rt else env
+                procs[label] = subprocess.Popen(cmds[label], env=envs[label], cwd=tmp)
                 names = ", ".join(m.name for m in members)
                 log(f"[launch] started {label} (pid {procs[label].pid}): {names}")
                 ends = any(m.on_exit == "shutdown" for m in members)
@@ -272,7 +272,7 @@ def run_graph(
                     if s.name in due:
                         if now >= due[s.name]:
                             del due[s.name]
-                            procs[s.name] = subprocess.Popen(cmds[s.name], env=envs.get(s.name, env),
+                            procs[s.name] = subprocess.Popen(cmds[s.name], env=envs[s.name],
                                                              cwd=tmp)  # fmt: skip
                             restarts[s.name] = restarts.get(s.name, 0) + 1
                             log(f"[launch] restarted {s.name} (pid {procs[s.name].pid}), "

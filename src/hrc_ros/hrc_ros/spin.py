@@ -43,10 +43,11 @@ def _on_sigint(signum: int, frame: object) -> None:
 def init_ros(args: list[str] | None = None) -> None:
     """``rclpy.init`` with hrc's Ctrl-C: a stop request, not an exception inside a callback.
 
-    rclpy's own SIGINT/SIGTERM handler lets Python raise KeyboardInterrupt wherever the main thread is,
-    mostly inside a subscription callback, which the executor logs as FATAL with a traceback on
-    every clean shutdown (seen in every demo). Here SIGINT or SIGTERM sets a flag the spin loop reads
-    between callbacks (within ``poll_s``); before spinning it still interrupts at once.
+    rclpy's own SIGINT/SIGTERM handler lets Python raise KeyboardInterrupt wherever the main
+    thread is, mostly inside a subscription callback, which the executor logs as FATAL with a
+    traceback on every clean shutdown (seen in every demo). Here SIGINT or SIGTERM sets a flag
+    the spin loop reads between callbacks (within ``poll_s``); before spinning it still
+    interrupts at once.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     if threading.current_thread() is threading.main_thread():
