@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import random
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -173,12 +172,7 @@ def test_perceive_an_all_nan_pcd_fails_as_the_node_does(tmp_path):
 
 
 @pytest.mark.ros
-def test_replay_a_bag_corrupted_mid_file(tmp_path):
-    bag = tmp_path / "corrupt"
-    shutil.copytree(BAG, bag)
-    f = next(bag.glob("*.mcap"))
-    with open(f, "r+b") as fh:
-        fh.seek(f.stat().st_size // 2)
-        fh.write(random.Random(4).randbytes(4096))
+def test_replay_a_bag_corrupted_mid_file(tmp_path, corrupt_copy):
+    bag = corrupt_copy(BAG, tmp_path / "corrupt")
     rc, lines = _run(_hrc("replay", str(bag)), tmp_path)
     _one_error(rc, lines, "corrupt after", "messages")

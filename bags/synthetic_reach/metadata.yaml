@@ -3,15 +3,15 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 3100000000
+    nanoseconds: 7966666667
   files:
   - duration:
-      nanoseconds: 3100000000
-    message_count: 94
+      nanoseconds: 7966666667
+    message_count: 240
     path: synthetic_reach.mcap
     starting_time:
       nanoseconds_since_epoch: 1000000000
-  message_count: 94
+  message_count: 240
   relative_file_paths:
   - synthetic_reach.mcap
   ros_distro: rosbags
@@ -19,7 +19,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 1000000000
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 94
+  - message_count: 240
     topic_metadata:
       name: /camera/camera/depth/color/points
       offered_qos_profiles: []

@@ -158,8 +158,8 @@ def test_the_graph_reaches_its_goal_behind_each_arm_interface(tmp_path, domain_i
     out = tmp_path / "run"
     specs = []
     for s in _graph(
-        BAG, "clikfr", out, "grouped", shield="off"
-    ):  # the ROS path, as test_ros_graph
+        BAG, "clikfr", out, "grouped", shield="tracked"
+    ):  # the ROS path as shipped, as test_ros_graph
         if s.name == "sim_node":
             joints = [NAMES[i] for i in (1, 0, 2, 3, 4, 5)]  # another order than the robot's
             s = dataclasses.replace(s, params={**s.params, "interface": interface,

@@ -81,6 +81,7 @@ class AvoidanceNode(Node):
         self.pub_cmd = self.create_publisher(JointState, topics.JOINT_COMMAND, topics.COMMAND_QOS)
         self.pub_status = self.create_publisher(AvoidanceStatus, topics.STATUS, 10)
         self.pub_markers = self.create_publisher(MarkerArray, topics.MARKERS_ARM, 1)
+        self.markers = cv.CapsuleMarkers(self.robot.base_frame)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_js, topics.COMMAND_QOS)
         self.create_subscription(HumanModelMsg, topics.HUMAN_MODEL, self._on_model, 2, raw=True)
         self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 2)
@@ -170,8 +171,8 @@ class AvoidanceNode(Node):
         js = self.loop.inputs.js
         if js is not None:
             s = self.robot.state(js[0])
-            self.pub_markers.publish(cv.capsule_markers(s.capsule_segments, s.capsule_radii,
-                                                        self.robot.base_frame, stamp))  # fmt: skip
+            self.pub_markers.publish(self.markers.update(s.capsule_segments, s.capsule_radii,
+                                                         stamp))  # fmt: skip
 
 
 def main(args: list[str] | None = None) -> int:

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, Vector3
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
 from hrc_ros.conversions import joint_state_to_arrays
 from hrc_ros.stamps import stamp_to_sec
 from numpy.typing import NDArray
@@ -21,6 +22,7 @@ from hrc_avoidance.ros.errors import PoseMessageError
 from hrc_interfaces.msg import AvoidanceStatus
 
 __all__ = [
+    "CapsuleMarkers",
     "arm_state_from_msg",
     "capsule_markers",
     "cdr_first_sequence_length",
@@ -129,6 +131,66 @@ def status_to_msg(
     )
 
 
+def _z_to(u: FloatArray) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of the shortest rotation taking +z onto the unit vector ``u``."""
+    x, y, w = -float(u[1]), float(u[0]), 1.0 + float(u[2])
+    if w < 1e-9:  # u = −z: half a turn about x
+        return 1.0, 0.0, 0.0, 0.0
+    n = math.sqrt(x * x + y * y + w * w)
+    return x / n, y / n, 0.0, w / n
+
+
+class CapsuleMarkers:
+    """Arm capsules (m, 2, 3) as a cylinder plus two end spheres each; the closest in red.
+
+    The MarkerArray is built once and updated in place for every period: a Jazzy Marker
+    carries a texture, mesh and UV fields, so building 15 of them (elfin5) took 4.0 ms per
+    period in the control process (scipy's align_vectors included), now 0.3 ms. rclpy
+    serializes on publish, so updating the same message afterwards is safe.
+    """
+
+    RED = ColorRGBA(r=0.9, g=0.1, b=0.1, a=0.7)
+    GREY = ColorRGBA(r=0.6, g=0.6, b=0.7, a=0.5)
+
+    def __init__(self, frame: str, ns: str = "arm") -> None:
+        self.frame, self.ns = frame, ns
+        self.array = MarkerArray()
+
+    def _build(self, n: int) -> None:
+        header = Header(frame_id=self.frame)
+        self.array = MarkerArray(markers=[
+            Marker(header=header, ns=self.ns, id=i,
+                   type=Marker.CYLINDER if i % 3 == 0 else Marker.SPHERE, action=Marker.ADD)
+            for i in range(3 * n)])  # fmt: skip
+
+    def update(
+        self, segments: FloatArray, radii: FloatArray, stamp: Time, closest: int | None = None
+    ) -> MarkerArray:
+        """The array for these capsules at ``stamp`` (the same object every call)."""
+        seg, rad = np.asarray(segments, dtype=float), np.asarray(radii, dtype=float)
+        if len(self.array.markers) != 3 * len(rad):
+            self._build(len(rad))
+        ms = self.array.markers
+        for k in range(len(rad)):
+            a, b = seg[k]
+            axis = b - a
+            length = float(np.linalg.norm(axis))
+            z = axis / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
+            qx, qy, qz, qw = _z_to(z)
+            d = float(2 * rad[k])
+            color = self.RED if k == closest else self.GREY
+            for j, m in enumerate(ms[3 * k : 3 * k + 3]):
+                m.header.stamp = stamp
+                p = 0.5 * (a + b) if j == 0 else (a if j == 1 else b)
+                m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in p)
+                m.scale.x = m.scale.y = d
+                m.scale.z = max(length, 1e-4) if j == 0 else d
+                m.color = color
+            o = ms[3 * k].pose.orientation
+            o.x, o.y, o.z, o.w = qx, qy, qz, qw
+        return self.array
+
+
 def capsule_markers(
     segments: FloatArray,
     radii: FloatArray,
@@ -138,32 +200,5 @@ def capsule_markers(
     closest: int | None = None,
     ns: str = "arm",
 ) -> MarkerArray:
-    """Arm capsules (m, 2, 3) as a cylinder plus two end spheres each; the closest in red."""
-    header = Header(frame_id=frame, stamp=stamp)
-    markers = []
-    for k, ((a, b), r) in enumerate(zip(np.asarray(segments), np.asarray(radii), strict=True)):
-        color = (
-            ColorRGBA(r=0.9, g=0.1, b=0.1, a=0.7)
-            if k == closest
-            else ColorRGBA(r=0.6, g=0.6, b=0.7, a=0.5)
-        )
-        axis = b - a
-        length = float(np.linalg.norm(axis))
-        mid = 0.5 * (a + b)
-        z = axis / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
-        rot, _ = Rotation.align_vectors([z], [[0.0, 0.0, 1.0]])
-        qx, qy, qz, qw = rot.as_quat()
-        d = float(2 * r)
-        markers.append(Marker(
-            header=header, ns=ns, id=3 * k, type=Marker.CYLINDER, action=Marker.ADD,
-            pose=Pose(position=Point(x=float(mid[0]), y=float(mid[1]), z=float(mid[2])),
-                      orientation=Quaternion(x=float(qx), y=float(qy), z=float(qz), w=float(qw))),
-            scale=Vector3(x=d, y=d, z=max(length, 1e-4)), color=color,
-        ))  # fmt: skip
-        for j, end in enumerate((a, b)):
-            markers.append(Marker(
-                header=header, ns=ns, id=3 * k + 1 + j, type=Marker.SPHERE, action=Marker.ADD,
-                pose=Pose(position=Point(x=float(end[0]), y=float(end[1]), z=float(end[2]))),
-                scale=Vector3(x=d, y=d, z=d), color=color,
-            ))  # fmt: skip
-    return MarkerArray(markers=markers)
+    """A new MarkerArray of the capsules (see :class:`CapsuleMarkers`, which reuses one)."""
+    return CapsuleMarkers(frame, ns).update(segments, radii, stamp, closest)

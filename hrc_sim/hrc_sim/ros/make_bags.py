@@ -55,13 +55,32 @@ def synthetic_times(duration_s: float, rate_hz: float, t0_s: float, bounce: bool
     return np.concatenate([fwd, fwd[-2:0:-1]]) if bounce else fwd
 
 
+def step_back_offsets(step_m: float, rest_s: float, walk_m_s: float, rate_hz: float) -> np.ndarray:
+    """How far (m) the person stands behind their place in each frame after the reach.
+
+    At ``walk_m_s`` back by ``step_m``, ``rest_s`` there, and at ``walk_m_s`` forward again
+    (end points not repeated, so a looping replay never jumps); empty when ``step_m`` is 0.
+    """
+    if step_m <= 0:
+        return np.zeros(0)
+    n = max(1, round(step_m / walk_m_s * rate_hz))
+    back = step_m * np.arange(1, n + 1) / n
+    return np.concatenate([back, np.full(round(rest_s * rate_hz), step_m), back[-2::-1]])
+
+
 def make_synthetic_bag(
     path: str | Path, *, duration_s: float = 1.6, rate_hz: float = 30.0, decimation: int = 4,
-    t0_s: float = 0.3, noise: bool = False, bounce: bool = True,
-    frame_id: str = "camera_color_optical_frame", compress: bool = True,
+    t0_s: float = 0.3, noise: bool = False, bounce: bool = True, step_back_m: float = 0.0,
+    rest_s: float = 3.5, walk_m_s: float = 0.5, frame_id: str = "camera_color_optical_frame",
+    compress: bool = True,
 ) -> dict[str, int]:  # fmt: skip
-    """Render the default scene (reach from t = 0.5 s, 0.54 s long) into a new MCAP bag."""
+    """Render the default scene (reach from t = 0.5 s, 0.54 s long) into a new MCAP bag.
+
+    ``step_back_m`` > 0: after the reach the person steps back that far, stands there for
+    ``rest_s`` and steps in again (:func:`step_back_offsets`), so the arm can get past.
+    """
     from hrc_sim.camera import SyntheticD415, default_scene
+    from hrc_sim.camera.person import reaching_person
 
     i = SyntheticD415().intrinsics
     k = decimation
@@ -69,8 +88,19 @@ def make_synthetic_bag(
                                 fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
     cam = SyntheticD415(intrinsics=small, noise=noise, seed=0)
     scene = default_scene()
-    frames = ((f.xyz, f.rgb) for f in (cam.render(scene, t=float(t))
-              for t in synthetic_times(duration_s, rate_hz, t0_s, bounce)))  # fmt: skip
+    assert scene.person is not None
+    home = scene.person.position_xy
+
+    def standing_back(dx: float) -> Any:  # the person dx further away (not reaching yet)
+        where = home + np.array([dx, 0.0])
+        person = reaching_person(position_xy=where, target=(0.40 + dx, 0.0, 0.22),
+                                 floor_z_m=scene.floor_z_m)  # fmt: skip
+        return dataclasses.replace(scene, person=person)
+
+    shots = [(scene, float(t)) for t in synthetic_times(duration_s, rate_hz, t0_s, bounce)]
+    shots += [(standing_back(float(dx)), t0_s)
+              for dx in step_back_offsets(step_back_m, rest_s, walk_m_s, rate_hz)]  # fmt: skip
+    frames = ((f.xyz, f.rgb) for f in (cam.render(sc, t=t) for sc, t in shots))
     return _write_clouds(path, frames, rate_hz, frame_id, compress)
 
 

@@ -82,8 +82,8 @@ def command_timing(
     """Regularity of a command stream as a fixed-rate servo sees it (times in s).
 
     Args:
-        command_t: receive times of the commands.
-        servo_t: the servo's sampling times (e.g. the receive times of its joint states).
+        command_t: publish times of the commands (e.g. their stamps).
+        servo_t: the servo's sampling times (e.g. the stamps of its joint states).
         period: nominal command period T.
 
     Returns:
@@ -201,8 +201,14 @@ def summarize_run(
         rx = cmd_rx.get(_sec(s.header.stamp))
         if rx is not None:
             comp["camera_to_command"].append(rx - ms)
-    cmd_t = np.array(sorted(cmd_rx.values()))
+    # The command stream's timing from the stamps (the loop stamps a command with its step time
+    # and publishes it ~1 ms later; the sim stamps a joint state with its servo tick): the
+    # recorder's receive times carry its own callback latency (it shares the control process's
+    # executor: 11 ms median, 21 ms p99 after the stamp in `hrc demo`, 2026-12-17), which made
+    # a regular stream (stamp intervals p2.5–p97.5 30–36.5 ms) look like 26–41 ms.
+    cmd_t = np.array(sorted(_stamp_or(c.header.stamp, t) for t, c in rows["/hrc/joint_command"]))
     dt = np.diff(cmd_t)
+    rec_delay = [t - _stamp_or(c.header.stamp, t) for t, c in rows["/hrc/joint_command"]]
     dist = np.array([s.min_distance for _, s in st])
     ages = np.array([s.model_age for _, s in st])
     go = next((i for i, (_, s) in enumerate(st) if s.mode not in ("stopping", "stopped")), len(st))
@@ -236,7 +242,9 @@ def summarize_run(
     out["first_model_after_first_frame_s"] = (
         min(t for t, _ in models_rx) - min(_stamp_or(c.header.stamp, t) for t, c in clouds)
         if clouds and models_rx else float("nan"))  # fmt: skip
-    servo = np.array([t for t, _ in rows["/joint_states"]])
+    servo = np.array([_stamp_or(js.header.stamp, t) for t, js in rows["/joint_states"]])
+    out["command_recorder_delay_median_s"] = _pct(rec_delay, 50)
+    out["command_recorder_delay_p99_s"] = _pct(rec_delay, 99)
     if dt.size:
         out.update({f"command_{k}": v for k, v in command_timing(cmd_t, servo, period).items()})
     for k, v in comp.items():

@@ -41,7 +41,9 @@ def _make(args: argparse.Namespace) -> int:
         return _make_scenario(args)
 
     jobs = {
-        "synthetic_reach": lambda out: make_synthetic_bag(out, duration_s=args.duration),
+        "synthetic_reach": lambda out: make_synthetic_bag(
+            out, duration_s=args.duration, step_back_m=args.step_back, rest_s=args.rest
+        ),
         "five_people": lambda out: make_five_people_bag(out, args.pcd),
     }
     for name in args.only or list(jobs):
@@ -71,6 +73,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=1.6,
         help="seconds of the synthetic reach before it plays back (30 Hz)",
     )
+    p.add_argument("--step-back", type=float, default=0.35,
+                   help="synthetic: after the reach the person steps back this far (m, 0.5 m/s)")  # fmt: skip
+    p.add_argument("--rest", type=float, default=3.5,
+                   help="synthetic: and stands there this long (s) before stepping in again")  # fmt: skip
     p.add_argument("--pcd", default=str(FIVE_PEOPLE_PCD), help="five_people PCD file")
     p.add_argument("--force", action="store_true", help="replace existing bags")
     p.add_argument("--scenario", metavar="FILE",

@@ -17,11 +17,13 @@ from hrc_bringup.share import data_path
 DEFAULT_BAG = data_path("hrc_bringup", "bags/synthetic_reach", checkout="bags/synthetic_reach")
 
 
-# The node's default is ``tracked``; the demo's is ``off`` for now: with ``tracked`` the shield
-# stops the arm whenever the looping replayed person reaches in, and the goal was not reached
-# within the demo's 20 s (measured 2026-12-16; ``SHIELD=off``: reached, +60 mm). The shield stops
-# instead of dodging (SHIELD.md, issue notes); ``SHIELD=tracked make demo`` shows it.
-DEMO_SHIELD = "off"
+# The node's default, ``tracked``. Until 2026-12-17 the demo ran with ``off``: the bag's person
+# kept their forearms ~0.1 m from the arm's path between reaches, inside the shield's standoff
+# from a standing person (margin + 0.15 m/s over the ~0.7 s braking horizon), and the arm never
+# got past; without the shield CLIKFR alone kept −60…+24 mm in the graph tests. The shipped bag
+# now has the person step back 0.35 m between reaches (bags/README.md); ``SHIELD=off`` still
+# runs the controller alone.
+DEMO_SHIELD = "tracked"
 
 
 def _graph(bag: Path, controller: str, out: Path, mode: str, shield: str = "tracked") -> list:
@@ -84,7 +86,10 @@ def _run(args: argparse.Namespace) -> int:
     print(f"[demo] first human model {s['first_model_after_first_frame_s']:.2f} s after the "
           "first camera frame (goal: within 1 s)")  # fmt: skip
     if controller != "none":
-        print("[demo] compare without avoidance: CONTROLLER=none hrc demo (plain tracking)")
+        print(
+            "[demo] compare: SHIELD=off (the controller alone), "
+            "CONTROLLER=none SHIELD=off (neither)"
+        )
     rate_ok = abs(s["command_rate_hz"] - 30.0) <= 3.0
     ok = s["goal_reached"] == 1.0 and s["min_separation_m"] >= 0 and rate_ok
     verdict = (f"{'PASS' if ok else 'FAIL'}: goal reached {bool(s['goal_reached'])}, "
@@ -103,7 +108,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", default=None,
                    help="clikfr (default), nmpc or none (no avoidance); env CONTROLLER")  # fmt: skip
     p.add_argument("--shield", default=None, choices=("off", "tracked", "worst_case"),
-                   help="safety shield of the avoidance node (default off: see DEMO_SHIELD; env SHIELD)")  # fmt: skip
+                   help="safety shield of the avoidance node (default tracked: see DEMO_SHIELD; env SHIELD)")  # fmt: skip
     p.add_argument(
         "--seconds",
         type=float,
