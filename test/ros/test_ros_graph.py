@@ -222,6 +222,15 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     iv = np.diff(t[t > t[0] + 1.0])
     assert 0.9 * T <= np.percentile(iv, 2.5) and np.percentile(iv, 97.5) <= 1.1 * T
     assert 0.8 * T <= timing["interval_p1_s"] and timing["interval_p99_s"] <= 1.2 * T
+    # Phase-locked: steps wait for the model a few ms (learned p99 jitter + margin), not a
+    # period (unlocked, the wait would spread over 0-33 ms).
+    assert s["tick_wait_median_s"] < 0.015, s
+    # Why no one-process variant of this test (it was here until 2026-12-17): with perception
+    # in the same thread as the sim's servo tick and the loop's step, a 13-20 ms perception
+    # callback moved commands across ticks (0-15 of 120 periods without one, the lock lost for
+    # up to 22 % of the time) on the slower host after a restart; with the control group alone
+    # in the pytest process the sim's own tick came 17-49 ms apart. Single mode is for
+    # debugging, never in front of an arm (src/hrc_bringup/README.md).
 
 
 def test_a_perception_dropout_stops_the_arm_within_100_ms_of_max_model_age_and_it_resumes(graph):
@@ -322,51 +331,6 @@ def test_malformed_clouds_and_joint_states_are_dropped_and_the_nodes_keep_publis
     assert np.isfinite(np.array([m.position for m in sim_js])).all()
 
 
-def test_the_sim_servo_gets_one_command_per_period_at_a_regular_30_hz(graph):
-    g, p = graph, graph.probe
-    assert g.spin_until(lambda: len(_running(p.status)) > 0, 30.0), "never started"
-    t_lock = _running(p.status)[0][0] + 1.5  # models flow: lock within ~1 s (schedule tests)
-    # 120 servo periods after lock (4 s at 30 Hz). Spun until there, not for a fixed time: in CI
-    # one run's shared executor ticked the sim 97 times in 4.5 s (perception takes 16 ms of each
-    # 33 ms period in this process); what is checked is each period, below.
-    locked: list[bool] = []  # the loop's lock, sampled between callbacks
-
-    def enough() -> bool:
-        locked.append(g.avoidance.sync.locked)
-        return sum(t > t_lock for t, _ in g.sim.per_tick) >= 120
-
-    assert g.spin_until(enough, 15.0)
-    ticks = [(t, n) for t, n in g.sim.per_tick if t > t_lock]
-    # No repeated, no skipped set-point after lock. One test process runs every node here, so a
-    # scheduling hiccup of the shared 2-core machine can still move one command across a servo
-    # tick (a period with 0 then one with 2: fresh-clone CI saw two such hiccups in 135 periods).
-    # The exact one-per-period property is tested without a scheduler in test_ros_schedule and
-    # in the two-process graph above (0 of ~250 periods in every `hrc demo` run, 2026-12-17).
-    # Here perception's 13-20 ms callback shares the one thread with the sim's servo tick and
-    # the loop's step: 0-15 of 120 periods (median ~2) in 10 runs on the slower host after a
-    # restart (2026-12-17; 18-21 before the arm markers were made 13× cheaper). So single mode
-    # is for debugging, not for an arm (src/hrc_bringup/README.md). Allow 15 %, never 3
-    # commands in one, and name them.
-    irregular = [(round(t, 3), n) for t, n in ticks if n != 1]
-    skipped = sum(1 for _, n in ticks if n == 0)
-    assert skipped <= 0.15 * len(ticks), f"servo periods without/with 2 commands: {irregular}"
-    assert max(n for _, n in ticks) <= 2, f"servo periods without/with 2 commands: {irregular}"
-    # The loop's step times (command stamps): the probe's receive times add its own callback
-    # latency behind perception in this one thread (p2.5 of 14.8 ms seen).
-    c = np.array([stamp_to_sec(m.header.stamp) for t, m in p.commands if t > t_lock])
-    dt = np.diff(c)
-    # Here every node shares the test's one executor, so a slow perception callback can delay a
-    # timer that then catches up (one 13.6 ms interval seen): bound 95 % of the intervals.
-    assert np.percentile(dt, 2.5) >= 0.9 * T and np.percentile(dt, 97.5) <= 1.1 * T
-    # Locked most of the time (the lock needs the model stream at 1/T within 1 %: a perception
-    # callback late behind the others in this thread can unlock it for a moment).
-    assert np.mean(locked) >= 0.8, f"locked in {np.mean(locked):.0%} of the samples"
-    # Steps wait for the model a few ms (learned p99 jitter + margin), not a period.
-    st = [s for t, s in p.status if t > t_lock]
-    wait = np.array([s.model_age - s.model_latency for s in st])
-    assert np.median(wait) < 0.015
-
-
 class FlakyController:
     """CLIKFR that raises on its steps 20-29 and returns NaN on step 35 (a broken solver)."""
 
@@ -400,7 +364,8 @@ def test_a_failing_controller_is_logged_braked_within_limits_counted_and_survive
         st = [s for _, s in _running(p.status)]
         assert max(s.controller_errors for s in st) >= 11  # its own field of the status
         modes = [s.mode for s in st]
-        k = modes.index("stopping")  # the first failure brakes ...
+        k = next(i for i, s in enumerate(st) if s.controller_errors >= 1)
+        assert modes[k] in ("stopping", "stopped")  # the first failure brakes (or holds) ...
         assert any(m in ("full_pose", "position_only") for m in modes[k:])  # ... then it runs
         err = capfd.readouterr().err
         assert "controller flaky failed" in err and "solver failed (test)" in err

@@ -95,3 +95,47 @@ def test_a_bad_priority_is_a_graph_config_error(bad):
 
     with pytest.raises(GraphConfigError, match=r"nodes\[0\]\.priority: must be an integer"):
         load_graph({"nodes": [{"module": "hrc_sim.ros.sim_node", "priority": bad}]}, "g.yaml")
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGKILL"])
+def test_the_nodes_end_with_the_launcher_when_it_is_terminated_or_killed(tmp_path, domain_id, sig):
+    """SIGTERM stops the graph like Ctrl-C; SIGKILL (no handler runs) ends the node processes
+    by PR_SET_PDEATHSIG. Before, a terminated `hrc launch` left its nodes running, orphaned."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    import psutil
+    import yaml
+
+    bag = Path(__file__).resolve().parents[2] / "bags" / "synthetic_reach"
+    graph = tmp_path / "g.yaml"
+    graph.write_text(yaml.safe_dump({"nodes": [
+        {"name": "bag_replay", "module": "hrc_sim.ros.bag_replay", "group": "a",
+         "params": {"bag": str(bag), "loop": True}},
+        {"name": "tf_publisher", "module": "hrc_perception.ros.tf_publisher", "group": "b"},
+    ]}))  # fmt: skip
+    launcher = subprocess.Popen([sys.executable, "-m", "hrc_bringup.cli", "launch", str(graph),
+                                 "--domain-id", str(domain_id), "--timeout", "120"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    nodes: list[psutil.Process] = []
+    try:
+        me = psutil.Process(launcher.pid)
+        deadline = time.monotonic() + 30
+        while len(me.children()) < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        nodes = me.children()
+        assert len(nodes) == 2, nodes
+        time.sleep(2.0)  # the nodes are up (their handlers installed)
+        launcher.send_signal(getattr(signal, sig))
+        _, alive = psutil.wait_procs(nodes, timeout=15)
+        assert not alive, f"still running after the launcher got {sig}: {alive}"
+        assert launcher.wait(timeout=15) == (0 if sig == "SIGTERM" else -signal.SIGKILL)
+    finally:  # orphans are no longer our children: kill them by pid
+        for p in [*psutil.Process().children(recursive=True), *nodes]:
+            try:
+                p.kill()
+            except psutil.NoSuchProcess:
+                pass

@@ -37,6 +37,7 @@ graph keeps running (the avoidance node brakes on the missing models meanwhile).
 
 from __future__ import annotations
 
+import ctypes
 import json
 import math
 import shutil
@@ -226,13 +227,17 @@ def run_graph(
     clean_stale_shm()
     procs: dict[str, subprocess.Popen[bytes]] = {}
     code, stop = 0, False
-    old = signal.getsignal(signal.SIGINT)
+    old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
 
     def on_sigint(signum: int, frame: object) -> None:
         nonlocal stop
         stop = True
 
-    signal.signal(signal.SIGINT, on_sigint)
+    # SIGTERM (systemd, a supervisor, `kill`) stops the graph like Ctrl-C: with the default
+    # action the launcher died and its node processes ran on, orphaned (seven perception
+    # processes found still running after a test terminated its `hrc launch`, 2026-12-17).
+    for sig in old:
+        signal.signal(sig, on_sigint)
     try:
         with tempfile.TemporaryDirectory(prefix="hrc-launch-") as tmp:
             # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
@@ -250,7 +255,8 @@ def run_graph(
                 prio = max(m.priority for m in members)
                 rt = realtime_permitted(prio, label, log)  # raised by the node after warm-up
                 envs[label] = {**env, "HRC_RT_PRIORITY": str(prio)} if rt else env
-                procs[label] = subprocess.Popen(cmds[label], env=envs[label], cwd=tmp)
+                procs[label] = subprocess.Popen(cmds[label], env=envs[label], cwd=tmp,
+                                                preexec_fn=_die_with_parent)  # fmt: skip
                 names = ", ".join(m.name for m in members)
                 log(f"[launch] started {label} (pid {procs[label].pid}): {names}")
                 ends = any(m.on_exit == "shutdown" for m in members)
@@ -273,7 +279,7 @@ def run_graph(
                         if now >= due[s.name]:
                             del due[s.name]
                             procs[s.name] = subprocess.Popen(cmds[s.name], env=envs[s.name],
-                                                             cwd=tmp)  # fmt: skip
+                                                             cwd=tmp, preexec_fn=_die_with_parent)  # fmt: skip
                             restarts[s.name] = restarts.get(s.name, 0) + 1
                             log(f"[launch] restarted {s.name} (pid {procs[s.name].pid}), "
                                 f"restart {restarts[s.name]}")  # fmt: skip
@@ -298,9 +304,18 @@ def run_graph(
                 time.sleep(0.05)
             _stop_all(procs, grace_s, log)
     finally:
-        signal.signal(signal.SIGINT, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
         clean_stale_shm()
     return code
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: SIGTERM when the launcher dies, even by SIGKILL (Linux)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: the SIGTERM/SIGINT handlers still stop it
+        pass
 
 
 def _stop_all(procs: dict[str, subprocess.Popen[bytes]], grace_s: float, log) -> None:
