@@ -28,8 +28,9 @@ Config::
                                               # by the node once warmed up (hrc_ros.spin)
 
 Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
-localhost discovery). Ctrl-C is forwarded to every node (SIGINT), then SIGTERM/SIGKILL after
-a grace period. A node that exits non-zero ends the graph with exit code 1, unless it (or, in
+localhost discovery). Ctrl-C or SIGTERM is forwarded to every node (SIGINT), then
+SIGTERM/SIGKILL after a grace period; a launcher killed outright takes its nodes along
+(``PR_SET_PDEATHSIG``: each gets SIGTERM). A node that exits non-zero ends the graph with exit code 1, unless it (or, in
 grouped/single mode, a node of its process) has ``respawn``: then its process is started again
 after ``respawn_delay`` and the restart is logged (``[launch] ... restarting``); the rest of the
 graph keeps running (the avoidance node brakes on the missing models meanwhile).
