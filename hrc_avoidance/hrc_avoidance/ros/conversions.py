@@ -13,7 +13,7 @@ from hrc_ros.stamps import stamp_to_sec
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA, Header
+from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hrc_avoidance.interface import ArmState
@@ -149,8 +149,8 @@ class CapsuleMarkers:
     serializes on publish, so updating the same message afterwards is safe.
     """
 
-    RED = ColorRGBA(r=0.9, g=0.1, b=0.1, a=0.7)
-    GREY = ColorRGBA(r=0.6, g=0.6, b=0.7, a=0.5)
+    RED = (0.9, 0.1, 0.1, 0.7)  # r, g, b, a
+    GREY = (0.6, 0.6, 0.7, 0.5)
 
     def __init__(self, frame: str, ns: str = "arm") -> None:
         self.frame, self.ns = frame, ns
@@ -185,7 +185,7 @@ class CapsuleMarkers:
                 m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in p)
                 m.scale.x = m.scale.y = d
                 m.scale.z = max(length, 1e-4) if j == 0 else d
-                m.color = color
+                m.color.r, m.color.g, m.color.b, m.color.a = color
             o = ms[3 * k].pose.orientation
             o.x, o.y, o.z, o.w = qx, qy, qz, qw
         return self.array
