@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from hrc_avoidance.interface import Command, Mode
 from hrc_avoidance.ros.conversions import (
+    CapsuleMarkers,
     arm_state_from_msg,
-    capsule_markers,
     pose_from_msg,
     pose_to_msg,
     status_to_msg,
@@ -140,7 +140,7 @@ def test_status_names_the_model_it_used_and_its_latency():
 
 def test_capsule_markers_align_cylinders_with_each_segment():
     seg = np.array([[[0, 0, 0], [0, 0, 0.5]], [[0, 0, 0.5], [0.3, 0, 0.5]]], float)
-    arr = capsule_markers(seg, np.array([0.06, 0.05]), "base", sec_to_stamp(0), closest=1)
+    arr = CapsuleMarkers("base").update(seg, np.array([0.06, 0.05]), sec_to_stamp(0), closest=1)
     cyl = [m for m in arr.markers if m.type == Marker.CYLINDER]
     assert len(cyl) == 2 and len(arr.markers) == 6
     assert cyl[1].scale.z == pytest.approx(0.3) and cyl[1].color.r > cyl[0].color.r

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
-from hrc_ros.conversions import joint_state_to_arrays
+from hrc_ros.conversions import joint_state_to_arrays, quat_z_to
 from hrc_ros.stamps import stamp_to_sec
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
@@ -24,7 +23,6 @@ from hrc_interfaces.msg import AvoidanceStatus
 __all__ = [
     "CapsuleMarkers",
     "arm_state_from_msg",
-    "capsule_markers",
     "cdr_first_sequence_length",
     "pose_from_msg",
     "pose_to_msg",
@@ -131,15 +129,6 @@ def status_to_msg(
     )
 
 
-def _z_to(u: FloatArray) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of the shortest rotation taking +z onto the unit vector ``u``."""
-    x, y, w = -float(u[1]), float(u[0]), 1.0 + float(u[2])
-    if w < 1e-9:  # u = −z: half a turn about x
-        return 1.0, 0.0, 0.0, 0.0
-    n = math.sqrt(x * x + y * y + w * w)
-    return x / n, y / n, 0.0, w / n
-
-
 class CapsuleMarkers:
     """Arm capsules (m, 2, 3) as a cylinder plus two end spheres each; the closest in red.
 
@@ -176,7 +165,6 @@ class CapsuleMarkers:
             axis = b - a
             length = float(np.linalg.norm(axis))
             z = axis / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
-            qx, qy, qz, qw = _z_to(z)
             d = float(2 * rad[k])
             color = self.RED if k == closest else self.GREY
             for j, m in enumerate(ms[3 * k : 3 * k + 3]):
@@ -186,19 +174,5 @@ class CapsuleMarkers:
                 m.scale.x = m.scale.y = d
                 m.scale.z = max(length, 1e-4) if j == 0 else d
                 m.color.r, m.color.g, m.color.b, m.color.a = color
-            o = ms[3 * k].pose.orientation
-            o.x, o.y, o.z, o.w = qx, qy, qz, qw
+            ms[3 * k].pose.orientation = quat_z_to(z)
         return self.array
-
-
-def capsule_markers(
-    segments: FloatArray,
-    radii: FloatArray,
-    frame: str,
-    stamp: Time,
-    *,
-    closest: int | None = None,
-    ns: str = "arm",
-) -> MarkerArray:
-    """A new MarkerArray of the capsules (see :class:`CapsuleMarkers`, which reuses one)."""
-    return CapsuleMarkers(frame, ns).update(segments, radii, stamp, closest)

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
-from geometry_msgs.msg import Point, Pose, Quaternion, Vector3
+from geometry_msgs.msg import Point, Pose, Vector3
 from hrc_kinematics.obstacles import HumanModel
-from hrc_ros.conversions import arrays_to_pointcloud2, pointcloud2_to_arrays
+from hrc_ros.conversions import arrays_to_pointcloud2, pointcloud2_to_arrays, quat_z_to
 from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
-from numpy.typing import NDArray
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
@@ -30,23 +27,6 @@ def cloud_to_msg(cloud: Cloud) -> PointCloud2:
     """:class:`Cloud` → PointCloud2 (x, y, z, packed rgb when the cloud has colour)."""
     return arrays_to_pointcloud2(
         cloud.xyz, cloud.rgb, frame_id=cloud.frame, stamp=sec_to_stamp(cloud.stamp)
-    )
-
-
-def _quat_z_to(n: NDArray[np.float64]) -> Quaternion:
-    """Quaternion rotating +z onto unit vector ``n`` (marker orientation)."""
-    z = np.array([0.0, 0.0, 1.0])
-    axis = np.cross(z, n)
-    s, c = float(np.linalg.norm(axis)), float(np.dot(z, n))
-    if s < 1e-9:
-        return Quaternion(w=1.0) if c > 0 else Quaternion(x=1.0, w=0.0)
-    axis /= s
-    half = 0.5 * math.atan2(s, c)
-    return Quaternion(
-        x=float(axis[0] * math.sin(half)),
-        y=float(axis[1] * math.sin(half)),
-        z=float(axis[2] * math.sin(half)),
-        w=math.cos(half),
     )
 
 
@@ -74,7 +54,7 @@ def human_markers(model: HumanModel, stamp: Time, *, ns: str = "human") -> Marke
             Marker(
                 header=header, ns=ns + "_planes", id=j + 1, type=Marker.CUBE, action=Marker.ADD,
                 pose=Pose(position=Point(x=float(o[0]), y=float(o[1]), z=float(o[2])),
-                          orientation=_quat_z_to(np.asarray(p.normal))),
+                          orientation=quat_z_to(np.asarray(p.normal))),
                 scale=Vector3(x=1.0, y=1.0, z=0.005), color=ColorRGBA(r=0.2, g=0.4, b=1.0, a=0.3),
                 lifetime=life,
             )

@@ -80,7 +80,6 @@ def make_synthetic_bag(
     ``rest_s`` and steps in again (:func:`step_back_offsets`), so the arm can get past.
     """
     from hrc_sim.camera import SyntheticD415, default_scene
-    from hrc_sim.camera.person import reaching_person
 
     i = SyntheticD415().intrinsics
     k = decimation
@@ -88,13 +87,13 @@ def make_synthetic_bag(
                                 fy=i.fy / k, cx=i.cx / k, cy=i.cy / k)  # fmt: skip
     cam = SyntheticD415(intrinsics=small, noise=noise, seed=0)
     scene = default_scene()
-    assert scene.person is not None
-    home = scene.person.position_xy
+    me = scene.person
+    assert me is not None and me.reach is not None
 
-    def standing_back(dx: float) -> Any:  # the person dx further away (not reaching yet)
-        where = home + np.array([dx, 0.0])
-        person = reaching_person(position_xy=where, target=(0.40 + dx, 0.0, 0.22),
-                                 floor_z_m=scene.floor_z_m)  # fmt: skip
+    def standing_back(dx: float) -> Any:  # the same person dx further away (not reaching yet)
+        reach = dataclasses.replace(me.reach, target=me.reach.target + np.array([dx, 0.0, 0.0]))
+        person = dataclasses.replace(me, position_xy=me.position_xy + np.array([dx, 0.0]),
+                                     reach=reach)  # fmt: skip
         return dataclasses.replace(scene, person=person)
 
     shots = [(scene, float(t)) for t in synthetic_times(duration_s, rate_hz, t0_s, bounce)]

@@ -30,10 +30,11 @@ Config::
 Every child gets :func:`hrc_bringup.ros_env.ros_env` (shared-memory Fast DDS profile,
 localhost discovery). Ctrl-C or SIGTERM is forwarded to every node (SIGINT), then
 SIGTERM/SIGKILL after a grace period; a launcher killed outright takes its nodes along
-(``PR_SET_PDEATHSIG``: each gets SIGTERM). A node that exits non-zero ends the graph with exit code 1, unless it (or, in
-grouped/single mode, a node of its process) has ``respawn``: then its process is started again
-after ``respawn_delay`` and the restart is logged (``[launch] ... restarting``); the rest of the
-graph keeps running (the avoidance node brakes on the missing models meanwhile).
+(``PR_SET_PDEATHSIG``: each gets SIGTERM). A node that exits non-zero ends the graph with exit
+code 1, unless it (or, in grouped/single mode, a node of its process) has ``respawn``: then its
+process is started again after ``respawn_delay`` and the restart is logged (``[launch] ...
+restarting``); the rest of the graph keeps running (the avoidance node brakes on the missing
+models meanwhile).
 """
 
 from __future__ import annotations
@@ -230,7 +231,7 @@ def run_graph(
     code, stop = 0, False
     old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
 
-    def on_sigint(signum: int, frame: object) -> None:
+    def on_stop_signal(signum: int, frame: object) -> None:
         nonlocal stop
         stop = True
 
@@ -238,13 +239,18 @@ def run_graph(
     # action the launcher died and its node processes ran on, orphaned (seven perception
     # processes found still running after a test terminated its `hrc launch`, 2026-12-17).
     for sig in old:
-        signal.signal(sig, on_sigint)
+        signal.signal(sig, on_stop_signal)
     try:
         with tempfile.TemporaryDirectory(prefix="hrc-launch-") as tmp:
             # cwd outside the source tree: `python -m` puts cwd on sys.path, and /work/main/
             # hrc_kinematics would shadow the installed package as a namespace package.
             cmds: dict[str, list[str]] = {}
             envs: dict[str, dict[str, str]] = {}  # each process's environment
+
+            def start(label: str) -> None:  # (again, for a respawn)
+                procs[label] = subprocess.Popen(cmds[label], env=envs[label], cwd=tmp,
+                                                preexec_fn=_die_with_parent)  # fmt: skip
+
             supervised = []
             for label, members in partition(specs, mode):
                 d = Path(tmp) / label
@@ -256,8 +262,7 @@ def run_graph(
                 prio = max(m.priority for m in members)
                 rt = realtime_permitted(prio, label, log)  # raised by the node after warm-up
                 envs[label] = {**env, "HRC_RT_PRIORITY": str(prio)} if rt else env
-                procs[label] = subprocess.Popen(cmds[label], env=envs[label], cwd=tmp,
-                                                preexec_fn=_die_with_parent)  # fmt: skip
+                start(label)
                 names = ", ".join(m.name for m in members)
                 log(f"[launch] started {label} (pid {procs[label].pid}): {names}")
                 ends = any(m.on_exit == "shutdown" for m in members)
@@ -279,8 +284,7 @@ def run_graph(
                     if s.name in due:
                         if now >= due[s.name]:
                             del due[s.name]
-                            procs[s.name] = subprocess.Popen(cmds[s.name], env=envs[s.name],
-                                                             cwd=tmp, preexec_fn=_die_with_parent)  # fmt: skip
+                            start(s.name)
                             restarts[s.name] = restarts.get(s.name, 0) + 1
                             log(f"[launch] restarted {s.name} (pid {procs[s.name].pid}), "
                                 f"restart {restarts[s.name]}")  # fmt: skip

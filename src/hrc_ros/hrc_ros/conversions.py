@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
-from geometry_msgs.msg import Point, Vector3
+from geometry_msgs.msg import Point, Quaternion, Vector3
 from hrc_kinematics.obstacles import HumanModel, Plane, Seeding
 from numpy.typing import NDArray
 from sensor_msgs.msg import JointState, PointCloud2, PointField
@@ -42,6 +42,7 @@ __all__ = [
     "joint_trajectory_from_msg",
     "joint_trajectory_to_msg",
     "pointcloud2_to_arrays",
+    "quat_z_to",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -363,3 +364,12 @@ def forward_position_from_msg(msg: Float64MultiArray, n: int) -> FloatArray:
     if q.shape != (n,) or not np.isfinite(q).all():
         raise TrajectoryMessageError(f"need {n} finite positions, got {list(msg.data)}")
     return q
+
+
+def quat_z_to(n: NDArray[np.float64]) -> Quaternion:
+    """The shortest rotation taking +z onto the unit vector ``n`` (marker orientations)."""
+    x, y, w = -float(n[1]), float(n[0]), 1.0 + float(n[2])  # (z × n, 1 + z·n), normalized
+    if w < 1e-9:  # n = −z: half a turn about x
+        return Quaternion(x=1.0, y=0.0, z=0.0, w=0.0)
+    r = math.sqrt(x * x + y * y + w * w)
+    return Quaternion(x=x / r, y=y / r, z=0.0, w=w / r)
