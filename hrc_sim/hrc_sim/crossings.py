@@ -48,7 +48,11 @@ against the true obstacles is < 0, (b) at t = 0 every obstacle is ≥ 50 mm clea
 contact before a controller could possibly act), (d) every sphere stays ≥ 50 mm clear of the
 capsules no joint moves (elfin5's link 1 on the joint-1 axis: ``robot.moving_capsules``
 leaves it out) until the time-out, checked every 10 ms: a sphere running into the column over
-the base cannot be dodged by any joint (that is the safety shield's case, not avoidance). Goal tolerance 1 mm / 0.1 rad, time-out
+the base cannot be dodged by any joint (that is the safety shield's case, not avoidance), (e) no sphere passes through the table top the robot
+stands on (the slab of :class:`hrc_sim.camera.Scene`: x −0.40…0.72 m, |y| ≤ 0.80 m, z −0.04…0 m)
+until the time-out, checked every 5 ms: a hand cannot rise through a table, and in the
+perceived cell (``hrc bench crossings --perception``) such a part is hidden under it until it
+emerges beside the arm (crossing_s1_006 of the first family did). Goal tolerance 1 mm / 0.1 rad, time-out
 duration + 10 s. ``extra`` records the draw (seed, attempt, targets, t_hit, kinds, speeds,
 families, plane) for the bench's splits.
 """
@@ -72,8 +76,11 @@ from numpy.typing import NDArray
 from hrc_kinematics import load_robot
 
 __all__ = [
+    "FAMILY",
     "CrossingConfig",
     "generate",
+    "table_slab",
+    "through_table",
     "write",
 ]
 
@@ -82,6 +89,9 @@ FloatArray = NDArray[np.float64]
 ROBOT = "elfin5"
 PERIOD_S = 1.0 / 30.0
 DELAY_SAMPLES = 2
+#: The rule set's version, in every file's ``extra.family`` (1: before rule (e); the figures
+#: in docs/benchmarks.md before 2026-12-17 10:00 UTC; ``CrossingConfig(avoid_table=False)``).
+FAMILY = 2
 _DEG = math.pi / 180.0
 
 #: size class -> (probability, radius range m)
@@ -115,6 +125,7 @@ class CrossingConfig:
     start_clearance_m: float = 0.05
     early_window_s: float = 0.3
     path_points: int = 41
+    avoid_table: bool = True  # rule (e)
 
 
 @dataclass(frozen=True)
@@ -391,6 +402,30 @@ def _hits_static(scn: Any, robot: Any, cfg: CrossingConfig) -> bool:
     return False
 
 
+def table_slab() -> tuple[FloatArray, FloatArray]:
+    """(lower, upper) corners (m, base frame) of the table top the robot stands on."""
+    from hrc_sim.camera.scene import Scene
+
+    scene = Scene()
+    x0, x1, y0, y1 = scene.table_bounds_xy
+    top = scene.table_top_z_m
+    return (np.array([x0, y0, top - scene.table_thickness_m]), np.array([x1, y1, top]))
+
+
+def through_table(spheres: list[dict[str, Any]], until_s: float, step_s: float = 0.005) -> bool:
+    """Rule (e): some sphere (scenario mapping, mm) overlaps the table slab in [0, until_s]."""
+    lo, hi = table_slab()
+    t = np.arange(0.0, until_s + 1e-9, step_s)[:, None]
+    for s in spheres:
+        c = 1e-3 * np.asarray(s["center_mm"], dtype=float) + t * 1e-3 * np.asarray(
+            s.get("velocity_mm_s", (0.0, 0.0, 0.0)), dtype=float
+        )
+        gap = np.linalg.norm(c - np.clip(c, lo, hi), axis=1)  # centre to the box
+        if float(gap.min()) < 1e-3 * float(s["radius_mm"]):
+            return True
+    return False
+
+
 def _strip(d: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in d.items() if k != "_meta"}
 
@@ -418,6 +453,8 @@ def iter_crossings(
         raw["obstacles"] = {"spheres": [_strip(s) for s in spheres]}
         if plane is not None:
             raw["obstacles"]["planes"] = [_strip(plane)]
+        if cfg.avoid_table and through_table(raw["obstacles"]["spheres"], raw["max_time_s"]):
+            continue
         keep, d_none, d_start = _check(raw, robot, cfg)
         if not keep:
             continue
@@ -431,6 +468,7 @@ def iter_crossings(
         raw["controller"] = {"none": {}, "clikfr": {}, "nmpc": {}}
         raw["extra"] = {
             "generator": "hrc_sim.crossings",
+            "family": FAMILY if cfg.avoid_table else 1,
             "seed": int(seed),
             "attempt": attempt - 1,
             "spheres": [s["_meta"] for s in spheres],

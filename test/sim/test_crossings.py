@@ -68,6 +68,35 @@ def test_no_sphere_runs_into_a_capsule_no_joint_moves(files, robot):
             assert d.min() >= 0.05 - 0.0081, (f.name, t)  # 1.6 m/s × 5 ms between checks
 
 
+def test_no_sphere_passes_through_the_table_top(files):
+    """Rule (e), checked every 1 ms against the camera scene's own table slab (a box)."""
+    from hrc_sim.camera.scene import Scene
+
+    sc = Scene()
+    x0, x1, y0, y1 = sc.table_bounds_xy
+    lo = np.array([x0, y0, sc.table_top_z_m - sc.table_thickness_m])
+    hi = np.array([x1, y1, sc.table_top_z_m])
+    for f in files:
+        s = load_scenario(f)
+        for t in np.arange(0.0, s.max_time_s, 0.001):
+            o = s.obstacles_at(float(t))
+            gap = np.linalg.norm(o.centers - np.clip(o.centers, lo, hi), axis=1)
+            assert np.all(gap >= o.radii - 0.0016), (f.name, t)  # 1.6 m/s × 1 ms
+
+
+def test_a_hand_rising_through_the_table_is_rejected():
+    """crossing_s1_006 (family 1): the hand comes up from z = −0.62 m through the table top."""
+    from pathlib import Path
+
+    import yaml
+    from hrc_sim.crossings import through_table
+
+    data = Path(__file__).resolve().parents[1] / "data" / "crossings"
+    raw = yaml.safe_load((data / "crossing_s1_006.yaml").read_text())
+    assert through_table(raw["obstacles"]["spheres"], raw["max_time_s"])
+    assert not through_table(raw["obstacles"]["spheres"], 1.0)  # still far below at 1 s
+
+
 def test_path_is_ik_feasible_inside_the_limits(files, robot):
     cfg = CrossingConfig()
     lo = robot.limits.lower + cfg.path_margin_rad - 1e-6

@@ -53,15 +53,21 @@ def _robot() -> Any:
     return _ROBOT
 
 
-def scenario_files(seed: int, count: int, cache: Path | None) -> list[Path]:
-    """The first ``count`` crossing files of ``seed``, generated into ``cache/seed<S>``."""
-    from hrc_sim.crossings import iter_crossings, write
+def scenario_files(
+    seed: int, count: int, cache: Path | None, *, through_table: bool = False
+) -> list[Path]:
+    """The first ``count`` crossing files of ``seed``, generated into ``cache/family<F>/seed<S>``.
 
-    out = (cache or Path("out/crossings")) / f"seed{seed}"
+    ``through_table``: family 1 (spheres may pass through the table top: no rule (e)).
+    """
+    from hrc_sim.crossings import FAMILY, CrossingConfig, iter_crossings, write
+
+    family = 1 if through_table else FAMILY
+    out = (cache or Path("out/crossings")) / f"family{family}" / f"seed{seed}"
     have = sorted(out.glob(f"crossing_s{seed}_*.yaml"))
     if len(have) >= count:
         return have[:count]
-    it = iter_crossings(seed, robot=_robot())
+    it = iter_crossings(seed, CrossingConfig(avoid_table=not through_table), robot=_robot())
     files = []
     for i in range(count):
         raw = next(it)
@@ -371,7 +377,7 @@ def _bench(args: argparse.Namespace) -> int:
     results: list[dict[str, Any]] = []
     per_seed: dict[str, Any] = {}
     for seed in args.seed:
-        files = scenario_files(seed, args.count, cache)
+        files = scenario_files(seed, args.count, cache, through_table=args.through_table)
         feas = {}
         if args.feasibility:
             for i, f in enumerate(files):
@@ -518,6 +524,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", help="write the report here")
     p.add_argument("--dir", help="scenario cache (default out/crossings)")
+    p.add_argument("--through-table", action="store_true",
+                   help="family 1: spheres may pass through the table top (no rule (e); the "
+                   "figures before 2026-12-17 10:00 UTC)")  # fmt: skip
     p.add_argument("--workers", type=int, default=MAX_WORKERS, help="processes (≤ 2)")
     p.add_argument("--worst", type=int, default=5, help="worst cases listed per controller")
     p.add_argument(

@@ -78,12 +78,12 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from hrc_sim.crossings import iter_crossings, write
+    from hrc_sim.crossings import CrossingConfig, iter_crossings, write
 
     if args.count < 1:
         print("hrc scenario generate: --count must be ≥ 1", file=sys.stderr)
         return 2
-    it = iter_crossings(args.seed)
+    it = iter_crossings(args.seed, CrossingConfig(avoid_table=not args.through_table))
     for i in range(args.count):
         raw = next(it)
         path = write(raw, args.out)
@@ -133,4 +133,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="generator seed")
     p.add_argument("--count", type=int, default=10, help="number of scenarios")
     p.add_argument("--out", required=True, help="directory for the YAML files")
+    p.add_argument("--through-table", action="store_true",
+                   help="family 1: spheres may pass through the table top (no rule (e))")  # fmt: skip
     p.set_defaults(func=_generate)
