@@ -8,6 +8,7 @@ thread sees a matched camera but no frame handled, and ends the process with cod
 from __future__ import annotations
 
 import os
+import time
 from importlib import resources
 from pathlib import Path
 
@@ -161,6 +162,22 @@ def test_the_soak_tells_a_gap_on_the_way_from_a_gap_in_publishing():
     stepped = [s + (28.0 if s > 1e9 + 12.0 else 0.0) for s in stamps]  # the wall clock stepped
     row = stamp_gaps(arrival, stepped, t_lo=1.0, t_hi=19.0)
     assert row["clock_steps"] == 1 and row["longest_gap_s"] == pytest.approx(1 / 30, abs=1e-6)
+
+
+def test_the_soak_tells_a_pause_of_the_machine_from_a_gap_of_the_graph():
+    from hrc_bringup.commands.bench_soak import _Sleeper, machine_pauses
+
+    pauses = [(100.0, 0.080), (200.0, 0.004 + 0.002)]  # one 80 ms pause, one small delay
+    gaps = [(100.05, 0.110), (300.0, 0.070)]  # (end, length): at the pause, and elsewhere
+    row = machine_pauses(pauses, 9000, gaps, t0=0.0)
+    assert row["gaps_over_50ms_at_machine_pauses"] == 1
+    assert row["gaps_over_50ms_not_explained"] == 1
+    assert row["longest_gap_not_explained_s"] == pytest.approx(0.070)
+    assert row["wakeups_over_10ms"] == 1 and row["longest_late_s"] == pytest.approx(0.080)
+    sleeper = _Sleeper(0, 0.5, report_s=0.0)  # the real sleeper: every wake-up reported
+    time.sleep(0.8)
+    events, n = sleeper.result()
+    assert 10 <= n <= 16 and len(events) == n and all(x >= 0 for _, x in events)
 
 
 def test_a_spun_process_has_its_start_up_heap_frozen():

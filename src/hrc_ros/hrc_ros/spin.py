@@ -84,8 +84,10 @@ def freeze_heap() -> None:
     gc.freeze()
 
 
-def raise_priority() -> int:
-    """Put every thread of this process under SCHED_FIFO at ``$HRC_RT_PRIORITY`` (if set > 0).
+def raise_priority(prio: int | None = None, tids: Sequence[int] | None = None) -> int:
+    """Put every thread of this process (or ``tids``) under SCHED_FIFO at ``prio`` (> 0).
+
+    ``prio`` None: ``$HRC_RT_PRIORITY``.
 
     Called once the nodes are built and warmed up, right before spinning: loading kernels and
     models at FIFO held a core for seconds (the kernel's RT throttling fired) and starved a
@@ -94,16 +96,24 @@ def raise_priority() -> int:
     Returns:
         the priority applied (0: none; a refusal is printed, the node runs on unchanged).
     """
-    try:
-        prio = int(os.environ.get("HRC_RT_PRIORITY", "0"))
-    except ValueError:
-        prio = 0
+    if prio is None:
+        try:
+            prio = int(os.environ.get("HRC_RT_PRIORITY", "0"))
+        except ValueError:
+            prio = 0
     if prio <= 0:
         return 0
+    done: list[int] = []
     try:
-        for tid in os.listdir("/proc/self/task"):
+        for tid in tids if tids is not None else [int(t) for t in os.listdir("/proc/self/task")]:
             os.sched_setscheduler(int(tid), os.SCHED_FIFO, os.sched_param(prio))
+            done.append(int(tid))
     except (OSError, AttributeError) as exc:
+        for tid in done:  # all or none: a half-FIFO process would starve its own threads
+            try:
+                os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+            except OSError:
+                pass
         print(f"hrc: SCHED_FIFO {prio} refused ({exc}): normal priority", file=sys.stderr)
         return 0
     return prio

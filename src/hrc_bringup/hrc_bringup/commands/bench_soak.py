@@ -18,6 +18,7 @@ each launched process are read (psutil). Reported (one JSON like every bench):
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import random
 import threading
@@ -51,7 +52,8 @@ def soak_specs(bag: Path, rate: float = 1.0) -> list:
 class _Probe:
     """Arrival times (monotonic s) of commands and models, in a thread of this process."""
 
-    def __init__(self, domain_id: int) -> None:
+    def __init__(self, domain_id: int, priority: int = 0) -> None:
+        self.priority = priority  # SCHED_FIFO of the probe's threads (0: normal), see start()
         self.cmd: list[float] = []
         self.cmd_stamp: list[float] = []  # header stamps (s): when the avoidance node published
         self.model: list[float] = []
@@ -62,7 +64,7 @@ class _Probe:
 
     def _spin(self) -> None:
         import rclpy
-        from hrc_ros.spin import freeze_heap
+        from hrc_ros.spin import freeze_heap, raise_priority
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
@@ -85,6 +87,9 @@ class _Probe:
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
         freeze_heap()  # as the nodes do: no full collection delays an arrival time
+        if self.priority > 0:  # this thread and the middleware threads its init started only
+            mine = {int(t) for t in os.listdir("/proc/self/task")} - self._before
+            self.priority = raise_priority(self.priority, sorted(mine))
         self._ready.set()
         try:
             while not self._stop.is_set():
@@ -95,6 +100,11 @@ class _Probe:
             ctx.try_shutdown()
 
     def start(self) -> None:
+        """Start the probe; with ``priority`` its threads run SCHED_FIFO, like a servo driver's.
+
+        Only its own threads: the launcher's children would inherit FIFO from a FIFO thread.
+        """
+        self._before = {int(t) for t in os.listdir("/proc/self/task")}
         self.thread.start()
         self._ready.wait(30.0)
 
@@ -147,6 +157,87 @@ class _Sampler:
         self._stop.set()
         self.thread.join(5.0)
         self._sample()
+
+
+#: The machine's own pauses, measured beside the graph: a process that only sleeps to a 30 Hz
+#: grid (at the probe's priority) and prints how late each wake-up was, with its monotonic time.
+_SLEEPER = """
+import os, sys, time
+prio, T, end = int(sys.argv[1]), 1 / 30, time.monotonic() + float(sys.argv[2])
+if prio > 0:
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(prio))
+    except OSError:
+        pass
+t0, k, n = time.monotonic(), 0, 0
+while True:
+    k += 1
+    due = t0 + k * T
+    if due > end:
+        break
+    d = due - time.monotonic()
+    if d > 0:
+        time.sleep(d)
+    late = time.monotonic() - due
+    n += 1
+    if late > float(sys.argv[3]):
+        print(f"{due:.4f} {late:.4f}", flush=True)
+print(f"n {n}", flush=True)
+"""
+
+
+class _Sleeper:
+    """The baseline: how late a process that does nothing but sleep to a 30 Hz grid wakes up.
+
+    A pause of the whole machine (the hypervisor not running this VM's vCPUs, seen as steal
+    time) delays every process alike, at any priority: such a command gap is the machine's,
+    not the graph's. Its own process (no GIL shared with the probe).
+    """
+
+    def __init__(self, priority: int, seconds: float, report_s: float = 0.005) -> None:
+        import subprocess
+        import sys
+
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", _SLEEPER, str(priority), str(seconds), str(report_s)],
+            stdout=subprocess.PIPE, text=True)  # fmt: skip
+
+    def result(self) -> tuple[list[tuple[float, float]], int]:
+        """(monotonic due time, lateness s) of every wake-up over 5 ms late, and the count."""
+        self.proc.terminate()
+        out, _ = self.proc.communicate(timeout=10)
+        events, n = [], 0
+        for line in out.splitlines():
+            a, b = line.split()
+            if a == "n":
+                n = int(b)
+            else:
+                events.append((float(a), float(b)))
+        return events, n
+
+
+def machine_pauses(events: list[tuple[float, float]], n: int, gaps: list[tuple[float, float]],
+                   *, t0: float, window_s: float = 0.2) -> dict[str, Any]:  # fmt: skip
+    """The baseline row, and which command gaps > 50 ms a machine pause explains.
+
+    ``gaps``: (end time, length) of the command intervals over 50 ms, monotonic s; a gap is
+    the machine's when the sleeper woke ≥ 10 ms late within ``window_s`` of it.
+    """
+    import numpy as np
+
+    late = np.array([x for _, x in events]) if events else np.zeros(0)
+    big = [t for t, x in events if x >= 0.010]
+    explained = [g for g in gaps if any(g[0] - g[1] - window_s <= t <= g[0] + window_s
+                                        for t in big)]  # fmt: skip
+    rest = [g for g in gaps if g not in explained]
+    return {"name": "soak_machine_baseline", "median_s": float("nan"), "p99_s": float("nan"),
+            "n": n, "wakeups_over_10ms": int(np.sum(late >= 0.010)),
+            "wakeups_over_17ms": int(np.sum(late >= 0.017)),
+            "longest_late_s": float(late.max()) if late.size else 0.0,
+            "gaps_over_50ms_at_machine_pauses": len(explained),
+            "gaps_over_50ms_not_explained": len(rest),
+            "longest_gap_not_explained_s": max((x for _, x in rest), default=0.0),
+            "pauses": [[round(t - t0, 3), round(x, 4)] for t, x in events if x >= 0.010]}  # fmt: skip
 
 
 def summarize(cmd_t: list[float], model_t: list[float], samples: list[dict[str, Any]],
@@ -241,7 +332,10 @@ def _run(args: argparse.Namespace) -> int:
     bag = Path(args.bag).expanduser().resolve()
     specs = soak_specs(bag, args.rate)
     seconds = args.minutes * 60.0
-    probe, sampler = _Probe(dom), _Sampler(args.sample)
+    # The probe stands in for the arm's driver: at the control loop's priority (if any).
+    prio = (args.probe_priority if args.probe_priority is not None
+            else max((n.priority for n in specs), default=0))  # fmt: skip
+    probe, sampler = _Probe(dom, prio), _Sampler(args.sample)
     restarts: dict[str, int] = {}
     log_lines: list[str] = []
 
@@ -253,10 +347,12 @@ def _run(args: argparse.Namespace) -> int:
         sampler.pids = dict(pids)
 
     probe.start()
+    sleeper = _Sleeper(probe.priority, seconds + 30.0)
     t0 = time.monotonic()
     sampler._t0 = t0
     sampler.start()
-    print(f"[bench soak] {args.minutes:g} min, {args.mode} launch, domain {dom}, bag {bag}")
+    print(f"[bench soak] {args.minutes:g} min, {args.mode} launch, domain {dom}, bag {bag}, "
+          f"probe priority {probe.priority or 'normal'}")  # fmt: skip
     code = run_graph(specs, domain_id=dom, timeout_s=seconds, mode=args.mode, log=log,
                      on_start=on_start, restarts=restarts)  # fmt: skip
     sampler.stop()
@@ -265,6 +361,9 @@ def _run(args: argparse.Namespace) -> int:
     rows = summarize(*rel, sampler.samples, restarts, t_lo=args.warmup, t_hi=seconds - 0.5,
                      stall_s=args.stall)  # fmt: skip
     rows.append(stamp_gaps(rel[0], probe.cmd_stamp, t_lo=args.warmup, t_hi=seconds - 0.5))
+    arr = [t for t in probe.cmd if args.warmup <= t - t0 <= seconds - 0.5]
+    gaps = [(b, b - a) for a, b in itertools.pairwise(arr) if b - a > 0.050]
+    rows.append(machine_pauses(*sleeper.result(), gaps, t0=t0))
     by = {r["name"]: r for r in rows}
     cmd, model = by["soak_command_interval"], by["soak_model_interval"]
     stalls = model["gaps_over_stall"]
@@ -277,12 +376,17 @@ def _run(args: argparse.Namespace) -> int:
         "longest_command_gap_s": cmd.get("longest_gap_s"),
         "longest_command_stamp_gap_s": by["soak_command_stamp_interval"].get("longest_gap_s"),
         "model_rate_hz": model.get("rate_hz"),
+        # the gaps a pause of the whole machine does not explain (baseline sleeper)
+        "longest_command_gap_not_at_machine_pause_s":
+            by["soak_machine_baseline"]["longest_gap_not_explained_s"],
+        "machine_longest_late_s": by["soak_machine_baseline"]["longest_late_s"],
         "rss_growth_mb_per_30min": growth,
         "pass": bool(stalls == 0 and code == 0 and abs(cmd.get("rate_error", 1.0)) <= 0.01
                      and cmd.get("longest_gap_s", 1.0) < 0.050
                      and all(g is not None and g < 10.0 for g in growth.values())),
     }  # fmt: skip
     write_report(rows, args.json, minutes=args.minutes, mode=args.mode, bag=str(bag),
+                 probe_priority=probe.priority,
                  rate=args.rate, graph_exit_code=code, verdict=verdict,
                  goal={"stalls": 0, "rss_growth_mb_per_30min": 10.0, "command_rate_hz": [29.7, 30.3],
                        "longest_command_gap_s": 0.050},
@@ -292,6 +396,12 @@ def _run(args: argparse.Namespace) -> int:
           f"{verdict['longest_command_stamp_gap_s'] * 1e3:.0f} ms, wall-clock steps "
           f"{by['soak_command_stamp_interval'].get('clock_steps', 0)}); models "
           f"{model.get('rate_hz', 0):.2f} Hz; stalls {stalls}; restarts {restarts or 0}")  # fmt: skip
+    mb = by["soak_machine_baseline"]
+    print(f"[bench soak] machine baseline (a 30 Hz sleeper): {mb['wakeups_over_10ms']} wake-ups "
+          f"≥ 10 ms late, longest {mb['longest_late_s'] * 1e3:.0f} ms; command gaps > 50 ms at "
+          f"those pauses {mb['gaps_over_50ms_at_machine_pauses']}, elsewhere "
+          f"{mb['gaps_over_50ms_not_explained']} (longest "
+          f"{mb['longest_gap_not_explained_s'] * 1e3:.0f} ms)")  # fmt: skip
     for name, g in growth.items():
         print(f"[bench soak]   RSS {name}: {by['soak_rss_' + name]['rss_first_mb']:.0f} → "
               f"{by['soak_rss_' + name]['rss_last_mb']:.0f} MB"
@@ -314,4 +424,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--warmup", type=float, default=10.0, help="not measured at the start (s)")
     p.add_argument("--stall", type=float, default=1.0, help="a model gap longer than this (s)")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
+    p.add_argument("--probe-priority", type=int, default=None,
+                   help="SCHED_FIFO priority of the probe's threads (default: the graph's "
+                   "highest node priority, as a driver beside a real-time loop; 0: normal)")  # fmt: skip
     p.set_defaults(func=_run)
