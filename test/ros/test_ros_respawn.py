@@ -174,10 +174,11 @@ def test_the_soak_tells_a_pause_of_the_machine_from_a_gap_of_the_graph():
     assert row["gaps_over_50ms_not_explained"] == 1
     assert row["longest_gap_not_explained_s"] == pytest.approx(0.070)
     assert row["wakeups_over_10ms"] == 1 and row["longest_late_s"] == pytest.approx(0.080)
-    sleeper = _Sleeper(0, 0.5, report_s=0.0)  # the real sleeper: every wake-up reported
+    sleeper = _Sleeper(0, 0.5, report_s=0.0)  # the real sleepers (one per CPU): all reported
     time.sleep(0.8)
     events, n = sleeper.result()
-    assert 10 <= n <= 16 and len(events) == n and all(x >= 0 for _, x in events)
+    cpus = len(os.sched_getaffinity(0))
+    assert 10 <= n <= 16 and len(events) >= cpus * n and all(x >= 0 for _, x in events)
 
 
 def test_a_spun_process_has_its_start_up_heap_frozen():

@@ -164,6 +164,8 @@ class _Sampler:
 _SLEEPER = """
 import os, sys, time
 prio, T, end = int(sys.argv[1]), 1 / 30, time.monotonic() + float(sys.argv[2])
+if int(sys.argv[4]) >= 0:
+    os.sched_setaffinity(0, {int(sys.argv[4])})
 if prio > 0:
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(prio))
@@ -187,33 +189,41 @@ print(f"n {n}", flush=True)
 
 
 class _Sleeper:
-    """The baseline: how late a process that does nothing but sleep to a 30 Hz grid wakes up.
+    """The baseline: how late processes that do nothing but sleep to a 30 Hz grid wake up.
 
-    A pause of the whole machine (the hypervisor not running this VM's vCPUs, seen as steal
-    time) delays every process alike, at any priority: such a command gap is the machine's,
-    not the graph's. Its own process (no GIL shared with the probe).
+    One process pinned to each CPU this bench may use (no GIL shared with the probe). A pause
+    of a vCPU (the hypervisor running something else: the steal time in /proc/stat; here
+    100 ms at a time, every 1-2 min, on one vCPU or both) delays whatever runs on it, at any
+    priority: a command gap at such a pause is the machine's, not the graph's.
     """
 
     def __init__(self, priority: int, seconds: float, report_s: float = 0.005) -> None:
         import subprocess
         import sys
 
-        self.proc = subprocess.Popen(
-            [sys.executable, "-c", _SLEEPER, str(priority), str(seconds), str(report_s)],
-            stdout=subprocess.PIPE, text=True)  # fmt: skip
+        cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [-1]
+        self.procs = [subprocess.Popen(
+            [sys.executable, "-c", _SLEEPER, str(priority), str(seconds), str(report_s),
+             str(cpu)], stdout=subprocess.PIPE, text=True) for cpu in cpus]  # fmt: skip
 
     def result(self) -> tuple[list[tuple[float, float]], int]:
-        """(monotonic due time, lateness s) of every wake-up over 5 ms late, and the count."""
-        self.proc.terminate()
-        out, _ = self.proc.communicate(timeout=10)
-        events, n = [], 0
-        for line in out.splitlines():
-            a, b = line.split()
-            if a == "n":
-                n = int(b)
-            else:
-                events.append((float(a), float(b)))
-        return events, n
+        """Every wake-up over 5 ms late: (monotonic due time, lateness s), and the count.
+
+        All CPUs' in time order; the count is the smallest per CPU.
+        """
+        events, counts = [], []
+        for proc in self.procs:
+            proc.terminate()
+            out, _ = proc.communicate(timeout=10)
+            n = 0
+            for line in out.splitlines():
+                a, b = line.split()
+                if a == "n":
+                    n = int(b)
+                else:
+                    events.append((float(a), float(b)))
+            counts.append(n)
+        return sorted(events), min(counts, default=0)
 
 
 def machine_pauses(events: list[tuple[float, float]], n: int, gaps: list[tuple[float, float]],
