@@ -162,8 +162,13 @@ class _Sampler:
 #: The machine's own pauses, measured beside the graph: a process that only sleeps to a 30 Hz
 #: grid (at the probe's priority) and prints how late each wake-up was, with its monotonic time.
 _SLEEPER = """
-import os, sys, time
+import os, signal, sys, time
 prio, T, end = int(sys.argv[1]), 1 / 30, time.monotonic() + float(sys.argv[2])
+n = 0
+def _stop(*_):
+    print(f"n {n}", flush=True)
+    os._exit(0)
+signal.signal(signal.SIGTERM, _stop)
 if int(sys.argv[4]) >= 0:
     os.sched_setaffinity(0, {int(sys.argv[4])})
 if prio > 0:
@@ -171,7 +176,7 @@ if prio > 0:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(prio))
     except OSError:
         pass
-t0, k, n = time.monotonic(), 0, 0
+t0, k = time.monotonic(), 0
 while True:
     k += 1
     due = t0 + k * T
