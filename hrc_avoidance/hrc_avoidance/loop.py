@@ -16,8 +16,10 @@ drive this one class, so every scenario and benchmark goes through the path a re
 5. the **final clamp** (:func:`hrc_kinematics.limits.clamp_command`): position, velocity
    and acceleration limits relative to the last command, from any measured state;
 6. the **shield** (:mod:`hrc_avoidance.shield`): the command is published only if the arm
-   can still brake to rest outside the person's reachable occupancy; otherwise the loop
-   follows the last verified fail-safe trajectory (braking from the last command).
+   can still brake to rest outside the person's reachable occupancy; if not, the first
+   verified evasive command, else the loop follows the last verified fail-safe trajectory
+   (braking from the last command). With the shield on, 5 and 6 are one compiled call
+   (:meth:`~hrc_avoidance.shield.Shield.decide`).
 
 Commands always continue from the last published command (never from a measured state,
 which could jump), and a braking period is always :func:`~hrc_kinematics.limits.brake_step`.
@@ -28,7 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections import Counter, deque
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -51,7 +53,6 @@ from hrc_avoidance.gates import (
 from hrc_avoidance.interface import ArmState, Command, Controller, Mode
 from hrc_avoidance.shield import (
     Shield,
-    ShieldMode,
     ShieldParams,
     ShieldVerdict,
 )
@@ -173,7 +174,8 @@ class AvoidanceLoop:
         self.inputs = _Inputs()
         self.q_cmd: FloatArray | None = None
         self.v_cmd: FloatArray | None = None
-        self.sent: deque[FloatArray] = deque(maxlen=self.shield.sent_needed)
+        # the last sent_needed commands, oldest first (None: nothing sent yet); see _sent
+        self._sent_rows: FloatArray | None = None
         self.reference: LinePoseReference | None = None
         self.epoch = 0.0  # caller time at which the reference time is 0
         self.goal_index, self.goal_reached = 0, False
@@ -255,22 +257,20 @@ class AvoidanceLoop:
                 stop = StopReason.CONTROLLER_ERROR
         shield_state, verdict = ShieldState.IDLE, None
         if cmd is not None:
-            q, v = clamp_command(cmd.q, self.q_cmd, self.v_cmd, self.limits, self.T)
-            if self.shield.enabled:
-                sent = self._sent()
-                verdict = self.shield.check(now, sent, q, v, model)
+            if self.shield.enabled:  # clamp, check and (failing) evade: one compiled call
+                res = self.shield.decide(now, cmd.q, self.q_cmd, self.v_cmd, self._sent(), model)
+                q, v, verdict = res.q, res.v, res.verdict
                 shield_state = ShieldState.VERIFIED
-                if not verdict.verified and self.shield.params.evade:
-                    q, v, verdict, evaded = self._evade(now, sent, v, model, verdict)  # type: ignore[arg-type]
-                    if evaded:
-                        shield_state = ShieldState.EVADING
-                        self.shield_evasions += 1
-                        self.resync = True
+                if res.evaded:
+                    shield_state = ShieldState.EVADING
+                    self.shield_evasions += 1
+                    self.resync = True
                 if not verdict.verified:
                     shield_state = ShieldState.INTERVENING
                     self.shield_interventions += 1
                     stop = StopReason.SHIELD
             else:
+                q, v = clamp_command(cmd.q, self.q_cmd, self.v_cmd, self.limits, self.T)
                 shield_state = ShieldState.OFF
         if stop != StopReason.NONE:
             q, v = brake_step(self.q_cmd, self.v_cmd, self.limits, self.T)
@@ -284,45 +284,28 @@ class AvoidanceLoop:
                 self.running = False
         assert cmd is not None
         self.q_cmd, self.v_cmd = q, v
-        self.sent.append(q.copy())
+        self._push_sent(q)
         return LoopOutput(q, v, self._status(now, cmd, stop, shield_state, verdict, age))
 
     # ----------------------------------------------------------------- helpers
 
-    def _sent(self) -> list[FloatArray]:
-        """The last ``sent_needed`` commands, oldest first (padded with the oldest)."""
-        need = self.shield.sent_needed
-        sent = list(self.sent)
-        if not sent:
-            sent = [self.q_cmd]
-        return [sent[0]] * (need - len(sent)) + sent  # type: ignore[list-item]
+    def _sent(self) -> FloatArray:
+        """(sent_needed, n): the last commands sent, oldest first (padded with the oldest).
 
-    def _evade(
-        self,
-        now: float,
-        sent: list[FloatArray],
-        v_candidate: FloatArray,
-        model: HumanModel,
-        failed: ShieldVerdict,
-    ) -> tuple[FloatArray, FloatArray, ShieldVerdict, bool]:
-        """The first verified evasive command, else the failed verdict (and the flag False).
-
-        Each proposal (:meth:`~hrc_avoidance.shield.Shield.evasive_velocities`) is clamped and verified
-        exactly like the controller's command.
+        Before the first command: the last command (the arm's first state) in every row.
         """
-        assert self.q_cmd is not None and self.v_cmd is not None
-        q0, v0 = self.q_cmd, self.v_cmd
-        t_model = None
-        if self.shield.params.mode == ShieldMode.TRACKED:  # where the arm will be then
-            t_model = now + (self.delay + 1) * self.T
-        spent = failed.check_time_s
-        for vel in self.shield.evasive_velocities(q0, v0, v_candidate, model, t_model):
-            q, v = clamp_command(q0 + vel * self.T, q0, v0, self.limits, self.T)
-            verdict = self.shield.check(now, sent, q, v, model, stop_below=0.0)
-            spent += verdict.check_time_s
-            if verdict.verified:
-                return q, v, dataclasses.replace(verdict, check_time_s=spent), True
-        return q0, v0, dataclasses.replace(failed, check_time_s=spent), False
+        if self._sent_rows is None:
+            return np.tile(self.q_cmd, (self.shield.sent_needed, 1))
+        return self._sent_rows
+
+    def _push_sent(self, q: FloatArray) -> None:
+        """Append a sent command to the rows of :meth:`_sent` (a shift register)."""
+        rows = self._sent_rows
+        if rows is None:
+            self._sent_rows = np.tile(q, (self.shield.sent_needed, 1))
+        else:
+            rows[:-1] = rows[1:]
+            rows[-1] = q
 
     def _start_move(self, goal: FloatArray, now: float) -> None:
         assert self.q_cmd is not None
@@ -441,6 +424,7 @@ def warm_up(
     lim = JointLimits.coerce(robot.limits)
     mid = 0.5 * (lim.lower + lim.upper)
     q = mid + 0.3 * (lim.upper - mid)  # bent, inside the limits, away from the q = 0 singularity
+    clamp_command(q, q, np.zeros_like(q), lim, period)  # the clamp alone (shield off)
     loop = AvoidanceLoop(robot, controller, task, period=period, delay_samples=delay_samples,
                          shield=ShieldParams(mode="tracked"))  # fmt: skip
     tool = robot.fk(q)[:3, 3]

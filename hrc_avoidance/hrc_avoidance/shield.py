@@ -28,18 +28,28 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
-from hrc_kinematics.limits import JointLimits
+from hrc_kinematics.limits import JointLimits, clamp_command
 from hrc_kinematics.obstacles import HumanModel
 from numpy.typing import NDArray
 
-from hrc_avoidance._shield_kernel import path_kernel, repel_kernel, verify_kernel
+from hrc_avoidance._shield_kernel import (
+    PROPOSAL_CONTROLLER,
+    REPEL_SHARES,
+    evasive_into,
+    path_kernel,
+    period_kernel,
+    verify_kernel,
+)
 from hrc_avoidance.errors import InvalidParameter
 
 __all__ = [
+    "PROPOSAL_CONTROLLER",
+    "REPEL_SHARES",
     "Shield",
+    "ShieldDecision",
     "ShieldMode",
     "ShieldParams",
     "ShieldVerdict",
@@ -48,9 +58,9 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-#: Shares of the largest repulsion gradient above which a joint takes part in an evasive
-#: command (one proposal each, in this order; see :func:`evasive_velocities`).
-REPEL_SHARES = (0.5, 0.2)
+# REPEL_SHARES (0.5, 0.2): shares of the largest repulsion gradient above which a joint takes
+# part in an evasive command (one proposal each, in this order; see
+# :meth:`Shield.evasive_velocities`); defined with the kernel that uses them.
 
 
 class ShieldMode(StrEnum):
@@ -145,6 +155,50 @@ class ShieldVerdict:
     check_time_s: float
 
 
+class ShieldDecision(NamedTuple):
+    """What :meth:`Shield.decide` decided: the command, its verdict and the proposal used.
+
+    ``proposal``: −1 the controller's (clamped) command, else the evasive proposal published
+    (its index in :data:`REPEL_SHARES`, or :data:`PROPOSAL_CONTROLLER`). Not verified (the
+    caller brakes): (q, v) is the last command (with ``evade``) or the clamped one (without),
+    ``verdict`` the controller's command's failed check. ``verdict.check_time_s`` is the
+    whole call's.
+    """
+
+    q: FloatArray
+    v: FloatArray
+    verdict: ShieldVerdict
+    proposal: int
+
+    @property
+    def evaded(self) -> bool:
+        """A verified evasive command replaces the controller's."""
+        return self.proposal >= 0 and self.verdict.verified
+
+
+class _KernelArgs(NamedTuple):
+    """The constant arguments of the kernel calls for one model (:meth:`Shield._kernel_args`)."""
+
+    tracked: bool
+    check_head: tuple[Any, ...]  # verify_kernel's, before now − stamp
+    check_tail: tuple[Any, ...]  # after it, before stop_below
+    period: tuple[Any, ...]  # period_kernel's, after now − stamp and repel_dt
+
+
+class _ModelArrays(NamedTuple):
+    """The kernels' view of one model (see :meth:`Shield._arrays`)."""
+
+    centers: FloatArray  # (k, 3) as measured
+    velocities: FloatArray  # (k, 3) of the prediction (zero in worst_case)
+    radii: FloatArray  # (k,) + margin
+    grow: FloatArray  # (k,) growth speed of each radius
+    normals: FloatArray  # (p, 3)
+    offsets: FloatArray  # (p,) − margin
+    plane_grow: float
+    raw_radii: FloatArray  # (k,) without the margin (the repel gradient's)
+    raw_offsets: FloatArray  # (p,) without the margin
+
+
 def link_reach(robot: Any) -> FloatArray:
     """(n, c) bound ρ[i, c] on the distance of capsule c's points from joint i's axis (m).
 
@@ -184,8 +238,15 @@ class Shield:
         self._args = (robot._mats, robot._axes, robot._cap_frames, robot._cap_offsets,
                       np.ascontiguousarray(robot.capsule_radii, dtype=float))  # fmt: skip
         self._cap_last = np.array([min(c.link, robot.n) for c in robot.capsules], dtype=np.int64)
+        self._lim = tuple(np.array(getattr(limits, k), dtype=float)
+                          for k in ("lower", "upper", "velocity", "acceleration"))  # fmt: skip
+        self._dv = self._lim[3] * self.period
         self.last_verdict: ShieldVerdict | None = None
         self._first_seen: dict[int, float] = {}  # track id -> first model stamp (new_track_s)
+        self._cached_args: tuple[HumanModel, ShieldParams, _KernelArgs] | None = None
+        # capsule segments of the joint rows decide() last saw (next period's history)
+        self._fk_keys = np.full((self.sent_needed + 1, robot.n), np.nan)
+        self._fk_segs = np.zeros((self.sent_needed + 1, len(robot.capsules), 2, 3))
 
     @property
     def enabled(self) -> bool:
@@ -206,10 +267,8 @@ class Shield:
 
     def path(self, sent: Sequence[FloatArray], q: FloatArray, v: FloatArray) -> FloatArray:
         """Joint path from the oldest sent command: sent…, candidate, braking to rest."""
-        lim = self.limits
-        return path_kernel(np.ascontiguousarray(np.array(sent, dtype=float)), np.asarray(q, float),
-                           np.asarray(v, float), lim.lower, lim.upper, lim.acceleration,
-                           self.period, 1000)  # fmt: skip
+        lo, up, _, amax = self._lim
+        return path_kernel(_rows(sent), _vec(q), _vec(v), lo, up, amax, self.period, 1000)
 
     @property
     def now_index(self) -> int:
@@ -231,40 +290,113 @@ class Shield:
         the verdict is wanted; the clearance is then that point's, not the minimum).
         """
         t_start = time.perf_counter()
-        if not self.enabled or model is None or model.is_empty:
+        args = self._kernel_args(model)
+        if args is None:  # off, or nobody there
             verdict = ShieldVerdict(True, math.inf, -1, time.perf_counter() - t_start)
             self.last_verdict = verdict
             return verdict
-        p, lim = self.params, self.limits
+        assert model is not None
+        best, j = verify_kernel(_rows(sent), _vec(q), _vec(v), *args.check_head,
+                                float(now - model.stamp), *args.check_tail, float(stop_below))  # fmt: skip
+        verdict = ShieldVerdict(best >= 0.0, best, j, time.perf_counter() - t_start)
+        self.last_verdict = verdict
+        return verdict
+
+    def decide(
+        self,
+        now: float,
+        want: FloatArray,
+        q_last: FloatArray,
+        v_last: FloatArray,
+        sent: FloatArray | Sequence[FloatArray],
+        model: HumanModel | None,
+    ) -> ShieldDecision:
+        """The loop's shield period in one compiled call (``period_kernel``).
+
+        The controller's wanted position ``want`` is clamped from the last command
+        (``clamp_command``) and checked (:meth:`check`); if that fails and ``evade`` is on,
+        the :meth:`evasive_velocities` (predicted to the time the command executes in
+        ``tracked``), in order, each clamped from the last command and checked with
+        ``stop_below = 0``; the first verified one is published. Decides exactly as that
+        composition; ``check_time_s`` is the whole call's (clamps and proposals included).
+        ``sent``: the last :attr:`sent_needed` commands, oldest first ((h, n) array best).
+        """
+        t_start = time.perf_counter()
+        args = self._kernel_args(model)
+        if args is None:  # off, or nobody there: the clamp alone
+            q, v = clamp_command(want, q_last, v_last, self.limits, self.period)
+            verdict = ShieldVerdict(True, math.inf, -1, time.perf_counter() - t_start)
+            self.last_verdict = verdict
+            return ShieldDecision(q, v, verdict, -1)
+        assert model is not None
+        repel_dt = math.nan  # worst_case: the spheres as measured
+        if args.tracked:  # where the arm will be when the command executes
+            repel_dt = float((now + (self.delay + 1) * self.period) - model.stamp)
+        q, v, best, j, proposal, ok = period_kernel(
+            _vec(want), _vec(q_last), _vec(v_last), _rows(sent), float(now - model.stamp),
+            repel_dt, *args.period,
+        )  # fmt: skip
+        verdict = ShieldVerdict(ok, best, j, time.perf_counter() - t_start)
+        self.last_verdict = verdict
+        return ShieldDecision(q, v, verdict, proposal)
+
+    def _kernel_args(self, model: HumanModel | None) -> _KernelArgs | None:
+        """The kernels' constant arguments for ``model`` (built once per model and params).
+
+        None when there is nothing to check (mode off, no model or an empty one).
+        """
+        c = self._cached_args
+        if c is not None and c[0] is model and c[1] is self.params:
+            return c[2]
+        if not self.enabled or model is None or model.is_empty:
+            return None
+        a, p = self._arrays(model), self.params
+        lo, up, vmax, amax = self._lim
+        lag, latency, settle = float(p.lag), float(p.latency), float(p.settle)
+        geometry = (self.rho, *self._args)
+        people = (a.centers, a.velocities, a.radii, a.grow, a.normals, a.offsets, a.plane_grow)
+        args = _KernelArgs(
+            tracked=p.mode == ShieldMode.TRACKED,
+            check_head=(lo, up, amax, self.period, self.history),
+            check_tail=(lag, latency, settle, *geometry, *people),
+            period=(lo, up, vmax, amax, self.period, self.history, lag, latency, settle,
+                    p.evade, *geometry, self._cap_last, *people, a.raw_radii, a.raw_offsets,
+                    self._fk_keys, self._fk_segs),
+        )  # fmt: skip
+        self._cached_args = (model, self.params, args)
+        return args
+
+    def _arrays(self, model: HumanModel) -> _ModelArrays:
+        """The kernels' arrays of ``model`` (by :meth:`_kernel_args`, once per model).
+
+        Models are immutable; the track ages (``new_track_s``) are updated when a new model
+        arrives — checking one model again would find them unchanged.
+        """
+        p = self.params
         k = model.n_spheres
+        centers = np.array(model.centers, dtype=float)
         if p.mode == ShieldMode.WORST_CASE:
             vel = np.zeros((k, 3))
             grow = np.full(k, p.sphere_speed)
             plane_grow = p.plane_speed
         else:
-            vel = np.ascontiguousarray(model.velocities, dtype=float)
+            vel = np.array(model.velocities, dtype=float)
             grow = p.velocity_error_abs + p.velocity_error_rel * np.linalg.norm(vel, axis=1)
             plane_grow = p.tracked_plane_speed
             if p.new_track_s > 0 and k:
                 grow = grow + p.sphere_speed * self._young(model)
         if model.planes:
             normals = np.array([pl.normal for pl in model.planes], dtype=float)
+            raw_offsets = np.array([pl.offset for pl in model.planes], dtype=float)
             offsets = np.array([pl.offset - p.margin for pl in model.planes], dtype=float)
         else:
-            normals, offsets = np.zeros((0, 3)), np.zeros(0)
-        best, j = verify_kernel(
-            np.ascontiguousarray(np.array(sent, dtype=float)), np.asarray(q, dtype=float),
-            np.asarray(v, dtype=float), lim.lower, lim.upper, lim.acceleration, self.period,
-            self.history, now - model.stamp, p.lag, p.latency, p.settle, self.rho, *self._args,
-            np.ascontiguousarray(model.centers, dtype=float), vel,
-            np.ascontiguousarray(model.radii + p.margin, dtype=float), grow,
-            normals, offsets, float(plane_grow), float(stop_below),
+            normals, offsets, raw_offsets = np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+        arrays = _ModelArrays(
+            centers, vel, np.ascontiguousarray(model.radii + p.margin, dtype=float),
+            np.ascontiguousarray(grow, dtype=float), normals, offsets, float(plane_grow),
+            np.array(model.radii, dtype=float), raw_offsets,
         )  # fmt: skip
-        verdict = ShieldVerdict(
-            bool(best >= 0.0), float(best), int(j), time.perf_counter() - t_start
-        )
-        self.last_verdict = verdict
-        return verdict
+        return arrays
 
     def evasive_velocities(
         self,
@@ -287,27 +419,34 @@ class Shield:
 
         Each is only a proposal: the caller clamps it and verifies it like any candidate.
         """
-        lim = self.limits
-        dv = lim.acceleration * self.period
-        v_last = np.asarray(v_last, dtype=float)
-        out: list[FloatArray] = []
-        if not model.is_empty:
+        if model.is_empty:
+            centers, radii = np.zeros((0, 3)), np.zeros(0)
+            normals, offsets = np.zeros((0, 3)), np.zeros(0)
+        else:
             centers = model.centers if t_model is None else model.predicted_centers(t_model)
+            centers = np.array(centers, dtype=float)
+            radii = np.array(model.radii, dtype=float)
             if model.planes:
                 normals = np.array([pl.normal for pl in model.planes], dtype=float)
                 offsets = np.array([pl.offset for pl in model.planes], dtype=float)
             else:
                 normals, offsets = np.zeros((0, 3)), np.zeros(0)
-            g = repel_kernel(np.asarray(q_last, dtype=float), *self._args[:4], self._args[4],
-                             self._cap_last, np.ascontiguousarray(centers, dtype=float),
-                             np.ascontiguousarray(model.radii, dtype=float), normals, offsets)  # fmt: skip
-            top = float(np.max(np.abs(g)))
-            if top > 0.0:
-                brake = np.sign(v_last) * np.maximum(np.abs(v_last) - dv, 0.0)
-                for share in REPEL_SHARES:
-                    out.append(np.where(np.abs(g) >= share * top, v_last + dv * np.sign(g), brake))
-        d = np.asarray(v_candidate, dtype=float) - v_last
-        scale = float(np.max(np.abs(d) / dv))
-        if scale > 1e-9:
-            out.append(v_last + d / scale)
-        return out
+        out = np.empty((3, self.robot.n))
+        kinds = np.empty(3, dtype=np.int64)
+        count = evasive_into(_vec(q_last), _vec(v_last), _vec(v_candidate), self._dv,
+                             *self._args, self._cap_last, centers, radii, normals, offsets,
+                             out, kinds)  # fmt: skip
+        return list(out[:count])
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _vec(x: Any) -> FloatArray:
+    """``x`` as a C-contiguous, aligned, writeable float64 array (one kernel signature)."""
+    if type(x) is np.ndarray and x.dtype is _F64 and x.flags.carray:
+        return x
+    return np.array(x, dtype=float)
+
+
+_rows = _vec  # the sent commands: (h, n)

@@ -25,24 +25,58 @@ def _mat4(A, B, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def state_kernel(q, mats, axes, cap_frames, cap_offsets):  # pragma: no cover - compiled
-    """All frames, joint axes/origins (world), tool Jacobian (thesis 4.8) and capsule segments.
-
-    ``mats`` (2n+1, 4, 4) packs pre_1..pre_n, post_1..post_n and the tool (one argument
-    instead of three keeps the call overhead down).
-    """
-    n = q.shape[0]
+def fk_workspace(n):  # pragma: no cover - compiled
+    """Scratch arrays of :func:`frames_into` for an n-joint chain, ready to be reused."""
     frames = np.zeros((n + 2, 4, 4))
-    axes_w = np.empty((n, 3))
-    origins_w = np.empty((n, 3))
     for i in range(4):
         frames[0, i, i] = 1.0
-    Tj = np.empty((4, 4))
     Rj = np.zeros((4, 4))
-    tmp = np.empty((4, 4))
     Rj[3, 3] = 1.0
+    return frames, np.empty((n, 3)), np.empty((n, 3)), np.empty((4, 4)), Rj, np.empty((4, 4))
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _mat4_affine(A, B, out):  # pragma: no cover - compiled
+    """:func:`_mat4` of two affine matrices (last rows exactly (0, 0, 0, 1)), bit-identical.
+
+    The skipped terms add ±0.0 to a sum started at +0.0 (never −0.0), so no bit changes.
+    """
+    for i in range(3):
+        a0, a1, a2, a3 = A[i, 0], A[i, 1], A[i, 2], A[i, 3]
+        out[i, 0] = 0.0 + a0 * B[0, 0] + a1 * B[1, 0] + a2 * B[2, 0]
+        out[i, 1] = 0.0 + a0 * B[0, 1] + a1 * B[1, 1] + a2 * B[2, 1]
+        out[i, 2] = 0.0 + a0 * B[0, 2] + a1 * B[1, 2] + a2 * B[2, 2]
+        out[i, 3] = 0.0 + a0 * B[0, 3] + a1 * B[1, 3] + a2 * B[2, 3] + a3
+    out[3, 0] = 0.0
+    out[3, 1] = 0.0
+    out[3, 2] = 0.0
+    out[3, 3] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def _affine(mats):  # pragma: no cover - compiled
+    """True when every matrix's last row is exactly (0, 0, 0, 1) (rigid transforms)."""
+    for i in range(mats.shape[0]):
+        if not (mats[i, 3, 0] == 0.0 and mats[i, 3, 1] == 0.0 and mats[i, 3, 2] == 0.0
+                and mats[i, 3, 3] == 1.0):  # fmt: skip
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def frames_into(q, mats, axes, frames, axes_w, origins_w, Tj, Rj, tmp):  # pragma: no cover
+    """All frames and the joint axes/origins (world) into a :func:`fk_workspace`.
+
+    With finite entries and affine ``mats`` (always, for a chain of rigid transforms) the
+    products skip the terms that are known zeros (:func:`_mat4_affine`, the same bits).
+    """
+    n = q.shape[0]
+    affine = _affine(mats)
     for i in range(n):
-        _mat4(frames[i], mats[i], Tj)
+        if affine:
+            _mat4_affine(frames[i], mats[i], Tj)
+        else:
+            _mat4(frames[i], mats[i], Tj)
         kx, ky, kz = axes[i, 0], axes[i, 1], axes[i, 2]
         for r in range(3):
             axes_w[i, r] = Tj[r, 0] * kx + Tj[r, 1] * ky + Tj[r, 2] * kz
@@ -59,9 +93,45 @@ def state_kernel(q, mats, axes, cap_frames, cap_offsets):  # pragma: no cover - 
         Rj[2, 0] = kz * kx * v - ky * s
         Rj[2, 1] = kz * ky * v + kx * s
         Rj[2, 2] = c + kz * kz * v
-        _mat4(Tj, Rj, tmp)
-        _mat4(tmp, mats[n + i], frames[i + 1])
-    _mat4(frames[n], mats[2 * n], frames[n + 1])
+        if affine:
+            _mat4_affine(Tj, Rj, tmp)
+            _mat4_affine(tmp, mats[n + i], frames[i + 1])
+        else:
+            _mat4(Tj, Rj, tmp)
+            _mat4(tmp, mats[n + i], frames[i + 1])
+    if affine:
+        _mat4_affine(frames[n], mats[2 * n], frames[n + 1])
+    else:
+        _mat4(frames[n], mats[2 * n], frames[n + 1])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def segments_into(frames, cap_frames, cap_offsets, segs):  # pragma: no cover - compiled
+    """(c, 2, 3) capsule segment end points (world) from the frames of :func:`frames_into`."""
+    for c_ in range(cap_frames.shape[0]):
+        for e in range(2):
+            f = cap_frames[c_, e]
+            ox, oy, oz = cap_offsets[c_, e, 0], cap_offsets[c_, e, 1], cap_offsets[c_, e, 2]
+            for r in range(3):
+                segs[c_, e, r] = (
+                    frames[f, r, 0] * ox
+                    + frames[f, r, 1] * oy
+                    + frames[f, r, 2] * oz
+                    + frames[f, r, 3]
+                )
+
+
+@njit(cache=True, nogil=True)
+def state_kernel(q, mats, axes, cap_frames, cap_offsets):  # pragma: no cover - compiled
+    """All frames, joint axes/origins (world), tool Jacobian (thesis 4.8) and capsule segments.
+
+    ``mats`` (2n+1, 4, 4) packs pre_1..pre_n, post_1..post_n and the tool (one argument
+    instead of three keeps the call overhead down). Allocation-free pieces for repeated use:
+    :func:`fk_workspace`, :func:`frames_into`, :func:`segments_into`.
+    """
+    n = q.shape[0]
+    frames, axes_w, origins_w, Tj, Rj, tmp = fk_workspace(n)
+    frames_into(q, mats, axes, frames, axes_w, origins_w, Tj, Rj, tmp)
     jac = np.empty((6, n))
     pe = frames[n + 1, :3, 3]
     for i in range(n):
@@ -75,19 +145,8 @@ def state_kernel(q, mats, axes, cap_frames, cap_offsets):  # pragma: no cover - 
         jac[3, i] = zx
         jac[4, i] = zy
         jac[5, i] = zz
-    m = cap_frames.shape[0]
-    segs = np.empty((m, 2, 3))
-    for c_ in range(m):
-        for e in range(2):
-            f = cap_frames[c_, e]
-            ox, oy, oz = cap_offsets[c_, e, 0], cap_offsets[c_, e, 1], cap_offsets[c_, e, 2]
-            for r in range(3):
-                segs[c_, e, r] = (
-                    frames[f, r, 0] * ox
-                    + frames[f, r, 1] * oy
-                    + frames[f, r, 2] * oz
-                    + frames[f, r, 3]
-                )
+    segs = np.empty((cap_frames.shape[0], 2, 3))
+    segments_into(frames, cap_frames, cap_offsets, segs)
     return frames, jac, axes_w, origins_w, segs
 
 

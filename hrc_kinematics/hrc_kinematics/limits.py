@@ -17,7 +17,9 @@ Every part that limits a joint command uses these (thesis 4.57–4.59): the cont
 * :func:`brake_step` / :func:`braking_trajectory` — decelerate every joint at ``a_max`` to
   rest (the fail-safe trajectory of the shield and the stale-input stop).
 
-``braking_speed_nb`` is the numba twin for compiled kernels (CLIKFR's fused step).
+``braking_speed_nb`` is the numba twin for compiled kernels (CLIKFR's fused step);
+:func:`clamp_kernel` / :func:`clamp_into` are the compiled clamp (``clamp_command`` calls it; the
+shield's period kernel clamps the controller's command and every evasive proposal with it).
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ __all__ = [
     "braking_speed_nb",
     "braking_trajectory",
     "clamp_command",
+    "clamp_into",
+    "clamp_kernel",
     "within_limits",
 ]
 
@@ -162,20 +166,64 @@ def braking_speed_nb(distance: float, a_max: float, period: float) -> float:  # 
     return a_max * (-period + math.sqrt(period * period + 2.0 * x / a_max))
 
 
-def _velocity_window(
-    q_last: FloatArray, v_last: FloatArray, limits: JointLimits, period: float
-) -> tuple[FloatArray, FloatArray]:
-    """Velocities allowed next period: the box ∩ the braking bound (box first if they clash)."""
-    vmax, amax = limits.velocity, limits.acceleration
-    box_lo = np.maximum(-vmax, v_last - amax * period)
-    box_hi = np.minimum(vmax, v_last + amax * period)
-    # A last velocity beyond ±v_max (never one of ours): decelerate toward the box.
-    box_lo, box_hi = np.minimum(box_lo, box_hi), np.maximum(box_lo, box_hi)
-    brk_hi = braking_speed(limits.upper - q_last, amax, period)
-    brk_lo = -braking_speed(q_last - limits.lower, amax, period)
-    lo = np.clip(brk_lo, box_lo, box_hi)
-    hi = np.clip(brk_hi, box_lo, box_hi)
-    return lo, np.maximum(lo, hi)
+@njit(cache=True, nogil=True, inline="always")
+def _fmax(a, b):  # pragma: no cover - compiled
+    """``np.maximum`` of two floats (NaN propagates; ``b`` on a tie)."""
+    return a if (a > b or a != a) else b
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _fmin(a, b):  # pragma: no cover - compiled
+    """``np.minimum`` of two floats (NaN propagates; ``b`` on a tie)."""
+    return a if (a < b or a != a) else b
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _clip(x, lo, hi):  # pragma: no cover - compiled
+    """``np.clip`` of a float: ``minimum(maximum(x, lo), hi)``."""
+    return _fmin(_fmax(x, lo), hi)
+
+
+@njit(cache=True, nogil=True)
+def clamp_into(q_cmd, q_last, v_last, lower, upper, vmax, amax, period, q_out, v_out):  # pragma: no cover  # fmt: skip
+    """:func:`clamp_command` for (n,) float64 arrays, written into ``q_out``, ``v_out``.
+
+    Per joint: a non-finite wanted position holds the joint; the velocity toward the wanted
+    position (clipped to the limits) is clipped to the window of allowed velocities: the box
+    ``v_last ± a_max·T`` ∩ ``±v_max`` (swapped into order when ``|v_last| > v_max``)
+    intersected with the braking bound toward each limit (the box first if they clash);
+    then ``q_last + v·T``, clipped to the limits for a joint that starts inside them (rounding
+    only; a joint outside moves as ``v`` says).
+    """
+    for i in range(q_last.shape[0]):
+        ql, vl, am, T = q_last[i], v_last[i], amax[i], period
+        want = q_cmd[i]
+        if not math.isfinite(want):
+            want = ql
+        v = (_clip(want, lower[i], upper[i]) - ql) / T
+        box_lo = _fmax(-vmax[i], vl - am * T)
+        box_hi = _fmin(vmax[i], vl + am * T)
+        box_lo, box_hi = _fmin(box_lo, box_hi), _fmax(box_lo, box_hi)
+        brk_hi = am * (-T + math.sqrt(T * T + 2.0 * _fmax(upper[i] - ql, 0.0) / am))
+        brk_lo = -(am * (-T + math.sqrt(T * T + 2.0 * _fmax(ql - lower[i], 0.0) / am)))
+        lo = _clip(brk_lo, box_lo, box_hi)
+        hi = _fmax(lo, _clip(brk_hi, box_lo, box_hi))
+        v = _clip(v, lo, hi)
+        q = ql + v * T
+        if ql >= lower[i] and ql <= upper[i]:
+            q = _clip(q, lower[i], upper[i])
+        q_out[i] = q
+        v_out[i] = (q - ql) / T
+
+
+@njit(cache=True, nogil=True)
+def clamp_kernel(q_cmd, q_last, v_last, lower, upper, vmax, amax, period):  # pragma: no cover
+    """Numba twin of :func:`clamp_command` ((n,) float64 arrays): returns (q, v)."""
+    n = q_last.shape[0]
+    q = np.empty(n)
+    v = np.empty(n)
+    clamp_into(q_cmd, q_last, v_last, lower, upper, vmax, amax, period, q, v)
+    return q, v
 
 
 def _advance(q_last: FloatArray, v: FloatArray, limits: JointLimits, period: float) -> FloatArray:
@@ -187,6 +235,14 @@ def _advance(q_last: FloatArray, v: FloatArray, limits: JointLimits, period: flo
     q = q_last + v * period
     inside = (q_last >= limits.lower) & (q_last <= limits.upper)
     return np.where(inside, np.clip(q, limits.lower, limits.upper), q)
+
+
+def _vector(x: ArrayLike, n: int) -> FloatArray:
+    """``x`` as a C-contiguous (n,) float64 array (scalars broadcast)."""
+    a = np.ascontiguousarray(x, dtype=float)
+    if a.shape != (n,):
+        a = np.ascontiguousarray(np.broadcast_to(a, (n,)))
+    return a
 
 
 def clamp_command(
@@ -204,17 +260,12 @@ def clamp_command(
     Returns:
         The published (q, v): ``|v| ≤ v_max``, ``|v − v_last| ≤ a_max·T`` (whenever
         ``|v_last| ≤ v_max``), inside the position limits or, from outside, moving only
-        back toward them.
+        back toward them. Computed by the compiled :func:`clamp_kernel` (the one
+        implementation; also called inside the shield's period kernel).
     """
-    q_last = np.asarray(q_last, dtype=float)
-    v_last = np.asarray(v_last, dtype=float)
-    want = np.asarray(q_cmd, dtype=float)
-    want = np.where(np.isfinite(want), want, q_last)
-    v = (np.clip(want, limits.lower, limits.upper) - q_last) / period
-    lo, hi = _velocity_window(q_last, v_last, limits, period)
-    v = np.clip(v, lo, hi)
-    q = _advance(q_last, v, limits, period)
-    return q, (q - q_last) / period
+    n = limits.n
+    return clamp_kernel(_vector(q_cmd, n), _vector(q_last, n), _vector(v_last, n), limits.lower,
+                        limits.upper, limits.velocity, limits.acceleration, float(period))  # fmt: skip
 
 
 def brake_step(
