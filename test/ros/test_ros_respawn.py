@@ -181,6 +181,20 @@ def test_the_soak_tells_a_pause_of_the_machine_from_a_gap_of_the_graph():
     assert 10 <= n <= 16 and len(events) >= cpus * n and all(x >= 0 for _, x in events)
 
 
+def test_the_soak_can_run_the_control_process_real_time(capsys):
+    from hrc_bringup.cli import main
+    from hrc_bringup.commands.bench_soak import soak_specs
+
+    bag = Path("bags/synthetic_reach")
+    shipped = {n.name: n.priority for n in soak_specs(bag)}
+    assert set(shipped.values()) == {0}  # graphs/demo.yaml sets no priority
+    rt = {n.name: n.priority for n in soak_specs(bag, control_priority=50)}
+    assert rt["avoidance_node"] == 50 and rt["perception_node"] == 0
+    assert main(["bench", "soak", "--minutes", "1", "--control-priority", "120"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--control-priority must be in [0, 99]" in err[0]
+
+
 def test_a_spun_process_has_its_start_up_heap_frozen():
     import gc
 

@@ -30,8 +30,12 @@ from typing import Any
 GROUP = "bench"
 
 
-def soak_specs(bag: Path, rate: float = 1.0) -> list:
-    """The demo graph, with the arm cycling between two poses for ever."""
+def soak_specs(bag: Path, rate: float = 1.0, control_priority: int = 0) -> list:
+    """The demo graph, with the arm cycling between two poses for ever.
+
+    ``control_priority`` > 0: the control process (avoidance + sim) runs SCHED_FIFO at it after
+    its warm-up (``priority:`` in the graph), as a real-time cell would; 0: as shipped.
+    """
     import yaml
 
     from hrc_bringup.graph_bench import POSES
@@ -43,6 +47,8 @@ def soak_specs(bag: Path, rate: float = 1.0) -> list:
     for n in data["nodes"]:
         if n["name"] == "avoidance_node":
             n["params"].update(poses=POSES, cycle=True, duration=3.0, exit_after_goal=-1.0)
+            if control_priority:
+                n["priority"] = int(control_priority)
         if n["name"] == "bag_replay":
             n["params"]["rate"] = float(rate)
     specs, _ = load_graph(data, "demo.yaml")
@@ -341,11 +347,15 @@ def _run(args: argparse.Namespace) -> int:
         print(f"hrc bench soak: --minutes must be in (0, 1440], got {args.minutes}",
               file=__import__("sys").stderr)  # fmt: skip
         return 2
+    if not 0 <= args.control_priority <= 99:
+        print(f"hrc bench soak: --control-priority must be in [0, 99], got {args.control_priority}",
+              file=__import__("sys").stderr)  # fmt: skip
+        return 2
     dom = (args.domain_id if args.domain_id is not None
            else random.Random(os.getpid()).randrange(1, 100))  # fmt: skip
     apply_ros_env(dom)
     bag = Path(args.bag).expanduser().resolve()
-    specs = soak_specs(bag, args.rate)
+    specs = soak_specs(bag, args.rate, args.control_priority)
     seconds = args.minutes * 60.0
     # The probe stands in for the arm's driver: at the control loop's priority (if any).
     prio = (args.probe_priority if args.probe_priority is not None
@@ -439,6 +449,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--warmup", type=float, default=10.0, help="not measured at the start (s)")
     p.add_argument("--stall", type=float, default=1.0, help="a model gap longer than this (s)")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
+    p.add_argument("--control-priority", type=int, default=0,
+                   help="SCHED_FIFO priority 1-99 of the control process after warm-up (0: "
+                   "normal, as graphs/demo.yaml ships)")  # fmt: skip
     p.add_argument("--probe-priority", type=int, default=None,
                    help="SCHED_FIFO priority of the probe's threads (default: the graph's "
                    "highest node priority, as a driver beside a real-time loop; 0: normal)")  # fmt: skip
