@@ -174,11 +174,14 @@ def test_the_soak_tells_a_pause_of_the_machine_from_a_gap_of_the_graph():
     assert row["gaps_over_50ms_not_explained"] == 1
     assert row["longest_gap_not_explained_s"] == pytest.approx(0.070)
     assert row["wakeups_over_10ms"] == 1 and row["longest_late_s"] == pytest.approx(0.080)
-    sleeper = _Sleeper(0, 0.5, report_s=0.0)  # the real sleepers (one per CPU): all reported
-    time.sleep(0.8)
+    sleeper = _Sleeper(0, 0.5, report_s=0.0, period_s=1 / 30)  # the real sleepers (one per
+    time.sleep(0.8)  # CPU): all wake-ups reported
     events, n = sleeper.result()
     cpus = len(os.sched_getaffinity(0))
     assert 10 <= n <= 16 and len(events) >= cpus * n and all(x >= 0 for _, x in events)
+    dense = _Sleeper(0, 0.2)  # the default 2 ms grid: 100 wake-ups in 0.2 s
+    time.sleep(1.0)
+    assert 90 <= dense.result()[1] <= 101
 
 
 def test_the_soak_can_run_the_control_process_real_time(capsys):

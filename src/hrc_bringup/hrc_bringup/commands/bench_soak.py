@@ -165,11 +165,11 @@ class _Sampler:
         self._sample()
 
 
-#: The machine's own pauses, measured beside the graph: a process that only sleeps to a 30 Hz
+#: The machine's own pauses, measured beside the graph: a process that only sleeps to a fixed
 #: grid (at the probe's priority) and prints how late each wake-up was, with its monotonic time.
 _SLEEPER = """
 import os, signal, sys, time
-prio, T, end = int(sys.argv[1]), 1 / 30, time.monotonic() + float(sys.argv[2])
+prio, T, end = int(sys.argv[1]), float(sys.argv[5]), time.monotonic() + float(sys.argv[2])
 n = 0
 def _stop(*_):
     print(f"n {n}", flush=True)
@@ -200,22 +200,26 @@ print(f"n {n}", flush=True)
 
 
 class _Sleeper:
-    """The baseline: how late processes that do nothing but sleep to a 30 Hz grid wake up.
+    """The baseline: how late processes that do nothing but sleep to a fixed grid wake up.
 
     One process pinned to each CPU this bench may use (no GIL shared with the probe). A pause
     of a vCPU (the hypervisor running something else: the steal time in /proc/stat; here
     100 ms at a time, every 1-2 min, on one vCPU or both) delays whatever runs on it, at any
-    priority: a command gap at such a pause is the machine's, not the graph's.
+    priority: a command gap at such a pause is the machine's, not the graph's. The grid is
+    ``period_s`` = 2 ms (each sleeper ~2 % of a core: 0.22 s CPU for two in 5 s), so every pause ≥ 12 ms overlaps a
+    wake-up and shows as ≥ 10 ms late; a 30 Hz grid caught a 30 ms pause as ≥ 10 ms late only
+    when a wake-up fell in its first 20 ms (about 60 % of them).
     """
 
-    def __init__(self, priority: int, seconds: float, report_s: float = 0.005) -> None:
+    def __init__(self, priority: int, seconds: float, report_s: float = 0.005,
+                 period_s: float = 0.002) -> None:  # fmt: skip
         import subprocess
         import sys
 
         cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [-1]
         self.procs = [subprocess.Popen(
             [sys.executable, "-c", _SLEEPER, str(priority), str(seconds), str(report_s),
-             str(cpu)], stdout=subprocess.PIPE, text=True) for cpu in cpus]  # fmt: skip
+             str(cpu), str(period_s)], stdout=subprocess.PIPE, text=True) for cpu in cpus]  # fmt: skip
 
     def result(self) -> tuple[list[tuple[float, float]], int]:
         """Every wake-up over 5 ms late: (monotonic due time, lateness s), and the count.
@@ -422,7 +426,7 @@ def _run(args: argparse.Namespace) -> int:
           f"{by['soak_command_stamp_interval'].get('clock_steps', 0)}); models "
           f"{model.get('rate_hz', 0):.2f} Hz; stalls {stalls}; restarts {restarts or 0}")  # fmt: skip
     mb = by["soak_machine_baseline"]
-    print(f"[bench soak] machine baseline (a 30 Hz sleeper): {mb['wakeups_over_10ms']} wake-ups "
+    print(f"[bench soak] machine baseline (a sleeper per CPU, 2 ms grid): {mb['wakeups_over_10ms']} wake-ups "
           f"≥ 10 ms late, longest {mb['longest_late_s'] * 1e3:.0f} ms; command gaps > 50 ms at "
           f"those pauses {mb['gaps_over_50ms_at_machine_pauses']}, elsewhere "
           f"{mb['gaps_over_50ms_not_explained']} (longest "
