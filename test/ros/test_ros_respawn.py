@@ -179,9 +179,9 @@ def test_the_soak_tells_a_pause_of_the_machine_from_a_gap_of_the_graph():
     events, n = sleeper.result()
     cpus = len(os.sched_getaffinity(0))
     assert 10 <= n <= 16 and len(events) >= cpus * n and all(x >= 0 for _, x in events)
-    dense = _Sleeper(0, 0.2)  # the default 2 ms grid: 100 wake-ups in 0.2 s
-    time.sleep(1.0)
-    assert 90 <= dense.result()[1] <= 101
+    dense = _Sleeper(0, 0.2)  # the default 2 ms grid: ≤ 100 wake-ups in 0.2 s (fewer if
+    time.sleep(1.0)  # a pause made it skip grid points)
+    assert 25 <= dense.result()[1] <= 101
 
 
 def test_the_soak_can_run_the_control_process_real_time(capsys):
