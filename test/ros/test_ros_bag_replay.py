@@ -69,6 +69,13 @@ def test_replay_plays_every_topic_at_the_recorded_rate_restamped_and_is_recorded
     ex = SingleThreadedExecutor(context=ros_context)
     for n in (replay, rec, listener):
         ex.add_node(n)
+    # the replay starts on the first spin: first let discovery match both subscribers (a
+    # fresh-clone CI run lost frames 0-6 to the listener with a bare 0.3 s start delay)
+    matched = time.monotonic() + 10
+    while time.monotonic() < matched and (
+        replay.count_subscribers(TOPIC) < 2 or listener.count_publishers(TOPIC) < 1
+    ):
+        time.sleep(0.02)
     deadline = time.monotonic() + 10
     while not replay.done and time.monotonic() < deadline:
         ex.spin_once(timeout_sec=0.05)
