@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 from hrc_kinematics._kernels import fk_workspace, frames_into, segments_into
-from hrc_kinematics.limits import clamp_into
+from hrc_kinematics.limits import _fmax, clamp_into
 from numba import njit
 
 #: Proposal kinds returned by :func:`period_kernel` (−1: none) and filled by
@@ -279,12 +279,6 @@ def _sign(x):  # pragma: no cover - compiled
     return x if x != x else 0.0
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _nan_max(top, a):  # pragma: no cover - compiled
-    """``np.maximum(top, a)``: NaN propagates (``np.max`` as a running reduction)."""
-    return top if (top > a or top != top) else a
-
-
 @njit(cache=True, nogil=True)
 def evasive_into(
     q_last, v_last, v_candidate, dv, mats, axes, cap_frames, cap_offsets, cap_radii, cap_last,
@@ -299,9 +293,9 @@ def evasive_into(
     count = 0
     g = repel_kernel(q_last, mats, axes, cap_frames, cap_offsets, cap_radii, cap_last,
                      centers, radii, normals, offsets)  # fmt: skip
-    top = -np.inf  # np.max(np.abs(g))
+    top = -np.inf  # np.max(np.abs(g)), NaN propagating
     for i in range(n):
-        top = _nan_max(top, abs(g[i]))
+        top = _fmax(top, abs(g[i]))
     if top > 0.0:
         for s_ in range(len(REPEL_SHARES)):
             lim = REPEL_SHARES[s_] * top
@@ -315,7 +309,7 @@ def evasive_into(
             count += 1
     scale = -np.inf  # np.max(np.abs(v_candidate − v_last) / dv)
     for i in range(n):
-        scale = _nan_max(scale, abs(v_candidate[i] - v_last[i]) / dv[i])
+        scale = _fmax(scale, abs(v_candidate[i] - v_last[i]) / dv[i])
     if scale > 1e-9:
         for i in range(n):
             out[count, i] = v_last[i] + (v_candidate[i] - v_last[i]) / scale

@@ -207,12 +207,12 @@ class _Sleeper:
     of a vCPU (the hypervisor running something else: the steal time in /proc/stat; here
     100 ms at a time, every 1-2 min, on one vCPU or both) delays whatever runs on it, at any
     priority: a command gap at such a pause is the machine's, not the graph's. The grid is
-    ``period_s`` = 2 ms (each sleeper ~2 % of a core: 0.22 s CPU for two in 5 s), so every pause ≥ 12 ms overlaps a
-    wake-up and shows as ≥ 10 ms late; a 30 Hz grid caught a 30 ms pause as ≥ 10 ms late only
-    when a wake-up fell in its first 20 ms (about 60 % of them). A late wake-up skips the grid
-    points it passed, so each pause is reported once. At normal priority a sleeper also waits
-    for the graph's own processes on its CPU (CFS): only at the probe's real-time priority is
-    a late wake-up the machine's alone.
+    ``period_s`` = 2 ms (each sleeper ~2 % of a core: 0.22 s CPU for two in 5 s), so every
+    pause ≥ 12 ms overlaps a wake-up and shows as ≥ 10 ms late; a 30 Hz grid caught a 30 ms
+    pause as ≥ 10 ms late only when a wake-up fell in its first 20 ms (about 60 % of them).
+    A late wake-up skips the grid points it passed, so each pause is reported once. At normal
+    priority a sleeper also waits for the graph's own processes on its CPU (CFS): only at the
+    probe's real-time priority is a late wake-up the machine's alone.
     """
 
     def __init__(self, priority: int, seconds: float, report_s: float = 0.005,
