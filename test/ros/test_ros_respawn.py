@@ -190,9 +190,12 @@ def test_the_soak_can_run_the_control_process_real_time(capsys):
 
     bag = Path("bags/synthetic_reach")
     shipped = {n.name: n.priority for n in soak_specs(bag)}
-    assert set(shipped.values()) == {0}  # graphs/demo.yaml sets no priority
-    rt = {n.name: n.priority for n in soak_specs(bag, control_priority=50)}
-    assert rt["avoidance_node"] == 50 and rt["perception_node"] == 0
+    # graphs/demo.yaml: the control process (its group's highest priority) at FIFO 50, the rest
+    # at normal priority
+    assert shipped["avoidance_node"] == 50
+    assert shipped["perception_node"] == shipped["bag_replay"] == shipped["tf_publisher"] == 0
+    rt = {n.name: n.priority for n in soak_specs(bag, control_priority=70)}
+    assert rt["avoidance_node"] == 70 and rt["perception_node"] == 0
     assert main(["bench", "soak", "--minutes", "1", "--control-priority", "120"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--control-priority must be in [0, 99]" in err[0]

@@ -34,7 +34,7 @@ def soak_specs(bag: Path, rate: float = 1.0, control_priority: int = 0) -> list:
     """The demo graph, with the arm cycling between two poses for ever.
 
     ``control_priority`` > 0: the control process (avoidance + sim) runs SCHED_FIFO at it after
-    its warm-up (``priority:`` in the graph), as a real-time cell would; 0: as shipped.
+    its warm-up (``priority:`` in the graph) instead of the shipped 50; 0: as shipped.
     """
     import yaml
 
@@ -459,7 +459,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
     p.add_argument("--control-priority", type=int, default=0,
                    help="SCHED_FIFO priority 1-99 of the control process after warm-up (0: "
-                   "normal, as graphs/demo.yaml ships)")  # fmt: skip
+                   "as graphs/demo.yaml ships: 50)")  # fmt: skip
     p.add_argument("--probe-priority", type=int, default=None,
                    help="SCHED_FIFO priority of the probe's threads (default: the graph's "
                    "highest node priority, as a driver beside a real-time loop; 0: normal)")  # fmt: skip

@@ -33,9 +33,12 @@ nodes:
       duration: 4.0
       exit_after_goal: 1.0
     group: control
-    # priority: 50 would run this process under SCHED_FIFO after warm-up (launcher docstring);
-    # not set: in 4 demos each on this host, FIFO gave min separation -33/-24/+12/+14 mm,
-    # normal -7/+21/+21/+22 mm (no benefit shown; measure before turning it on)
+    # The control process (this node and sim_node) runs SCHED_FIFO 50 after its warm-up, as a
+    # real-time loop beside a real driver should (refused without root or `ulimit -r 50`: the
+    # launcher says so and it runs at normal priority). 30 min soaks (docs/benchmarks.md):
+    # normal priority 44 command gaps > 50 ms, 17 with no machine pause near them; FIFO 3, all
+    # at machine pauses. 5 demos each: min separation 83-92 mm either way.
+    priority: 50
   - name: sim_node
     module: hrc_sim.ros.sim_node
     params: {q0: [-0.852, -0.3, 1.334, 0.0, 1.508, 0.719]}
