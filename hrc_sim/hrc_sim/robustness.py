@@ -26,7 +26,7 @@ between-sample min separations, worst seed; ``nmpc:ds`` is the NMPC with only it
 - 3000 mm/s under servo mismatch is out of reach for both controllers: the sphere reaches
   the wrist 0.33 s after the start while the arm accelerates from rest at its limit (NMPC
   lag −1.2, combined −26.4; CLIKFR −18.6 / −36.0; nominal NMPC 38.0, CLIKFR 14.1). For
-  CLIKFR neither the same pad in its activation distance (``clikfr+pad``: the sphere rows
+  CLIKFR neither the same pad in its activation distance (``clikfr+pad`` then: the sphere rows
   are fully active from the first step anyway, the closing-speed widening is already
   0.5 s × 3 m/s) nor the Smith correction (``clikfr+smith``: the box solve is at the
   acceleration limit, so the evaluation point does not change the command) changes a

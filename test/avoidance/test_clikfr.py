@@ -295,7 +295,9 @@ def test_fused_kernel_equals_the_numpy_reference_at_random_states(elfin, seed):
         # a reading that stays at q while the commands move: measured offset, reference
         # shift and the separation pad in the activation distance all active
         CLIKFRParams(measured_feedback=True, pad_time_s=0.1, pad_velocity_error=0.2),
-    )[seed % 5]
+        # sphere rows looked ahead down each sphere's path
+        CLIKFRParams(lookahead_s=0.5, pad_time_s=0.1, pad_velocity_error=0.2),
+    )[seed % 6]
     ctrls = [
         CLIKFR(
             elfin, params, period=1 / 30, delay_samples=2, max_spheres=8, max_planes=1, backend=b
@@ -425,3 +427,44 @@ def test_step_reports_its_own_solve_time(backend):
     human = HumanModel(centers=[[0.5, 0.3, 0.4]], radii=[0.05])
     cmd = ctrl.step(state, human, LinePoseReference(T0, T1, 2.0))
     assert 0.0 < cmd.solve_time_s < 1.0
+
+
+def test_looked_ahead_rows_step_out_of_a_fast_sphere_path_instead_of_running_ahead(elfin):
+    """A 1.5 m/s sphere aimed 30 mm beside the tool, 0.45 m away, arm at rest on its goal.
+
+    The present rows push the tool along the sphere's velocity (away from it); the
+    looked-ahead rows (lookahead_s) push it across the path, and the present rows alone
+    guard the distance now: their activation has no closing-speed widening then.
+    """
+    q = np.array([0.3, -0.5, 1.2, 0.1, 0.8, 0.0])
+    T0 = elfin.fk(q)
+    tool = T0[:3, 3]
+    u = np.array([0.0, -1.0, 0.0])  # the sphere's direction of travel
+    side = np.array([0.0, 0.0, 1.0])
+    human = HumanModel(
+        centers=(tool - 0.45 * u + 0.03 * side)[None], radii=np.array([0.06]),
+        velocities=(1.5 * u)[None], planes=(), stamp=0.5,
+    )  # fmt: skip
+    ref = LinePoseReference(T0, T0, 1.0)
+    moves = {}
+    for look in (0.0, 1.2):
+        for backend in ("numba", "numpy"):
+            # without the pad, 30 mm clearance: the rows alone, before the looked-ahead ones
+            par = CLIKFRParams(lookahead_s=look, pad_time_s=0.0, pad_velocity_error=0.0,
+                               sphere_clearance_m=0.03)  # fmt: skip
+            c = CLIKFR(elfin, par, period=1 / 30, delay_samples=2, backend=backend)
+            c.reset(ArmState(q=q, dq=np.zeros(6), t=0.5))
+            dq = np.zeros(6)
+            for i in range(4):
+                dq = c.step(ArmState(q=q, dq=dq, t=0.5 + i / 30), human, ref).dq
+            moves[look, backend] = c._q_cmd.copy()
+    for look in (0.0, 1.2):
+        np.testing.assert_allclose(moves[look, "numba"], moves[look, "numpy"], atol=1e-9)
+    along, across = {}, {}
+    for look in (0.0, 1.2):
+        d = elfin.fk(moves[look, "numba"])[:3, 3] - tool
+        along[look], across[look] = float(d @ u), float(np.linalg.norm(d - (d @ u) * u))
+    # measured (mm after 4 steps): along / across 30.8 / 13.0 without, 10.0 / 17.2 with
+    assert along[0.0] > 2 * across[0.0] > 0  # runs ahead of the sphere
+    assert across[1.2] > 1.5 * along[1.2] > 0  # steps out of its path
+    assert along[1.2] < 0.5 * along[0.0] and across[1.2] > 1.2 * across[0.0]

@@ -23,10 +23,10 @@ def test_the_set_is_there():
     assert len(FILES) >= 10
 
 
-#: Known failures, visible (strict: a pass is reported). s1_009: with the elbow capsule's rows
-#: (issue 9 (a)) CLIKFR's dodge of the 1.19 m/s head-size sphere saturates joints 1, 2 and 6 at
-#: v_max and the wrist touches it, −6 mm at 1.27 s (+26 mm with the three old capsules).
-CLIKFR_XFAIL = {"crossing_s1_009": "saturated dodge: −6 mm since the elbow capsule (issue 9)"}
+#: Known failures, visible (strict: a pass is reported). None since the looked-ahead sphere
+#: rows (CLIKFRParams.lookahead_s): s1_009, CLIKFR's saturated dodge of a 1.19 m/s head-size
+#: sphere (−6 mm with the elbow capsule's rows), now steps out of the sphere's path.
+CLIKFR_XFAIL: dict[str, str] = {}
 
 
 @pytest.mark.parametrize(

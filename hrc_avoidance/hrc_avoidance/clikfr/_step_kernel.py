@@ -74,7 +74,11 @@ F_PAD_TPRED = 29  # prediction time t_p of the pad (s)
 F_SHIFT_ON = 30  # 1: shift the reference by (Δp, ΔR) below (measured offset, smith.py)
 F_SHIFT_P = 31  # Δp (3)
 F_SHIFT_R = 34  # ΔR (9, row-major)
-F_SIZE = 43
+F_LOOKAHEAD = 43  # > 0: a second sphere block against each path's closest point, ≤ this ahead (s)
+F_SIZE = 44
+#: A looked-ahead sphere closer than this to the critical point (aimed at it): the row's normal
+#: is ċ × capsule axis (out of the path, across the link), not the ill-defined p − c.
+AHEAD_EPS = 1e-6
 # ip indices
 I_VEL_TERM = 0  # 0 correct, 1 thesis, 2 ignore
 I_LIMIT_MODE = 1  # 0 box, 1 scale, 2 clip
@@ -226,6 +230,103 @@ def _point_speed(axes_w, origins_w, link, px, py, pz, dq):  # pragma: no cover -
 
 
 @njit(cache=True, nogil=True)
+def _sphere_row(
+    axes_w,
+    origins_w,
+    segs,
+    cap_radii,
+    cap_links,
+    j,
+    cx,
+    cy,
+    cz,
+    vx,
+    vy,
+    vz,
+    r_sph,
+    dq_prev,
+    fp,
+    vterm,
+    widen,
+    ahead,
+    A,
+    b,
+    w,
+    act,
+    r,
+):  # pragma: no cover - compiled
+    """Row ``r`` for capsule j against a sphere at c with velocity v (SphereRows.fill).
+
+    Returns the centre-line distance δ, the activation and the critical point.
+    """
+    n = dq_prev.shape[0]
+    ax, ay, az = segs[j, 0, 0], segs[j, 0, 1], segs[j, 0, 2]
+    ux = segs[j, 1, 0] - ax
+    uy = segs[j, 1, 1] - ay
+    uz = segs[j, 1, 2] - az
+    uu = ux * ux + uy * uy + uz * uz
+    t = 0.0
+    if uu > 1e-24:
+        t = ((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / uu
+        t = min(max(t, 0.0), 1.0)
+    px, py, pz = ax + t * ux, ay + t * uy, az + t * uz
+    dx, dy, dz = px - cx, py - cy, pz - cz
+    delta = math.sqrt(dx * dx + dy * dy + dz * dz)
+    wx, wy, wz = vy * uz - vz * uy, vz * ux - vx * uz, vx * uy - vy * ux  # ċ × axis
+    ww = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if ahead and delta < AHEAD_EPS and ww > 1e-12:  # aimed at the point: across path and axis
+        nx, ny, nz = wx / ww, wy / ww, wz / ww
+    elif delta > 1e-12:
+        nx, ny, nz = dx / delta, dy / delta, dz / delta
+    else:  # centre on the axis (as hrc_kinematics._perpendicular)
+        nu = math.sqrt(uu)
+        if nu < 1e-12:
+            nx, ny, nz = 0.0, 0.0, 1.0
+        else:
+            ex, ey, ez = ux / nu, uy / nu, uz / nu
+            if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
+                nx, ny, nz = 0.0, ez, -ey
+            elif abs(ey) <= abs(ez):
+                nx, ny, nz = -ez, 0.0, ex
+            else:
+                nx, ny, nz = ey, -ex, 0.0
+            nw = math.sqrt(nx * nx + ny * ny + nz * nz)
+            nx, ny, nz = nx / nw, ny / nw, nz / nw
+    _point_row(axes_w, origins_w, cap_links[j], px, py, pz, nx, ny, nz, A, r)
+    n_cdot = nx * vx + ny * vy + nz * vz
+    d_s = max(fp[F_SPH_CENTER], cap_radii[j] + r_sph + fp[F_SPH_CLEAR])
+    pad = 0.0
+    if (ahead or (widen and fp[F_LOOKAHEAD] <= 0.0)) and (
+        fp[F_PAD_TIME] > 0.0 or fp[F_PAD_EPS] > 0.0
+    ):  # separation pad (SphereRows)
+        va = _point_speed(axes_w, origins_w, cap_links[j], px, py, pz, dq_prev)
+        vo = math.sqrt(vx * vx + vy * vy + vz * vz)
+        t_u = fp[F_PAD_TIME]
+        pad = t_u * va + (t_u + fp[F_PAD_EPS] * fp[F_PAD_TPRED]) * vo
+    if ahead:  # the miss distance kept grows with the speeds (protective distance)
+        d_s += pad
+    rate = fp[F_SPH_GAIN] * (d_s - delta)
+    if vterm == 0:
+        rate += n_cdot
+    elif vterm == 1:
+        rate -= n_cdot
+    b[r] = rate
+    adq = 0.0
+    for c in range(n):
+        adq += A[r, c] * dq_prev[c]
+    closing = max(0.0, -(adq - n_cdot))
+    activation = d_s + fp[F_MARGIN]
+    if widen:
+        activation += fp[F_HORIZON] * closing
+        if not ahead and fp[F_LOOKAHEAD] <= 0.0:  # with looked-ahead rows: the pad is theirs
+            activation += pad
+    sig = _sigmoid(delta, activation, fp[F_SPH_ALPHA])
+    act[r] = sig
+    w[r] = fp[F_WEIGHT] * sig
+    return delta, sig, px, py, pz
+
+
+@njit(cache=True, nogil=True)
 def step_kernel(
     q,
     dq_prev,
@@ -278,72 +379,46 @@ def step_kernel(
     for r in range(n_dist):
         dist[r] = np.inf
     weight = fp[F_WEIGHT]
-    # Spheres × capsules (SphereRows): row 6 + i·m + j.
+    # Spheres × capsules (SphereRows): row 6 + i·m + j; with the lookahead, the looked-ahead
+    # rows (a second SphereRows) at 6 + k_max·m + i·m + j.
     k = min(k_max, centers.shape[0])
     dtp = fp[F_DT_PRED]
-    vterm = ip[I_VEL_TERM]
+    look = fp[F_LOOKAHEAD]
     sw = 0.0
     for i in range(k):
         cx = centers[i, 0] + vel[i, 0] * dtp
         cy = centers[i, 1] + vel[i, 1] * dtp
         cz = centers[i, 2] + vel[i, 2] * dtp
+        vx, vy, vz = vel[i, 0], vel[i, 1], vel[i, 2]
+        vv = vx * vx + vy * vy + vz * vz
         for j in range(m):
-            ax, ay, az = segs[j, 0, 0], segs[j, 0, 1], segs[j, 0, 2]
-            ux = segs[j, 1, 0] - ax
-            uy = segs[j, 1, 1] - ay
-            uz = segs[j, 1, 2] - az
-            uu = ux * ux + uy * uy + uz * uz
-            t = 0.0
-            if uu > 1e-24:
-                t = ((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / uu
-                t = min(max(t, 0.0), 1.0)
-            px, py, pz = ax + t * ux, ay + t * uy, az + t * uz
-            dx, dy, dz = px - cx, py - cy, pz - cz
-            delta = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if delta > 1e-12:
-                nx, ny, nz = dx / delta, dy / delta, dz / delta
-            else:  # centre on the axis (as hrc_kinematics._perpendicular)
-                nu = math.sqrt(uu)
-                if nu < 1e-12:
-                    nx, ny, nz = 0.0, 0.0, 1.0
-                else:
-                    ex, ey, ez = ux / nu, uy / nu, uz / nu
-                    if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
-                        nx, ny, nz = 0.0, ez, -ey
-                    elif abs(ey) <= abs(ez):
-                        nx, ny, nz = -ez, 0.0, ex
-                    else:
-                        nx, ny, nz = ey, -ex, 0.0
-                    nw = math.sqrt(nx * nx + ny * ny + nz * nz)
-                    nx, ny, nz = nx / nw, ny / nw, nz / nw
             r = 6 + i * m + j
-            _point_row(axes_w, origins_w, cap_links[j], px, py, pz, nx, ny, nz, A, r)
-            n_cdot = nx * vel[i, 0] + ny * vel[i, 1] + nz * vel[i, 2]
-            rsum = cap_radii[j] + radii[i]
-            d_s = max(fp[F_SPH_CENTER], rsum + fp[F_SPH_CLEAR])
-            rate = fp[F_SPH_GAIN] * (d_s - delta)
-            if vterm == 0:
-                rate += n_cdot
-            elif vterm == 1:
-                rate -= n_cdot
-            b[r] = rate
-            adq = 0.0
-            for c in range(n):
-                adq += A[r, c] * dq_prev[c]
-            closing = max(0.0, -(adq - n_cdot))
-            activation = d_s + fp[F_MARGIN] + fp[F_HORIZON] * closing
-            if fp[F_PAD_TIME] > 0.0 or fp[F_PAD_EPS] > 0.0:  # separation pad (SphereRows)
-                va = _point_speed(axes_w, origins_w, cap_links[j], px, py, pz, dq_prev)
-                vo = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
-                t_u = fp[F_PAD_TIME]
-                activation += t_u * va + (t_u + fp[F_PAD_EPS] * fp[F_PAD_TPRED]) * vo
-            sig = _sigmoid(delta, activation, fp[F_SPH_ALPHA])
-            act[r] = sig
-            w[r] = weight * sig
+            delta, sig, px, py, pz = _sphere_row(
+                axes_w, origins_w, segs, cap_radii, cap_links, j, cx, cy, cz, vx, vy, vz,
+                radii[i], dq_prev, fp, ip[I_VEL_TERM], look <= 0.0, False, A, b, w, act, r,
+            )  # fmt: skip
+            if look > 0.0:  # where the path comes closest to the point
+                tau = 0.0
+                if vv > 1e-12:
+                    tau = ((px - cx) * vx + (py - cy) * vy + (pz - cz) * vz) / vv
+                    tau = min(max(tau, 0.0), look)
+                if tau > 0.0:
+                    r2 = 6 + k_max * m + i * m + j
+                    _, sig2, _, _, _ = _sphere_row(
+                        axes_w, origins_w, segs, cap_radii, cap_links, j, cx + vx * tau,
+                        cy + vy * tau, cz + vz * tau, vx, vy, vz, radii[i], dq_prev, fp,
+                        ip[I_VEL_TERM], True, True, A, b, w, act, r2,
+                    )  # fmt: skip
+                    sw += sig2
+                else:  # no looked-ahead row: the present one anticipates (widened)
+                    delta, sig, px, py, pz = _sphere_row(
+                        axes_w, origins_w, segs, cap_radii, cap_links, j, cx, cy, cz, vx, vy,
+                        vz, radii[i], dq_prev, fp, ip[I_VEL_TERM], True, False, A, b, w, act, r,
+                    )  # fmt: skip
             sw += sig
-            dist[i * m + j] = delta - rsum
+            dist[i * m + j] = delta - cap_radii[j] - radii[i]
     # Planes × capsules (PlaneRows): row 6 + k_max·m + p·m + j.
-    base = 6 + k_max * m
+    base = 6 + k_max * m * (2 if look > 0.0 else 1)
     n_pl = min(p_max, planes.shape[0], ip[I_N_PLANES])
     for p in range(n_pl):
         nx, ny, nz, off = planes[p, 0], planes[p, 1], planes[p, 2], planes[p, 3]

@@ -110,9 +110,7 @@ class CLIKFR:
             p.dropped_orientation_weight,
             (p.feedback_speed_m_s, p.feedback_rate_rad_s),
         )
-        self.sphere_rows = SphereRows(
-            max_spheres,
-            len(caps),
+        sphere_kw = dict(
             center_distance_m=p.sphere_center_distance_m,
             clearance_m=p.sphere_clearance_m,
             gain=p.sphere_gain,
@@ -125,6 +123,19 @@ class CLIKFR:
             pad=SeparationPad(0.0, p.pad_time_s, p.pad_velocity_error),
             prediction_time_s=(self.delay_samples + 1) * self.period,
         )
+        # Where a looked-ahead row exists, the present one only guards the distance now (no
+        # closing-speed or pad widening: anticipating is the looked-ahead row's job).
+        self.sphere_rows = SphereRows(
+            max_spheres, len(caps), lookahead_s=p.lookahead_s, **sphere_kw
+        )
+        # The looked-ahead rows beside the present ones (SphereRows, lookahead_s > 0 only).
+        ahead: tuple[Rows, ...] = ()
+        if p.lookahead_s > 0.0:
+            ahead = (
+                SphereRows(
+                    max_spheres, len(caps), lookahead_s=p.lookahead_s, ahead=True, **sphere_kw
+                ),
+            )
         self.plane_rows = PlaneRows(
             max_planes,
             len(caps),
@@ -143,7 +154,9 @@ class CLIKFR:
             weight=p.safety_weight,
             stop_rad=p.joint_stop_rad,
         )
-        self.safety_blocks: tuple[Rows, ...] = (self.sphere_rows, self.plane_rows, self.joint_rows)
+        self.safety_blocks: tuple[Rows, ...] = (
+            self.sphere_rows, *ahead, self.plane_rows, self.joint_rows
+        )  # fmt: skip
         blocks: tuple[Rows, ...] = (self.pose_rows, *self.safety_blocks)
         total = sum(blk.size for blk in blocks)
         # Preallocated problem arrays, fixed row count (inactive rows have w = 0).
@@ -160,7 +173,7 @@ class CLIKFR:
             i += blk.size
         self._blocks = blocks
         self._n_task = self.pose_rows.size
-        self._n_obstacle_end = self._slices[2].stop  # spheres and planes count for the switch
+        self._n_obstacle_end = self._slices[-2].stop  # spheres and planes count for the switch
         self.row_names = tuple(nm for blk in blocks for nm in blk.names)
         self._q_cmd = np.zeros(n)
         self._dq_cmd = np.zeros(n)
@@ -288,6 +301,7 @@ class CLIKFR:
         fp[sk.F_PAD_TIME] = p.pad_time_s
         fp[sk.F_PAD_EPS] = p.pad_velocity_error
         fp[sk.F_PAD_TPRED] = (self.delay_samples + 1) * self.period
+        fp[sk.F_LOOKAHEAD] = p.lookahead_s
         self._fp = fp
         ip = np.zeros(sk.I_SIZE, dtype=np.int64)
         ip[sk.I_VEL_TERM] = ("correct", "thesis", "ignore").index(p.obstacle_velocity.value)

@@ -50,6 +50,8 @@ class CLIKFRParams:
         sphere_center_distance_m: thesis d_s, the desired centre-line-to-centre distance.
         sphere_clearance_m: desired surface gap; the row keeps
             ``max(d_s, r_capsule + r_sphere + clearance)`` between centre line and centre.
+            30 mm: 50 mm gained 0.5 % on crossings but left ``elfin5_static_arm`` stalled
+            under the hand (not reached, 40 mm).
         sphere_gain: K_es (1/s), rate at which the row restores the distance; far away the
             row allows approach at ``K_es·(δ − d_s)``, so a small K_es brakes earlier. 1/s
             (thesis K_es = 1, read as the rate of the unit-normal row) measured better than
@@ -60,11 +62,24 @@ class CLIKFRParams:
         activation_margin_m: the sigmoid is centred at ``d_s + margin + horizon·v_close``
             instead of ``d_s`` (thesis: margin 0, horizon 0).
         activation_horizon_s: widening of the activation distance per m/s of closing speed.
+        lookahead_s: > 0: a second row per sphere and capsule, against where the sphere, on
+            its straight line, comes closest to the row's critical point, at most this far
+            ahead (s), keeping the pad below on top of the clearance as the miss distance;
+            its normal points out of the sphere's path (a sideways dodge) where the present
+            row pushes away from the sphere (running ahead of a sphere faster than the arm).
+            Where such a row exists the present one only guards the distance now (no
+            closing-speed widening). 0 = present rows only, as the thesis. See
+            :class:`SphereRows`. Random crossings (issue 9; seeds 41-42 used to choose the
+            design, 43/19637/70713/88001 held out, 400 scenarios): collision-free 70 → 90.5 %,
+            min −157 → −105 mm, goal 98.7 → 99.2 % (docs/benchmarks.md).
         pad_time_s: t_u of the speed-dependent separation (:mod:`hrc_avoidance.separation`,
             ISO/TS 15066's protective distance as model) added to the activation distance:
             ``t_u·‖J_p q̇_prev‖ + (t_u + ε·t_p)·‖ĉ‖`` with the critical point's speed, the
-            sphere's estimated speed and the prediction time ``t_p = (τ_d + 1)·T``.
-        pad_velocity_error: ε of that pad (relative obstacle-velocity error).
+            sphere's estimated speed and the prediction time ``t_p = (τ_d + 1)·T``. With
+            ``lookahead_s`` > 0 it is the looked-ahead rows' miss distance instead (the
+            present rows then get none: with it ``elfin5_static_arm`` stalled under the
+            hand). 0.1 s as the NMPC's (was 0 before the looked-ahead rows).
+        pad_velocity_error: ε of that pad (relative obstacle-velocity error; 0.2 as the NMPC).
         safety_weight: ρ, row weight = ρ·w (thesis: 1). ρ ≫ 1 makes safety rows dominate
             the tracking rows when both are active.
         obstacle_velocity: how ċ enters the sphere row.
@@ -117,8 +132,9 @@ class CLIKFRParams:
     sphere_alpha: float = 40.0
     activation_margin_m: float = 0.05
     activation_horizon_s: float = 0.5
-    pad_time_s: float = 0.0
-    pad_velocity_error: float = 0.0
+    lookahead_s: float = 1.2
+    pad_time_s: float = 0.1
+    pad_velocity_error: float = 0.2
     safety_weight: float = 100.0
     obstacle_velocity: ObstacleVelocityTerm = ObstacleVelocityTerm.CORRECT
     row_form: RowForm = RowForm.INEQUALITY
@@ -148,6 +164,7 @@ class CLIKFRParams:
             "sphere_clearance_m",
             "activation_margin_m",
             "activation_horizon_s",
+            "lookahead_s",
             "pad_time_s",
             "pad_velocity_error",
             "feedback_filter_s",
@@ -255,6 +272,7 @@ THESIS_PRESET: dict[str, Any] = {
     "sphere_alpha": 40.0,
     "activation_margin_m": 0.0,
     "activation_horizon_s": 0.0,
+    "lookahead_s": 0.0,
     "pad_time_s": 0.0,
     "pad_velocity_error": 0.0,
     "safety_weight": 1e4,

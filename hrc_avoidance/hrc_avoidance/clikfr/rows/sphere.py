@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 from hrc_kinematics.geometry import capsule_sphere
+from numpy.typing import NDArray
 
+from hrc_avoidance.clikfr._step_kernel import AHEAD_EPS
 from hrc_avoidance.clikfr.params import ObstacleVelocityTerm
 from hrc_avoidance.clikfr.rows.base import FloatArray, Rows, StepContext, sigmoid_weight
 from hrc_avoidance.errors import InvalidParameter
@@ -46,7 +48,23 @@ class SphereRows(Rows):
       or two periods, so the row switches on too late to brake within the limits.
     * With ``pad`` (a :class:`~hrc_avoidance.separation.SeparationPad`, margin 0) the
       activation distance also grows by ``t_u·‖J_p q̇_prev‖ + (t_u + ε·t_p)·‖ċ‖`` (the
-      ISO/TS 15066-style pad the NMPC uses, ``t_p`` = ``prediction_time_s``).
+      ISO/TS 15066-style pad the NMPC uses, ``t_p`` = ``prediction_time_s``). With
+      ``lookahead_s`` > 0 the pad is instead added to the looked-ahead rows' ``d_s`` (the
+      miss distance kept grows with both speeds) and the present rows get none: with it
+      ``elfin5_static_arm`` stalled under the static hand.
+    * With ``lookahead_s`` > 0 the block holds the *looked-ahead* rows (the controller keeps
+      them beside the present ones): each row is against where its sphere, on its straight
+      line, comes closest to the present critical point, ``c + ċτ`` with
+      ``τ = clip((p − c)·ċ/‖ċ‖², 0, lookahead_s)``, critical point and normal recomputed for
+      that centre; a row with τ = 0 (the sphere moves away) is inactive. Beside a
+      looked-ahead row the present row has no closing-speed widening. The present row
+      pushes the arm away from where the sphere is, so a sphere faster than the arm is
+      outrun along its own path until it catches up; the looked-ahead row's normal is the
+      miss direction (at the path's closest point ``nᵀċ = 0``), so the arm steps out of the
+      path in time. Both are needed: the looked-ahead row alone let the pose rows pull the arm
+      toward where a slow sphere still is (crossings at 0.2-0.4 m/s). A sphere aimed at
+      the critical point (closer than ``AHEAD_EPS``) gives the normal ``ċ × axis``: out of
+      the path and across the link. ``surface_distance`` is the present distance either way.
 
     Attributes:
         k: spheres handled (rows = k·m, sphere-major); rows of missing spheres are inactive.
@@ -78,13 +96,20 @@ class SphereRows(Rows):
         one_sided: bool = True,
         pad: SeparationPad | None = None,
         prediction_time_s: float = 0.0,
+        lookahead_s: float = 0.0,
+        ahead: bool = False,
     ) -> None:
         if k < 0 or n_capsules < 1:
             raise InvalidParameter("k", k, "needs k ≥ 0 spheres and at least one capsule")
         self.k = int(k)
         self.m = int(n_capsules)
         self.size = self.k * self.m
-        self.names = tuple(f"sphere{i}.capsule{j}" for i in range(k) for j in range(n_capsules))
+        if ahead and not lookahead_s > 0.0:
+            raise InvalidParameter("lookahead_s", lookahead_s, "looked-ahead rows need > 0 s")
+        tag = ".ahead" if ahead else ""
+        self.names = tuple(
+            f"sphere{i}.capsule{j}{tag}" for i in range(k) for j in range(n_capsules)
+        )
         self.center_distance_m = center_distance_m
         self.clearance_m = clearance_m
         self.gain = gain
@@ -96,6 +121,8 @@ class SphereRows(Rows):
         self.one_sided = one_sided
         self.pad = None if pad is None or (pad.is_constant and pad.margin_m == 0) else pad
         self.prediction_time_s = float(prediction_time_s)
+        self.lookahead_s = float(lookahead_s)
+        self.ahead = bool(ahead)
         # Diagnostics of the last fill (for logs/tests): surface distance per row.
         self.surface_distance = np.full(self.size, np.inf)
         self._links = np.zeros(self.size, dtype=np.int64)
@@ -115,20 +142,32 @@ class SphereRows(Rows):
         m = self.m
         rs = ctx.sphere_radii[:k]
         cs = capsule_sphere(ctx.seg_a, ctx.seg_b, ctx.cap_radii, ctx.centers[:k], rs)
+        now_dist = cs.distance.T.reshape(k * m)  # present surface distance (diagnostics)
         # Row order sphere-major: row i·m + j is sphere i, capsule j.
         n = cs.normal.transpose(1, 0, 2).reshape(k * m, 3)  # from the sphere toward the axis
         pts = cs.point_on_axis.transpose(1, 0, 2).reshape(k * m, 3)
-        dist = cs.distance.T.reshape(k * m)
+        dist = now_dist.copy()
+        R = k * m
+        looked = np.zeros(R, dtype=bool)  # pairs with a looked-ahead row (τ > 0)
+        if self.lookahead_s > 0.0:
+            looked = self._tau(ctx, k, pts) > 0.0
+        if self.ahead:
+            self._look_ahead(ctx, k, rs, n, pts, dist, looked)
         r_cap = np.tile(ctx.cap_radii, k)
         r_sph = np.repeat(rs, m)
         links = np.tile(ctx.cap_links, k)
         delta = dist + r_cap + r_sph  # centre line to centre
         Jp = ctx.kin.point_jacobians(links, pts)  # (k·m, 3, n)
-        R = k * m
         A[:R] = np.einsum("ri,rin->rn", n, Jp)
         vel = np.repeat(ctx.sphere_vel[:k], m, axis=0)
         n_cdot = np.einsum("ri,ri->r", n, vel)
         d_s = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
+        pad = np.zeros(R)
+        if self.pad is not None:
+            arm_speed = np.linalg.norm(np.einsum("rin,n->ri", Jp, ctx.dq_prev), axis=1)
+            pad = self.pad(arm_speed, np.linalg.norm(vel, axis=1), self.prediction_time_s)
+        if self.ahead:  # the miss distance kept grows with the speeds (protective distance)
+            d_s = d_s + pad
         rate = self.gain * (d_s - delta)
         if self.velocity_term is ObstacleVelocityTerm.CORRECT:
             rate = rate + n_cdot
@@ -136,13 +175,55 @@ class SphereRows(Rows):
             rate = rate - n_cdot
         b[:R] = rate
         closing = np.maximum(0.0, -(A[:R] @ ctx.dq_prev - n_cdot))
-        activation = d_s + self.margin_m + self.horizon_s * closing
-        if self.pad is not None:
-            arm_speed = np.linalg.norm(np.einsum("rin,n->ri", Jp, ctx.dq_prev), axis=1)
-            activation = activation + self.pad(
-                arm_speed, np.linalg.norm(vel, axis=1), self.prediction_time_s
-            )
+        activation = d_s + self.margin_m
+        if self.ahead:
+            activation = activation + self.horizon_s * closing
+        elif self.lookahead_s > 0.0:  # beside a looked-ahead row: only the distance now
+            activation = activation + np.where(looked, 0.0, self.horizon_s * closing)
+        else:
+            activation = activation + self.horizon_s * closing + pad
         sig = sigmoid_weight(delta, activation, self.alpha)
         act[:R] = sig
         w[:R] = self.weight * sig
-        self.surface_distance[:R] = dist
+        if self.ahead:  # rows whose sphere moves away: no looked-ahead row
+            A[:R][~looked] = 0.0
+            b[:R][~looked] = 0.0
+            act[:R][~looked] = 0.0
+            w[:R][~looked] = 0.0
+        self.surface_distance[:R] = now_dist
+
+    def _tau(self, ctx: StepContext, k: int, pts: FloatArray) -> FloatArray:
+        """τ per row: when the sphere's path comes closest to the critical point (s)."""
+        m = self.m
+        c = np.repeat(ctx.centers[:k], m, axis=0)
+        v = np.repeat(ctx.sphere_vel[:k], m, axis=0)
+        vv = np.einsum("ri,ri->r", v, v)
+        tau = np.einsum("ri,ri->r", pts - c, v) / np.where(vv > 1e-12, vv, np.inf)
+        return np.clip(tau, 0.0, self.lookahead_s)
+
+    def _look_ahead(
+        self,
+        ctx: StepContext,
+        k: int,
+        rs: FloatArray,
+        n: FloatArray,
+        pts: FloatArray,
+        dist: FloatArray,
+        looked: NDArray[np.bool_],
+    ) -> None:
+        """Move the rows of ``looked`` to their sphere's closest path point (in place)."""
+        m = self.m
+        c = np.repeat(ctx.centers[:k], m, axis=0)
+        v = np.repeat(ctx.sphere_vel[:k], m, axis=0)
+        tau = self._tau(ctx, k, pts)
+        for r in np.nonzero(looked)[0]:
+            i, j = divmod(int(r), m)
+            one = capsule_sphere(
+                ctx.seg_a[j : j + 1], ctx.seg_b[j : j + 1], ctx.cap_radii[j : j + 1],
+                (c[r] + v[r] * tau[r])[None], rs[i : i + 1],
+            )  # fmt: skip
+            n[r], pts[r], dist[r] = one.normal[0, 0], one.point_on_axis[0, 0], one.distance[0, 0]
+            cross = np.cross(v[r], ctx.seg_b[j] - ctx.seg_a[j])
+            aimed = dist[r] + ctx.cap_radii[j] + rs[i] < AHEAD_EPS
+            if aimed and np.linalg.norm(cross) > 1e-12:  # across the path and the link
+                n[r] = cross / np.linalg.norm(cross)

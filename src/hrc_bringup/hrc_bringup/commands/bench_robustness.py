@@ -7,7 +7,7 @@ them + joint noise). Cases with noise run over several seeds and report medians 
 worst seed). Variant rows (:data:`VARIANTS`) run a controller with other parameters beside
 the defaults: ``nmpc:ds`` is the NMPC with the constant 20 mm margin (no speed-dependent
 pad: the NMPC before the pad), ``*+smith`` with the measured-state feedback on,
-``clikfr+pad`` with the separation pad in CLIKFR's activation distance.
+``clikfr:present`` CLIKFR before the looked-ahead sphere rows (present rows only, no pad).
 """
 
 from __future__ import annotations
@@ -29,7 +29,11 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "nmpc:ds": ("nmpc", {"pad_time_s": 0.0, "pad_velocity_error": 0.0}),
     "nmpc+smith": ("nmpc", {"measured_feedback": True}),
     "clikfr+smith": ("clikfr", {"measured_feedback": True}),
-    "clikfr+pad": ("clikfr", {"pad_time_s": 0.1, "pad_velocity_error": 0.2}),
+    # CLIKFR as before the looked-ahead sphere rows (present rows only, no pad)
+    "clikfr:present": (
+        "clikfr",
+        {"lookahead_s": 0.0, "pad_time_s": 0.0, "pad_velocity_error": 0.0},
+    ),
 }
 
 
