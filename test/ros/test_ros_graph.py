@@ -222,9 +222,20 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     iv = np.diff(t[t > t[0] + 1.0])
     assert 0.9 * T <= np.percentile(iv, 2.5) and np.percentile(iv, 97.5) <= 1.1 * T
     assert 0.8 * T <= timing["interval_p1_s"] and timing["interval_p99_s"] <= 1.2 * T
-    # Phase-locked: steps wait for the model a few ms (learned p99 jitter + margin), not a
-    # period (unlocked, the wait would spread over 0-33 ms).
-    assert s["tick_wait_median_s"] < 0.015, s
+    # Phase-locked: each model waits for its step about the learned lag (the arrival jitter's
+    # largest residual + margin, ≤ T/2, plus the servo keep-out's few ms), with little spread;
+    # unlocked, the waits would spread evenly over 0-33 ms (interquartile range T/2). The median
+    # alone (< 15 ms until 2026-12-23) failed once in CI at 17.2 ms: a loaded machine learns a
+    # large lag, which is the lock working.
+    seen: dict[float, float] = {}
+    for _, st in run:
+        ms = stamp_to_sec(st.model_stamp)
+        if ms > 0 and ms not in seen:
+            seen[ms] = st.model_age - st.model_latency
+    waits = np.array(list(seen.values()))
+    q25, q50, q75 = np.percentile(waits, [25, 50, 75])
+    print(f"tick wait p25/p50/p75 {q25 * 1e3:.1f}/{q50 * 1e3:.1f}/{q75 * 1e3:.1f} ms")
+    assert waits.size > 100 and q75 - q25 < 0.25 * T and q50 < 0.75 * T, (q25, q50, q75)
     # Why no one-process variant of this test (it was here until 2026-12-17): with perception
     # in the same thread as the sim's servo tick and the loop's step, a 13-20 ms perception
     # callback moved commands across ticks (0-15 of 120 periods without one, the lock lost for

@@ -22,6 +22,7 @@ def generate_launch_description():
         Node(package='hrc_perception', executable='tf_publisher', name='tf_publisher',
              parameters=[params], output='screen'),
         Node(package='hrc_avoidance', executable='avoidance_node', name='avoidance_node',
+             additional_env={'HRC_RT_PRIORITY': '50'},
              parameters=[params], output='screen'),
         Node(package='hrc_sim', executable='sim_node', name='sim_node',
              parameters=[params], output='screen'),
