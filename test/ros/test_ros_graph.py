@@ -179,7 +179,7 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     """The demo graph as `hrc demo` launches it (default grouped mode: two processes)."""
     from hrc_bringup.commands.demo import _graph
     from hrc_bringup.launcher import run_graph
-    from hrc_bringup.run_report import command_timing, load_run, summarize_run
+    from hrc_bringup.run_report import command_timing, first_uses, load_run, summarize_run
 
     out = tmp_path / "run"
     lines: list[str] = []
@@ -227,12 +227,7 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     # unlocked, the waits would spread evenly over 0-33 ms (interquartile range T/2). The median
     # alone (< 15 ms until 2026-12-23) failed once in CI at 17.2 ms: a loaded machine learns a
     # large lag, which is the lock working.
-    seen: dict[float, float] = {}
-    for _, st in run:
-        ms = stamp_to_sec(st.model_stamp)
-        if ms > 0 and ms not in seen:
-            seen[ms] = st.model_age - st.model_latency
-    waits = np.array(list(seen.values()))
+    waits = np.array([st.model_age - st.model_latency for st in first_uses(run).values()])
     q25, q50, q75 = np.percentile(waits, [25, 50, 75])
     print(f"tick wait p25/p50/p75 {q25 * 1e3:.1f}/{q50 * 1e3:.1f}/{q75 * 1e3:.1f} ms")
     assert waits.size > 100 and q75 - q25 < 0.25 * T and q50 < 0.75 * T, (q25, q50, q75)

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hrc_kinematics._kernels import state_kernel
+from hrc_kinematics._kernels import _perpendicular, state_kernel
 from hrc_kinematics.limits import braking_speed_nb
 from numba import njit
 
@@ -229,6 +229,21 @@ def _point_speed(axes_w, origins_w, link, px, py, pz, dq):  # pragma: no cover -
     return math.sqrt(vx * vx + vy * vy + vz * vz)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _axis_point(segs, j, cx, cy, cz):  # pragma: no cover - compiled
+    """The point of capsule j's axis closest to c (4.16–4.18)."""
+    ax, ay, az = segs[j, 0, 0], segs[j, 0, 1], segs[j, 0, 2]
+    ux = segs[j, 1, 0] - ax
+    uy = segs[j, 1, 1] - ay
+    uz = segs[j, 1, 2] - az
+    uu = ux * ux + uy * uy + uz * uz
+    t = 0.0
+    if uu > 1e-24:
+        t = ((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / uu
+        t = min(max(t, 0.0), 1.0)
+    return ax + t * ux, ay + t * uy, az + t * uz
+
+
 @njit(cache=True, nogil=True)
 def _sphere_row(
     axes_w,
@@ -260,16 +275,10 @@ def _sphere_row(
     Returns the centre-line distance δ, the activation and the critical point.
     """
     n = dq_prev.shape[0]
-    ax, ay, az = segs[j, 0, 0], segs[j, 0, 1], segs[j, 0, 2]
-    ux = segs[j, 1, 0] - ax
-    uy = segs[j, 1, 1] - ay
-    uz = segs[j, 1, 2] - az
-    uu = ux * ux + uy * uy + uz * uz
-    t = 0.0
-    if uu > 1e-24:
-        t = ((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / uu
-        t = min(max(t, 0.0), 1.0)
-    px, py, pz = ax + t * ux, ay + t * uy, az + t * uz
+    ux = segs[j, 1, 0] - segs[j, 0, 0]
+    uy = segs[j, 1, 1] - segs[j, 0, 1]
+    uz = segs[j, 1, 2] - segs[j, 0, 2]
+    px, py, pz = _axis_point(segs, j, cx, cy, cz)
     dx, dy, dz = px - cx, py - cy, pz - cz
     delta = math.sqrt(dx * dx + dy * dy + dz * dz)
     wx, wy, wz = vy * uz - vz * uy, vz * ux - vx * uz, vx * uy - vy * ux  # ċ × axis
@@ -278,20 +287,8 @@ def _sphere_row(
         nx, ny, nz = wx / ww, wy / ww, wz / ww
     elif delta > 1e-12:
         nx, ny, nz = dx / delta, dy / delta, dz / delta
-    else:  # centre on the axis (as hrc_kinematics._perpendicular)
-        nu = math.sqrt(uu)
-        if nu < 1e-12:
-            nx, ny, nz = 0.0, 0.0, 1.0
-        else:
-            ex, ey, ez = ux / nu, uy / nu, uz / nu
-            if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
-                nx, ny, nz = 0.0, ez, -ey
-            elif abs(ey) <= abs(ez):
-                nx, ny, nz = -ez, 0.0, ex
-            else:
-                nx, ny, nz = ey, -ex, 0.0
-            nw = math.sqrt(nx * nx + ny * ny + nz * nz)
-            nx, ny, nz = nx / nw, ny / nw, nz / nw
+    else:  # centre on the axis
+        nx, ny, nz = _perpendicular(ux, uy, uz)
     _point_row(axes_w, origins_w, cap_links[j], px, py, pz, nx, ny, nz, A, r)
     n_cdot = nx * vx + ny * vy + nz * vz
     d_s = max(fp[F_SPH_CENTER], cap_radii[j] + r_sph + fp[F_SPH_CLEAR])
@@ -392,29 +389,25 @@ def step_kernel(
         vx, vy, vz = vel[i, 0], vel[i, 1], vel[i, 2]
         vv = vx * vx + vy * vy + vz * vz
         for j in range(m):
+            tau = 0.0  # when the path comes closest to the critical point (looked-ahead row)
+            if look > 0.0 and vv > 1e-12:
+                px, py, pz = _axis_point(segs, j, cx, cy, cz)
+                tau = ((px - cx) * vx + (py - cy) * vy + (pz - cz) * vz) / vv
+                tau = min(max(tau, 0.0), look)
+            # the present row; beside a looked-ahead row it only guards the distance now
             r = 6 + i * m + j
             delta, sig, px, py, pz = _sphere_row(
                 axes_w, origins_w, segs, cap_radii, cap_links, j, cx, cy, cz, vx, vy, vz,
-                radii[i], dq_prev, fp, ip[I_VEL_TERM], look <= 0.0, False, A, b, w, act, r,
+                radii[i], dq_prev, fp, ip[I_VEL_TERM], tau <= 0.0, False, A, b, w, act, r,
             )  # fmt: skip
-            if look > 0.0:  # where the path comes closest to the point
-                tau = 0.0
-                if vv > 1e-12:
-                    tau = ((px - cx) * vx + (py - cy) * vy + (pz - cz) * vz) / vv
-                    tau = min(max(tau, 0.0), look)
-                if tau > 0.0:
-                    r2 = 6 + k_max * m + i * m + j
-                    _, sig2, _, _, _ = _sphere_row(
-                        axes_w, origins_w, segs, cap_radii, cap_links, j, cx + vx * tau,
-                        cy + vy * tau, cz + vz * tau, vx, vy, vz, radii[i], dq_prev, fp,
-                        ip[I_VEL_TERM], True, True, A, b, w, act, r2,
-                    )  # fmt: skip
-                    sw += sig2
-                else:  # no looked-ahead row: the present one anticipates (widened)
-                    delta, sig, px, py, pz = _sphere_row(
-                        axes_w, origins_w, segs, cap_radii, cap_links, j, cx, cy, cz, vx, vy,
-                        vz, radii[i], dq_prev, fp, ip[I_VEL_TERM], True, False, A, b, w, act, r,
-                    )  # fmt: skip
+            if tau > 0.0:
+                r2 = 6 + k_max * m + i * m + j
+                _, sig2, _, _, _ = _sphere_row(
+                    axes_w, origins_w, segs, cap_radii, cap_links, j, cx + vx * tau,
+                    cy + vy * tau, cz + vz * tau, vx, vy, vz, radii[i], dq_prev, fp,
+                    ip[I_VEL_TERM], True, True, A, b, w, act, r2,
+                )  # fmt: skip
+                sw += sig2
             sw += sig
             dist[i * m + j] = delta - cap_radii[j] - radii[i]
     # Planes × capsules (PlaneRows): row 6 + k_max·m + p·m + j.

@@ -33,6 +33,7 @@ __all__ = [
     "RUN_TOPICS",
     "Separation",
     "command_timing",
+    "first_uses",
     "load_run",
     "plot_run",
     "report_html",
@@ -172,6 +173,16 @@ def robot_separation(rows: dict[str, Any], robot: str = "elfin5") -> Separation:
     return best._replace(samples=n)
 
 
+def first_uses(status: Sequence[tuple[float, Any]]) -> dict[float, Any]:
+    """Model stamp (s) → the first ``/hrc/status`` of the control step that used that model."""
+    first: dict[float, Any] = {}
+    for _, s in status:
+        ms = _sec(s.model_stamp)
+        if ms > 0 and ms not in first:
+            first[ms] = s
+    return first
+
+
 def summarize_run(
     rows: dict[str, Any], period: float = 1 / 30, robot: str = "elfin5"
 ) -> dict[str, float]:
@@ -184,11 +195,7 @@ def summarize_run(
     cmd_rx = {(_sec(c.header.stamp)): t for t, c in rows["/hrc/joint_command"]}
     models = {_sec(m.header.stamp): dict(zip(m.timing_names, m.timing_values, strict=True))
               for _, m in rows["/hrc/human_model"]}  # fmt: skip
-    first: dict[float, Any] = {}
-    for _, s in st:
-        ms = _sec(s.model_stamp)
-        if ms > 0 and ms not in first:
-            first[ms] = s
+    first = first_uses(st)
     comp: dict[str, list[float]] = {k: [] for k in (
         "transport", "perception", "model_transport", "tick_wait", "camera_to_command")}  # fmt: skip
     for ms, s in first.items():

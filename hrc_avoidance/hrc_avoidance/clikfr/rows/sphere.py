@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 from hrc_kinematics.geometry import capsule_sphere
-from numpy.typing import NDArray
 
 from hrc_avoidance.clikfr._step_kernel import AHEAD_EPS
 from hrc_avoidance.clikfr.params import ObstacleVelocityTerm
@@ -148,11 +147,10 @@ class SphereRows(Rows):
         pts = cs.point_on_axis.transpose(1, 0, 2).reshape(k * m, 3)
         dist = now_dist.copy()
         R = k * m
-        looked = np.zeros(R, dtype=bool)  # pairs with a looked-ahead row (τ > 0)
-        if self.lookahead_s > 0.0:
-            looked = self._tau(ctx, k, pts) > 0.0
+        tau = self._tau(ctx, k, pts) if self.lookahead_s > 0.0 else np.zeros(R)
+        looked = tau > 0.0  # pairs with a looked-ahead row
         if self.ahead:
-            self._look_ahead(ctx, k, rs, n, pts, dist, looked)
+            self._look_ahead(ctx, k, rs, n, pts, dist, tau)
         r_cap = np.tile(ctx.cap_radii, k)
         r_sph = np.repeat(rs, m)
         links = np.tile(ctx.cap_links, k)
@@ -209,14 +207,13 @@ class SphereRows(Rows):
         n: FloatArray,
         pts: FloatArray,
         dist: FloatArray,
-        looked: NDArray[np.bool_],
+        tau: FloatArray,
     ) -> None:
-        """Move the rows of ``looked`` to their sphere's closest path point (in place)."""
+        """Move the rows with ``tau`` > 0 to their sphere's closest path point (in place)."""
         m = self.m
         c = np.repeat(ctx.centers[:k], m, axis=0)
         v = np.repeat(ctx.sphere_vel[:k], m, axis=0)
-        tau = self._tau(ctx, k, pts)
-        for r in np.nonzero(looked)[0]:
+        for r in np.nonzero(tau > 0.0)[0]:
             i, j = divmod(int(r), m)
             one = capsule_sphere(
                 ctx.seg_a[j : j + 1], ctx.seg_b[j : j + 1], ctx.cap_radii[j : j + 1],
