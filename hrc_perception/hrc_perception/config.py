@@ -116,6 +116,13 @@ class PerceptionConfig:
             person's velocity noise (a few cm/s) no longer moves the priors, which then moved the
             spheres and read as motion again (a feedback loop); a limb moving faster than ~2 v0
             is predicted in full. Only the sphere seeding uses it, never the reported velocity.
+        plane_prior_margin_nats: with steady spheres, last frame's torso plane is scored beside
+            MLESAC's random hypotheses and kept unless one of them scores better by more than
+            this (negative log-likelihood per scored point), or better at all while more than
+            5 mm nearer the robot. A torso admits planes a few degrees apart with near-equal
+            scores: drawn afresh, a standing person's plane jumped 39–93 mm (at the robot base)
+            and 4–8° between frames (36 random positions); kept, ≤ 5 mm at 33 of them. 0.3 nats
+            is a plane ~0.9 σ (7 mm) off or ~6 % fewer inliers, so a moving torso is refitted.
         background_dilate_voxels: background voxels are grown by this many cells.
         background_min_fraction: a voxel is background when it is occupied in at least this
             fraction of the empty frames it was learned from (flying pixels and D415 noise
@@ -181,6 +188,7 @@ class PerceptionConfig:
     track_meas_noise_m: float = 0.03
     track_accel_noise: float = 2.0
     prior_speed_deadband_m_s: float = 0.15
+    plane_prior_margin_nats: float = 0.3
     background_dilate_voxels: int = 1
     background_min_fraction: float = 0.3
     obstacles: bool = True
@@ -239,7 +247,7 @@ class PerceptionConfig:
                 raise InvalidConfig(src, name, f"must be > 0, got {v}")
         non_negative = (
             "min_skin_thickness_m", "plane_tolerance_m", "limb_radius_m", "sphere_margin_m",
-            "rg_curvature", "robot_margin_m", "prior_speed_deadband_m_s",
+            "rg_curvature", "robot_margin_m", "prior_speed_deadband_m_s", "plane_prior_margin_nats",
         )  # fmt: skip
         for name in non_negative:
             v = getattr(self, name)

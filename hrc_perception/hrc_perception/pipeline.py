@@ -242,7 +242,11 @@ def _split_oversize(
 
 
 def _torso_plane(
-    P: FloatArray, parent: FloatArray | None, cfg: PerceptionConfig, rng: np.random.Generator
+    P: FloatArray,
+    parent: FloatArray | None,
+    cfg: PerceptionConfig,
+    rng: np.random.Generator,
+    hypotheses: FloatArray | None = None,
 ) -> tuple[PlaneFit | None, bool]:
     """MLESAC torso plane of a candidate and whether it passes the torso tests.
 
@@ -258,7 +262,8 @@ def _torso_plane(
     for _ in range(2):
         fit = fit_plane_mlesac(
             P, cfg.plane_threshold_m, iterations, rng, up=_UP,
-            max_tilt_deg=cfg.max_plane_tilt_deg,
+            max_tilt_deg=cfg.max_plane_tilt_deg, hypotheses=hypotheses,
+            hypothesis_margin=cfg.plane_prior_margin_nats, toward=np.zeros(3),
         )  # fmt: skip
         if (
             fit is None
@@ -387,6 +392,7 @@ def perceive_frame(
     seed: int = 0,
     robot: RobotBody | None = None,
     priors: FloatArray | None = None,
+    plane_priors: Sequence[Plane] = (),
 ) -> FrameResult:
     """Run stages 1–6 on one cloud (pure: same inputs, same output).
 
@@ -404,6 +410,8 @@ def perceive_frame(
             ``RobotBody.from_state(robot.state(q))``); its points are removed before anything.
         priors: (m, 3) visible sphere centres of the previous frame, predicted to this one;
             Algorithm 3.2 starts from them first (steady spheres, see :func:`fit_spheres`).
+        plane_priors: the previous frame's published torso planes; MLESAC scores them beside
+            its random hypotheses and keeps one unless a drawn plane fits better (steady plane).
 
     Returns:
         The model (ids 0..k-1, zero velocities) and the debug data.
@@ -505,12 +513,18 @@ def perceive_frame(
     sphere_sets: list[tuple[FloatArray, FloatArray, FloatArray, int]] = []
     oversize: list[int] = []
     t_plane = 0.0
+    # Published planes sit plane_tolerance_m toward the robot of the fitted ones.
+    prior_h = np.array(
+        [[*pl.normal, pl.offset + cfg.plane_tolerance_m] for pl in plane_priors]
+    ).reshape(-1, 4)
     for g, parent in cands:
         if len(people) >= cfg.max_people:
             break
         ta = clock()
         P = grid.centroids[g]
-        fit, torso = _torso_plane(P, None if parent is None else grid.centroids[parent], cfg, rng)
+        fit, torso = _torso_plane(
+            P, None if parent is None else grid.centroids[parent], cfg, rng, prior_h
+        )
         big = g.size > cfg.max_person_voxels
         if not torso and (cfg.require_torso or big):
             t_plane += clock() - ta
@@ -607,7 +621,9 @@ class Perception:
 
         ``learn_background_frames`` > 0: learn the background from the first frames (the
         workspace must be empty then; those frames are still processed, without a model).
-        ``steady_spheres``: seed each frame's spheres at the last frame's (predicted) centres.
+        ``steady_spheres``: seed each frame's spheres at the last frame's (predicted) centres
+        and offer MLESAC the last frame's torso planes (``plane_prior_margin_nats``). Off: every
+        frame is fitted afresh, as in the thesis.
         """
         self.config = config
         if background is not None:
@@ -662,6 +678,13 @@ class Perception:
         gain = s2 / np.maximum(s2 + v0 * v0, 1e-12)
         return last.debug.visible_centers + v * gain * dt
 
+    def _plane_priors(self) -> tuple[Plane, ...]:
+        """Last frame's torso planes (steady spheres on): MLESAC keeps one unless beaten."""
+        last = self.last
+        if not self.steady_spheres or last is None:
+            return ()
+        return tuple(last.model.planes)
+
     def process(
         self,
         cloud: Cloud,
@@ -680,7 +703,7 @@ class Perception:
         res = perceive_frame(
             cloud, self.config, background=self.background, robot_segments=robot_segments,
             robot_radii=robot_radii, seed=self._frame, robot=robot,
-            priors=self._priors(cloud.stamp),
+            priors=self._priors(cloud.stamp), plane_priors=self._plane_priors(),
         )  # fmt: skip
         self._frame += 1
         if self._counts is not None:

@@ -18,6 +18,9 @@ __all__ = ["PlaneFit", "fit_plane_mlesac", "orient_toward"]
 
 FloatArray = NDArray[np.float64]
 
+#: A drawn plane this much nearer to ``toward`` than a given one needs no margin to replace it (m).
+NEARER_M = 0.005
+
 
 @dataclass(frozen=True)
 class PlaneFit:
@@ -46,6 +49,9 @@ def fit_plane_mlesac(
     max_tilt_deg: float = 90.0,
     em_steps: int = 3,
     max_score_points: int = 384,
+    hypotheses: FloatArray | None = None,
+    hypothesis_margin: float = 0.0,
+    toward: FloatArray | None = None,
 ) -> PlaneFit | None:
     """Fit one plane to (N, 3) points; None when fewer than 3 points or no valid hypothesis.
 
@@ -60,6 +66,15 @@ def fit_plane_mlesac(
         max_score_points: hypotheses are scored on a random subset of this many points
             (5 people × 2.5k voxels × 128 hypotheses took 115 ms scored on all points; on the
             synthetic torso 200 × 512 took 3.3 ms, 128 × 384 1.6 ms).
+        hypotheses: (h, 4) planes [n, d] scored beside the random ones and preferred on a tie,
+            e.g. last frame's torso plane. A torso's points admit planes a few degrees apart
+            with near-equal scores; drawn afresh every frame the plane tilted by 1.5–13°
+            between frames on a standing person, and spheres near it came and went.
+        hypothesis_margin: a given hypothesis is kept unless a drawn one scores better by more
+            than this (nats per scored point).
+        toward: the robot (3,): a drawn plane nearer to it than the given one (by more than
+            ``NEARER_M``) replaces it when it scores better at all, so a torso leaning toward
+            the robot is never held back by the margin.
     """
     n_pts = points.shape[0]
     if n_pts < 3:
@@ -74,9 +89,21 @@ def fit_plane_mlesac(
     if up is not None and max_tilt_deg < 90.0:
         keep = np.abs(nrm @ up) <= np.sin(np.radians(max_tilt_deg))
         nrm, a = nrm[keep], a[keep]
+    d = -np.einsum("ij,ij->i", nrm, a)
+    n_prior = 0
+    if not (np.isfinite(hypothesis_margin) and hypothesis_margin >= 0):
+        raise ValueError(f"hypothesis_margin must be >= 0, got {hypothesis_margin}")
+    if hypotheses is not None:
+        h = np.asarray(hypotheses, dtype=float)
+        if h.ndim != 2 or h.shape[1] != 4:
+            raise ValueError(f"hypotheses must be (h, 4) planes [n, d], got shape {h.shape}")
+        hn = np.linalg.norm(h[:, :3], axis=1)
+        ok_h = np.isfinite(h).all(axis=1) & (hn > 1e-9)  # a zero normal is no plane: skipped
+        h = h[ok_h] / hn[ok_h, None]
+        n_prior = h.shape[0]
+        nrm, d = np.concatenate([h[:, :3], nrm]), np.concatenate([h[:, 3], d])
     if nrm.shape[0] == 0:
         return None
-    d = -np.einsum("ij,ij->i", nrm, a)
     sub = points
     if n_pts > max_score_points:
         sub = points[rng.choice(n_pts, max_score_points, replace=False)]
@@ -93,6 +120,18 @@ def fit_plane_mlesac(
         gamma = (num / (num + (1 - gamma) * p_out)).mean(axis=0)
     nll = -np.log(gamma * g_in + (1 - gamma) * p_out).sum(axis=0)
     best = int(np.argmin(nll))
+    if n_prior:  # a drawn plane replaces a given one only when it explains the points better
+        j = int(np.argmin(nll[:n_prior]))
+        margin = np.full(nll.shape[0], hypothesis_margin * res.shape[0])
+        if toward is not None:  # ... or at all, when it is nearer the robot (conservative)
+            # Where each plane crosses the line from the points' centre toward the robot.
+            r = np.asarray(toward, dtype=float).reshape(3)
+            c = points.mean(axis=0)
+            u = (r - c) / max(float(np.linalg.norm(r - c)), 1e-9)
+            along = -(nrm @ c + d) / np.where(np.abs(nrm @ u) > 1e-3, nrm @ u, np.inf)
+            margin[along > along[j] + NEARER_M] = 0.0
+        if np.all(nll[j] <= nll + margin):
+            best = j
     inl = np.abs(points @ nrm[best] + d[best]) <= threshold
     if inl.sum() < 3:
         return None

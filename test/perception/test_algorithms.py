@@ -60,6 +60,42 @@ def test_mlesac_finds_a_vertical_plane_among_outliers_and_refuses_horizontal_one
     )
 
 
+def test_mlesac_keeps_a_given_plane_unless_a_drawn_one_fits_clearly_better():
+    rng = np.random.default_rng(2)
+    up = np.array([0, 0, 1.0])
+
+    def slab(x, n):
+        p = np.column_stack([np.full(n, x), rng.uniform(-0.2, 0.2, n), rng.uniform(0, 0.5, n)])
+        return p + rng.normal(0, 0.003, p.shape)
+
+    # Two equally good planes 60 mm apart: drawn afresh, either may win.
+    pts = np.vstack([slab(0.80, 250), slab(0.86, 250)])
+    for x in (0.80, 0.86):
+        given = np.array([[1.0, 0.0, 0.0, -x]])
+        for _ in range(10):
+            fit = fit_plane_mlesac(pts, 0.015, 64, rng, up=up, max_tilt_deg=45,
+                                   hypotheses=given, hypothesis_margin=0.3)  # fmt: skip
+            assert fit is not None and abs(fit.offset / fit.normal[0] + x) < 0.005
+    # The slab nearer the robot (at the origin) holds a few more points: the margin keeps the
+    # farther given plane, but with ``toward`` a better plane nearer the robot always wins.
+    pts = np.vstack([slab(0.80, 260), slab(0.86, 240)])
+    for toward, want in ((None, 0.86), (np.zeros(3), 0.80)):
+        for _ in range(5):
+            fit = fit_plane_mlesac(pts, 0.015, 64, rng, up=up, max_tilt_deg=45,
+                                   hypotheses=np.array([[1.0, 0.0, 0.0, -0.86]]),
+                                   hypothesis_margin=0.3, toward=toward)  # fmt: skip
+            assert fit is not None and abs(fit.offset / fit.normal[0] + want) < 0.005
+    # One plane 40 mm in front of a wall explains nothing: a drawn plane replaces it.
+    wall = slab(0.80, 400)
+    fit = fit_plane_mlesac(wall, 0.015, 64, rng, up=up, max_tilt_deg=45,
+                           hypotheses=np.array([[1.0, 0.0, 0.0, -0.84]]), hypothesis_margin=0.3)  # fmt: skip
+    assert fit is not None and fit.inliers.mean() > 0.95
+    with pytest.raises(ValueError, match="hypothesis_margin"):
+        fit_plane_mlesac(wall, 0.015, 64, rng, hypotheses=np.zeros((1, 4)), hypothesis_margin=-1)
+    with pytest.raises(ValueError, match="hypotheses"):
+        fit_plane_mlesac(wall, 0.015, 64, rng, hypotheses=np.zeros((1, 3)))
+
+
 def _front_of_cylinder(radius, length, spacing, cam_dir):
     """Visible half of a cylinder along y (axis at x = 0.5, z = 0.3) seen from -x."""
     ys = np.arange(0, length, spacing)

@@ -160,22 +160,32 @@ def test_a_standing_person_reads_near_zero_velocity_without_drift(seed, position
     cam = camera_mod.SyntheticD415(seed=seed)
     person = camera_mod.reaching_person(start_s=100.0, position_xy=position)  # never moves
     scene = camera_mod.default_scene(person)
-    speeds, vels = [], []
+    speeds, vels, steps = [], [], []
     for steady_spheres in (True, False):
         perc = Perception(cell_config(cam), steady_spheres=steady_spheres)
-        sp, v = [], []
+        sp, v, off = [], [], []
         for k in range(45):
             m = perc.process(_cloud(cam.render(scene, t=k / 30)))
             if k >= 10:
                 sp.append(np.linalg.norm(m.velocities[m.is_person], axis=1))
                 v.append(m.velocities[m.is_person])
+                assert len(m.planes) == 1
+                off.append(m.planes[0].offset)  # the plane's distance from the robot base
         speeds.append(np.concatenate(sp))
         vels.append(np.concatenate(v))
+        steps.append(np.abs(np.diff(off)).max())
+    # The torso plane holds still: kept from frame to frame unless beaten (here 1 / 3 / 5 mm
+    # largest step at the robot base; drawn afresh every frame 58 / 66 / 73 mm. 36 random
+    # positions: <= 5 mm at 33, one-way switches toward the robot of 15-43 mm at 3; afresh
+    # 39-93 mm and 4-8° of tilt at all).
+    assert steps[0] <= 0.01 < steps[1], steps
     sp, v = speeds[0], vels[0]
-    # Steady spheres (seeded at last frame's centres, slow-speed prediction damped), p90 over
-    # these three: 0.040, 0.033, 0.044 m/s (10 random positions: median 0.037, worst 0.059, the
-    # tail from tracks a few frames old); re-tiled every frame (thesis Algorithm 3.2 alone):
-    # 0.086, 0.092, 0.134. The goal, p90 <= 0.05 m/s, at each of these positions.
+    # Steady spheres and plane (seeded at last frame's centres, slow-speed prediction damped;
+    # last frame's plane kept unless beaten), p90 over these three: 0.032, 0.027, 0.035 m/s.
+    # 36 random positions (two seeds): median 0.031, worst 0.054, 35 of 36 <= 0.05; with the
+    # plane drawn afresh 27 of 36, worst 0.175: spheres at the plane's cut came and went and
+    # read as motion. Re-tiled every frame (thesis Algorithm 3.2 alone): 0.086, 0.092, 0.134.
+    # The goal, p90 <= 0.05 m/s, at each of these positions.
     assert np.median(sp) <= 0.03 and np.percentile(sp, 90) <= 0.05, np.percentile(sp, [50, 90])
     assert np.percentile(sp, 90) < 0.8 * np.percentile(speeds[1], 90)
     assert np.linalg.norm(v.mean(axis=0)) <= 0.02  # no drift
