@@ -211,3 +211,35 @@ def test_a_spun_process_has_its_start_up_heap_frozen():
         assert gc.get_freeze_count() > 1000  # everything imported so far
     finally:
         gc.unfreeze()
+
+
+_FAULTS_PER_FRAME = """
+import resource, sys
+from hrc_ros.spin import keep_freed_memory
+applied = keep_freed_memory() if sys.argv[1] == "keep" else False
+def frame():  # what a 640x480 frame does: a few fresh 4.9 MB buffers, written, then freed
+    bufs = [bytearray(4_915_200) for _ in range(3)]
+    for b in bufs:
+        b[::4096] = b"x" * len(b[::4096])
+    del bufs
+for _ in range(3):
+    frame()
+f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(20):
+    frame()
+print(applied, (resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0) / 20)
+"""
+
+
+@pytest.mark.parametrize("mode", ["keep", "default"])
+def test_big_frame_buffers_are_reused_not_page_faulted_every_frame(mode):
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _FAULTS_PER_FRAME, mode], capture_output=True,
+                         text=True, check=True).stdout.split()  # fmt: skip
+    applied, faults = out[0] == "True", float(out[1])
+    if mode == "keep":  # glibc here: applied, and a frame touches no fresh page
+        assert applied and faults < 10, faults
+    else:  # glibc's defaults: the freed blocks go back to the system, ~1,200 pages each
+        assert faults > 1000, faults

@@ -189,12 +189,15 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
     cmd_t = np.array(sorted(t for t in cmd_rx.values() if t_lo <= t <= t_hi))
     servo_t = np.array([t for t, _ in rows["/joint_states"] if t_lo <= t <= t_hi])
     timing = {f"command_{k}": v for k, v in command_timing(cmd_t, servo_t, 1 / 30.0).items()}
-    tm = {k: [] for k in ("transport", "node_total")}
+    tm: dict[str, list[float]] = {"transport": [], "node_total": []}
     for _, m in rows["/hrc/human_model"]:
         if t_lo <= _sec(m.header.stamp) <= t_hi:
             d = dict(zip(m.timing_names, m.timing_values, strict=True))
-            for k in tm:
-                tm[k].append(d.get(k, np.nan))
+            for k in set(tm) | set(d):  # every pipeline stage too, as `hrc bench perception`
+                tm.setdefault(k, []).append(d.get(k, np.nan))
+    stages = {
+        k: float(np.nanmedian(v)) for k, v in tm.items() if k not in ("transport", "node_total")
+    }
     row = stats(lat, f"graph_{case.name}", mode=case.mode, executor=case.executor,
                 dds_profile=case.dds_profile, frames_used=int(used.size),
                 dropped_frames=count_dropped(used, 1 / 30.0),
@@ -205,6 +208,8 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
                 transport_p99_s=float(np.nanpercentile(tm["transport"], 99)),
                 perception_median_s=float(np.nanmedian(tm["node_total"])),
                 perception_p99_s=float(np.nanpercentile(tm["node_total"], 99)),
+                pipeline_median_s=stages.get("total", float("nan")),
+                stage_median_s=stages,
                 tick_wait_median_s=float(np.median(wait)),
                 tick_wait_p99_s=float(np.percentile(wait, 99)),
                 cpu_percent=cpu.result, cpu_total_percent=float(sum(cpu.result.values())),

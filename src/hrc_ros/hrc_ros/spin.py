@@ -7,6 +7,7 @@ are shared by the whole graph and the GIL serializes the callbacks anyway.
 
 from __future__ import annotations
 
+import ctypes
 import gc
 import os
 import signal
@@ -24,6 +25,7 @@ __all__ = [
     "EXECUTORS",
     "freeze_heap",
     "init_ros",
+    "keep_freed_memory",
     "make_executor",
     "raise_priority",
     "run_node",
@@ -40,6 +42,37 @@ def _on_sigint(signum: int, frame: object) -> None:
     _STOP.set()
 
 
+#: glibc mallopt parameters (malloc.h).
+_M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3
+
+
+def keep_freed_memory() -> bool:
+    """Make glibc serve big blocks (< 32 MiB) from the heap and keep freed memory for reuse.
+
+    Every 640×480 frame allocates and frees several 4.9 MB buffers (the middleware's copy, the
+    message bytes, the decoded arrays). glibc hands blocks that big to ``mmap`` and returns them
+    on ``free``, so each frame page-faulted ~1,200 fresh pages per buffer again: in `hrc bench
+    graph` (grouped, 640×480) that made the replay + perception process take 76 % of a core
+    and the frame's transport 10.4 ms median. Kept: 38 %, 2.4 ms; perception callback 13.0 →
+    9.4 ms (the pipeline itself 8.3 → 7.5 ms). The price is resident memory: up to 256 MiB
+    freed at the heap's top is kept instead of returned. ``HRC_MALLOC=default`` leaves glibc's
+    defaults. Called by :func:`init_ros`, before the middleware starts its threads.
+
+    Returns:
+        True when applied (glibc), False elsewhere or when turned off.
+    """
+    if os.environ.get("HRC_MALLOC", "") == "default":
+        return False
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # not glibc (macOS, some musl builds)
+        return False
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    ok = mallopt(_M_MMAP_THRESHOLD, 32 << 20) == 1
+    ok = mallopt(_M_TRIM_THRESHOLD, 256 << 20) == 1 and ok
+    return mallopt(_M_TOP_PAD, 64 << 20) == 1 and ok
+
+
 def init_ros(args: list[str] | None = None) -> None:
     """``rclpy.init`` with hrc's Ctrl-C: a stop request, not an exception inside a callback.
 
@@ -47,8 +80,9 @@ def init_ros(args: list[str] | None = None) -> None:
     thread is, mostly inside a subscription callback, which the executor logs as FATAL with a
     traceback on every clean shutdown (seen in every demo). Here SIGINT or SIGTERM sets a flag
     the spin loop reads between callbacks (within ``poll_s``); before spinning it still
-    interrupts at once.
+    interrupts at once. Big buffers are kept for reuse first (:func:`keep_freed_memory`).
     """
+    keep_freed_memory()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, _on_sigint)

@@ -54,6 +54,10 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  latency p50 {row['median_s'] * 1e3:.1f} ms  p99 {row['p99_s'] * 1e3:.1f} ms"
                   f"  drops {row['dropped_frames']} of {row['frames_used'] + row['dropped_frames']}"
                   f"  commands {row['command_rate_hz']:.1f} Hz  CPU {cpu}")  # fmt: skip
+            print(f"  perception callback p50 {row['perception_median_s'] * 1e3:.1f} ms"
+                  f" (pipeline {row['pipeline_median_s'] * 1e3:.1f} ms)"
+                  f"  transport p50 {row['transport_median_s'] * 1e3:.1f} ms"
+                  f"  tick wait p50 {row['tick_wait_median_s'] * 1e3:.1f} ms")  # fmt: skip
             print(f"  command interval p1 {row['command_interval_p1_s'] * 1e3:.1f} ms"
                   f"  p99 {row['command_interval_p99_s'] * 1e3:.1f} ms"
                   f"  servo periods without / with 2 commands "
