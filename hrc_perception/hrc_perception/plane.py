@@ -122,15 +122,19 @@ def fit_plane_mlesac(
     best = int(np.argmin(nll))
     if n_prior:  # a drawn plane replaces a given one only when it explains the points better
         j = int(np.argmin(nll[:n_prior]))
-        margin = np.full(nll.shape[0], hypothesis_margin * res.shape[0])
-        if toward is not None:  # ... or at all, when it is nearer the robot (conservative)
-            # Where each plane crosses the line from the points' centre toward the robot.
+        better = np.nonzero(nll < nll[j])[0]
+        keep = nll[j] <= nll[best] + hypothesis_margin * res.shape[0]
+        if keep and better.size and toward is not None:
+            # ... or at all, when it is nearer the robot (conservative): where each plane
+            # crosses the line from the points' centre toward the robot.
             r = np.asarray(toward, dtype=float).reshape(3)
             c = points.mean(axis=0)
             u = (r - c) / max(float(np.linalg.norm(r - c)), 1e-9)
-            along = -(nrm @ c + d) / np.where(np.abs(nrm @ u) > 1e-3, nrm @ u, np.inf)
-            margin[along > along[j] + NEARER_M] = 0.0
-        if np.all(nll[j] <= nll + margin):
+            idx = np.r_[j, better]
+            nu = nrm[idx] @ u
+            along = -(nrm[idx] @ c + d[idx]) / np.where(np.abs(nu) > 1e-3, nu, np.inf)
+            keep = not np.any(along[1:] > along[0] + NEARER_M)
+        if keep:
             best = j
     inl = np.abs(points @ nrm[best] + d[best]) <= threshold
     if inl.sum() < 3:
