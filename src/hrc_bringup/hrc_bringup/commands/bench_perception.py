@@ -32,6 +32,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", dest="json_out", default=None, help="write the report here")
     p.add_argument("--frames", type=int, default=20, help="distinct synthetic frames")
     p.add_argument("--repeat", type=int, default=5, help="passes over the frames")
+    p.add_argument("--standing", type=int, default=12,
+                   help="standing-person cases (hrc_sim.standing; 0: none)")  # fmt: skip
+    p.add_argument("--standing-seed", type=int, default=11, help="their seed")
     p.set_defaults(func=run)
 
 
@@ -177,6 +180,7 @@ def run(args: argparse.Namespace) -> int:
         results += _run_frames(
             [cloud] * 5, load_config("five_people"), args.repeat, "five_people_kinect"
         )[:1]
+    standing = _standing(args.standing, args.standing_seed)
     pts = np.array([g["points_in_volume"] for g in growth])
     tms = np.array([g["median_s"] for g in growth])
     slope, icpt = np.polyfit(pts, tms, 1)
@@ -190,7 +194,32 @@ def run(args: argparse.Namespace) -> int:
         },
         growth=growth,
         growth_fit={"seconds_per_point": float(slope), "intercept_s": float(icpt)},
+        standing_person=standing,
     )
     print_table(report["results"])
     print(f"cost growth: {slope * 1e9:.1f} ns per point in the volume + {icpt * 1e3:.2f} ms")
+    if standing["cases"]:
+        print(f"standing person ({len(standing['cases'])} cases, seed {args.standing_seed}): "
+              f"sphere speed p90 median {standing['speed_p90_median']:.3f}, worst "
+              f"{standing['speed_p90_worst']:.3f} m/s, <= 0.05 in {standing['speed_p90_ok']}; "
+              f"plane step max {standing['plane_step_max_m'] * 1e3:.0f} mm")  # fmt: skip
     return 0
+
+
+def _standing(n: int, seed: int) -> dict[str, Any]:
+    """Standing-person stillness (issue 11's goal: sphere speed p90 <= 0.05 m/s)."""
+    from dataclasses import asdict
+
+    from hrc_sim.standing import standing_person_cases
+
+    cases = standing_person_cases(n, seed) if n > 0 else []
+    p90 = np.array([c.speed_p90 for c in cases])
+    return {
+        "seed": seed,
+        "cases": [asdict(c) for c in cases],
+        "speed_p90_median": float(np.median(p90)) if cases else float("nan"),
+        "speed_p90_worst": float(p90.max()) if cases else float("nan"),
+        "speed_p90_ok": int((p90 <= 0.05).sum()),
+        "plane_step_max_m": max((c.plane_step_max_m for c in cases), default=float("nan")),
+        "goal_speed_p90_m_s": 0.05,
+    }
