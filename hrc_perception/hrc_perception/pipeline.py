@@ -247,6 +247,7 @@ def _torso_plane(
     cfg: PerceptionConfig,
     rng: np.random.Generator,
     hypotheses: FloatArray | None = None,
+    robot: FloatArray | None = None,
 ) -> tuple[PlaneFit | None, bool]:
     """MLESAC torso plane of a candidate and whether it passes the torso tests.
 
@@ -255,6 +256,8 @@ def _torso_plane(
     fitted once more, so a person is dropped only when two independent fits both fail.
     ``parent``: the over-size cluster the candidate was cut from; its plane must then be at most
     ``max_torso_width_m`` wide over that whole cluster (else it is a wall the split cut up).
+    ``hypotheses``: last frame's planes (fitted form) to keep unless beaten; ``robot``: where
+    the robot is, a drawn plane nearer to it replaces them (:func:`fit_plane_mlesac`).
     """
     fit = None
     # Parts of split clusters get more hypotheses: the plane also decides "wall or torso".
@@ -263,7 +266,7 @@ def _torso_plane(
         fit = fit_plane_mlesac(
             P, cfg.plane_threshold_m, iterations, rng, up=_UP,
             max_tilt_deg=cfg.max_plane_tilt_deg, hypotheses=hypotheses,
-            hypothesis_margin=cfg.plane_prior_margin_nats, toward=np.zeros(3),
+            hypothesis_margin=cfg.plane_prior_margin_nats, toward=robot,
         )  # fmt: skip
         if (
             fit is None
@@ -523,7 +526,7 @@ def perceive_frame(
         ta = clock()
         P = grid.centroids[g]
         fit, torso = _torso_plane(
-            P, None if parent is None else grid.centroids[parent], cfg, rng, prior_h
+            P, None if parent is None else grid.centroids[parent], cfg, rng, prior_h, robot
         )
         big = g.size > cfg.max_person_voxels
         if not torso and (cfg.require_torso or big):

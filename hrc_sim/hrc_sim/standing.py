@@ -55,6 +55,7 @@ def standing_person_cases(
 
     from hrc_sim.camera import SyntheticD415, default_scene, reaching_person
     from hrc_sim.camera.errors import UnreachableTarget
+    from hrc_sim.camera.obstacle_scenes import CELL_WORKSPACE
 
     if n < 0 or frames <= settle + 1 or settle < 0:
         raise ValueError(f"need n >= 0 and frames > settle + 1 >= 1, got {n}, {frames}, {settle}")
@@ -71,8 +72,8 @@ def standing_person_cases(
         scene = default_scene(person)
         cfg = PerceptionConfig(
             extrinsic=cam.T_base_camera,
-            workspace_min=np.array([-0.45, -0.85, 0.02]),
-            workspace_max=np.array([1.10, 0.85, 1.20]),
+            workspace_min=np.array(CELL_WORKSPACE[0]),
+            workspace_max=np.array(CELL_WORKSPACE[1]),
         )
         perc = Perception(cfg)
         person_sp: list[NDArray[np.float64]] = []

@@ -255,6 +255,9 @@ def _sphere_row(
     cx,
     cy,
     cz,
+    px,
+    py,
+    pz,
     vx,
     vy,
     vz,
@@ -272,13 +275,13 @@ def _sphere_row(
 ):  # pragma: no cover - compiled
     """Row ``r`` for capsule j against a sphere at c with velocity v (SphereRows.fill).
 
-    Returns the centre-line distance δ, the activation and the critical point.
+    p is capsule j's axis point closest to c (:func:`_axis_point`, found by the caller).
+    Returns the centre-line distance δ and the activation.
     """
     n = dq_prev.shape[0]
     ux = segs[j, 1, 0] - segs[j, 0, 0]
     uy = segs[j, 1, 1] - segs[j, 0, 1]
     uz = segs[j, 1, 2] - segs[j, 0, 2]
-    px, py, pz = _axis_point(segs, j, cx, cy, cz)
     dx, dy, dz = px - cx, py - cy, pz - cz
     delta = math.sqrt(dx * dx + dy * dy + dz * dz)
     wx, wy, wz = vy * uz - vz * uy, vz * ux - vx * uz, vx * uy - vy * ux  # ċ × axis
@@ -320,7 +323,7 @@ def _sphere_row(
     sig = _sigmoid(delta, activation, fp[F_SPH_ALPHA])
     act[r] = sig
     w[r] = fp[F_WEIGHT] * sig
-    return delta, sig, px, py, pz
+    return delta, sig
 
 
 @njit(cache=True, nogil=True)
@@ -389,23 +392,26 @@ def step_kernel(
         vx, vy, vz = vel[i, 0], vel[i, 1], vel[i, 2]
         vv = vx * vx + vy * vy + vz * vz
         for j in range(m):
+            px, py, pz = _axis_point(segs, j, cx, cy, cz)
             tau = 0.0  # when the path comes closest to the critical point (looked-ahead row)
             if look > 0.0 and vv > 1e-12:
-                px, py, pz = _axis_point(segs, j, cx, cy, cz)
                 tau = ((px - cx) * vx + (py - cy) * vy + (pz - cz) * vz) / vv
                 tau = min(max(tau, 0.0), look)
             # the present row; beside a looked-ahead row it only guards the distance now
             r = 6 + i * m + j
-            delta, sig, px, py, pz = _sphere_row(
-                axes_w, origins_w, segs, cap_radii, cap_links, j, cx, cy, cz, vx, vy, vz,
-                radii[i], dq_prev, fp, ip[I_VEL_TERM], tau <= 0.0, False, A, b, w, act, r,
+            delta, sig = _sphere_row(
+                axes_w, origins_w, segs, cap_radii, cap_links, j, cx, cy, cz, px, py, pz,
+                vx, vy, vz, radii[i], dq_prev, fp, ip[I_VEL_TERM], tau <= 0.0, False,
+                A, b, w, act, r,
             )  # fmt: skip
             if tau > 0.0:
                 r2 = 6 + k_max * m + i * m + j
-                _, sig2, _, _, _ = _sphere_row(
-                    axes_w, origins_w, segs, cap_radii, cap_links, j, cx + vx * tau,
-                    cy + vy * tau, cz + vz * tau, vx, vy, vz, radii[i], dq_prev, fp,
-                    ip[I_VEL_TERM], True, True, A, b, w, act, r2,
+                hx, hy, hz = cx + vx * tau, cy + vy * tau, cz + vz * tau  # centre looked ahead
+                qx, qy, qz = _axis_point(segs, j, hx, hy, hz)
+                _, sig2 = _sphere_row(
+                    axes_w, origins_w, segs, cap_radii, cap_links, j, hx, hy, hz, qx, qy, qz,
+                    vx, vy, vz, radii[i], dq_prev, fp, ip[I_VEL_TERM], True, True,
+                    A, b, w, act, r2,
                 )  # fmt: skip
                 sw += sig2
             sw += sig

@@ -28,7 +28,7 @@ from hrc_sim.camera.person import static_arm_person
 from hrc_sim.camera.scene import Scene, default_camera_pose, default_objects
 from hrc_sim.camera.shapes import Box, Capsule, Shape
 
-__all__ = ["FLOOR_WORKSPACE", "KINDS", "ObstacleCase", "chair", "obstacle_case"]
+__all__ = ["CELL_WORKSPACE", "FLOOR_WORKSPACE", "KINDS", "ObstacleCase", "chair", "obstacle_case"]
 
 FloatArray = NDArray[np.float64]
 KINDS = ("leaning_head", "arm_from_outside", "occluded_person", "carried_box", "moved_chair")

@@ -53,9 +53,10 @@ def keep_freed_memory() -> bool:
     message bytes, the decoded arrays). glibc hands blocks that big to ``mmap`` and returns them
     on ``free``, so each frame page-faulted ~1,200 fresh pages per buffer again: in `hrc bench
     graph` (grouped, 640×480) that made the replay + perception process take 76 % of a core
-    and the frame's transport 10.4 ms median. Kept: 38 %, 2.4 ms; perception callback 13.0 →
-    9.4 ms (the pipeline itself 8.3 → 7.5 ms). The price is resident memory: up to 256 MiB
-    freed at the heap's top is kept instead of returned. ``HRC_MALLOC=default`` leaves glibc's
+    and the frame's transport 10.4 ms median. Kept: 38 %, 2.3 ms; perception callback 13.0 →
+    9.0 ms (the pipeline itself 8.3 → 7.1 ms; docs/benchmarks.md). The price is resident
+    memory: up to 256 MiB freed at the heap's top may be kept instead of returned (measured
+    over 60 s of that graph: 480 MB with it, 479 MB without). ``HRC_MALLOC=default`` leaves glibc's
     defaults. Called by :func:`init_ros`, before the middleware starts its threads.
 
     Returns:

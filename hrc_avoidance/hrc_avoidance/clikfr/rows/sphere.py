@@ -147,17 +147,17 @@ class SphereRows(Rows):
         pts = cs.point_on_axis.transpose(1, 0, 2).reshape(k * m, 3)
         dist = now_dist.copy()
         R = k * m
-        tau = self._tau(ctx, k, pts) if self.lookahead_s > 0.0 else np.zeros(R)
+        vel = np.repeat(ctx.sphere_vel[:k], m, axis=0)
+        tau = self._tau(ctx, k, pts, vel) if self.lookahead_s > 0.0 else np.zeros(R)
         looked = tau > 0.0  # pairs with a looked-ahead row
         if self.ahead:
-            self._look_ahead(ctx, k, rs, n, pts, dist, tau)
+            self._look_ahead(ctx, k, rs, vel, n, pts, dist, tau)
         r_cap = np.tile(ctx.cap_radii, k)
         r_sph = np.repeat(rs, m)
         links = np.tile(ctx.cap_links, k)
         delta = dist + r_cap + r_sph  # centre line to centre
         Jp = ctx.kin.point_jacobians(links, pts)  # (k·m, 3, n)
         A[:R] = np.einsum("ri,rin->rn", n, Jp)
-        vel = np.repeat(ctx.sphere_vel[:k], m, axis=0)
         n_cdot = np.einsum("ri,ri->r", n, vel)
         d_s = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
         pad = np.zeros(R)
@@ -190,11 +190,12 @@ class SphereRows(Rows):
             w[:R][~looked] = 0.0
         self.surface_distance[:R] = now_dist
 
-    def _tau(self, ctx: StepContext, k: int, pts: FloatArray) -> FloatArray:
-        """τ per row: when the sphere's path comes closest to the critical point (s)."""
-        m = self.m
-        c = np.repeat(ctx.centers[:k], m, axis=0)
-        v = np.repeat(ctx.sphere_vel[:k], m, axis=0)
+    def _tau(self, ctx: StepContext, k: int, pts: FloatArray, v: FloatArray) -> FloatArray:
+        """τ per row: when the sphere's path comes closest to the critical point (s).
+
+        ``v``: (k·m, 3) each row's sphere velocity.
+        """
+        c = np.repeat(ctx.centers[:k], self.m, axis=0)
         vv = np.einsum("ri,ri->r", v, v)
         tau = np.einsum("ri,ri->r", pts - c, v) / np.where(vv > 1e-12, vv, np.inf)
         return np.clip(tau, 0.0, self.lookahead_s)
@@ -204,6 +205,7 @@ class SphereRows(Rows):
         ctx: StepContext,
         k: int,
         rs: FloatArray,
+        v: FloatArray,
         n: FloatArray,
         pts: FloatArray,
         dist: FloatArray,
@@ -212,7 +214,6 @@ class SphereRows(Rows):
         """Move the rows with ``tau`` > 0 to their sphere's closest path point (in place)."""
         m = self.m
         c = np.repeat(ctx.centers[:k], m, axis=0)
-        v = np.repeat(ctx.sphere_vel[:k], m, axis=0)
         for r in np.nonzero(tau > 0.0)[0]:
             i, j = divmod(int(r), m)
             one = capsule_sphere(

@@ -22,8 +22,6 @@ STAGES = (
     "decode", "crop", "voxelize", "skin", "cluster", "seed", "plane", "spheres", "obstacles",
     "track", "total",
 )  # fmt: skip
-_CELL_MIN = np.array([-0.45, -0.85, 0.02])  # the shared cell of hrc_sim: robot at the origin
-_CELL_MAX = np.array([1.10, 0.85, 1.20])
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -134,7 +132,12 @@ def run(args: argparse.Namespace) -> int:
     """Time the pipeline and write the report."""
     from hrc_perception.config import PerceptionConfig, load_config
     from hrc_perception.files import read_pcd
+    from hrc_sim.camera.obstacle_scenes import CELL_WORKSPACE  # robot at the origin
 
+    cell = {
+        "workspace_min": np.array(CELL_WORKSPACE[0]),
+        "workspace_max": np.array(CELL_WORKSPACE[1]),
+    }
     results: list[dict[str, Any]] = []
     growth: list[dict[str, Any]] = []
     for intr, label in (
@@ -142,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         ("d415_1280x720", "synthetic_1280x720"),
     ):
         clouds, T = _synthetic(intr, args.frames)
-        base = PerceptionConfig(extrinsic=T, workspace_min=_CELL_MIN, workspace_max=_CELL_MAX)
+        base = PerceptionConfig(extrinsic=T, **cell)
         default_stride = base.pixel_stride if intr == "d415_640x480" else 3
         for stride in (1, 2, 3, 4):
             rows = _run_frames(
@@ -170,7 +173,7 @@ def run(args: argparse.Namespace) -> int:
 
     state = load_robot("elfin5").state(_Q_AT_HAND)
     clouds, T = _synthetic("d415_640x480", args.frames, robot_state=state)
-    base = PerceptionConfig(extrinsic=T, workspace_min=_CELL_MIN, workspace_max=_CELL_MAX)
+    base = PerceptionConfig(extrinsic=T, **cell)
     results += _run_frames(
         clouds, base, args.repeat, "synthetic_640x480_robot_selffilter/stride2", state
     )
