@@ -104,11 +104,20 @@ def test_predicted_plan_keeps_distance_and_joint_limits_near_a_moving_sphere() -
                     seg[:, 0], seg[:, 1], ELFIN.capsule_radii, hm.predicted_centers(t_i), hm.radii
                 )
                 assert d.distance.min() >= ctrl.params.sphere_margin_m - 2e-3
-            # tail rows: x_N also clear of where the sphere will be after the horizon
+            # tail rows: x_N also clear of where the sphere will be after the horizon: every
+            # tail_s/L, the last point where its path comes nearest (tail_lookahead_s)
             prm, t_n = ctrl.params, st.t + (2 + len(plan)) * T_S
             seg = ELFIN.capsule_segments(plan[-1])
+            tail = cmd.info["tail_centers"]
+            assert tail.shape == (prm.tail_points, 1, 3)
             for j in range(1, prm.tail_points + 1):
                 c = hm.predicted_centers(t_n + prm.tail_s * j / prm.tail_points)
+                if j < prm.tail_points:
+                    np.testing.assert_allclose(tail[j - 1], c, atol=1e-9)
+                else:  # on the sphere's path, tail_s … tail_lookahead_s after t_N
+                    tau = ((tail[j - 1] - hm.predicted_centers(t_n)) @ v)[0] / (v @ v)
+                    assert prm.tail_s - 1e-9 <= float(tau) <= prm.tail_lookahead_s + 1e-9
+                    c = tail[j - 1]
                 d = capsule_sphere(seg[:, 0], seg[:, 1], ELFIN.capsule_radii, c, hm.radii)
                 assert d.distance.min() >= prm.sphere_margin_m - 2e-3
             checked += 1
@@ -443,3 +452,25 @@ def test_tail_rows_are_the_last_step_against_later_sphere_positions() -> None:
     assert np.all(with_tail.problem._sph_step[4 * m * K :] == 3)
     with pytest.raises(InvalidNmpcParameter):
         NmpcParams(tail_points=-1)
+
+
+def test_the_last_tail_point_is_where_a_slow_spheres_path_comes_nearest() -> None:
+    """tail_lookahead_s: a 0.3 m/s sphere over the tool 0.8 s after t_N is seen there."""
+    q0, _ = _elfin_task()
+    v = np.array([0.0, -0.3, 0.0])
+    for look in (1.2, 0.0):
+        ctrl = _controller(horizon=4, tail_lookahead_s=look)
+        ctrl.reset(ArmState(q0, np.zeros(6), 0.0))
+        t_n = (ctrl.params.delay_steps + 4) * T_S
+        tool = ELFIN.fk(q0)[:3, 3]
+        c0 = tool + np.array([0.0, 0.0, 0.1]) - v * (t_n + 0.8)  # over the tool at t_N + 0.8 s
+        hm = HumanModel(centers=[c0], radii=[0.05], velocities=[v], stamp=0.0)
+        still = LinePoseReference(ELFIN.fk(q0), ELFIN.fk(q0), 1.0)  # hold: x_N ≈ q0
+        tail = ctrl.step(ArmState(q0, np.zeros(6), 0.0), hm, still).info["tail_centers"]
+        tau = float((tail[-1, 0] - c0) @ v / (v @ v)) - t_n
+        if look:
+            assert abs(tau - 0.8) <= 0.05 + 1e-9
+        else:
+            assert tau == pytest.approx(ctrl.params.tail_s)
+    with pytest.raises(InvalidNmpcParameter):
+        NmpcParams(tail_lookahead_s=-1.0)

@@ -8,7 +8,7 @@ from hrc_sim.scenarios import load_scenario
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "crossings"
 FILES = sorted(DATA.glob("crossing_*.yaml"))
-NMPC = ("005", "006", "008", "011")
+NMPC = ("005", "006", "008", "011", "s41_063", "s42_010", "s43_001")
 
 
 def _check(path: Path, controller: str) -> None:
@@ -26,7 +26,9 @@ def test_the_set_is_there():
 #: Known failures, visible (strict: a pass is reported). None since the looked-ahead sphere
 #: rows (CLIKFRParams.lookahead_s): s1_009, CLIKFR's saturated dodge of a 1.19 m/s head-size
 #: sphere (−6 mm with the elbow capsule's rows), now steps out of the sphere's path.
-CLIKFR_XFAIL: dict[str, str] = {}
+CLIKFR_XFAIL: dict[str, str] = {
+    "crossing_s42_010": "a 1.58 m/s sphere after a 0.47 m/s one: CLIKFR −113 mm (NMPC +103 mm)",
+}
 
 
 @pytest.mark.parametrize(
@@ -43,9 +45,21 @@ def test_clikfr_clears_and_reaches(path):
     _check(path, "clikfr")
 
 
-@pytest.mark.parametrize("path", [f for f in FILES if f.stem[-3:] in NMPC], ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", [f for f in FILES if f.stem.endswith(NMPC)], ids=lambda p: p.stem)
 def test_nmpc_clears_and_reaches(path):
     _check(path, "nmpc")
+
+
+@pytest.mark.parametrize("name", ["crossing_s41_063", "crossing_s42_010"])
+def test_nmpc_without_the_tail_lookahead_is_hit(name):
+    """The tail's nearest-approach point is what clears these (the test can fail)."""
+    import dataclasses
+
+    scn = load_scenario(DATA / f"{name}.yaml")
+    off = dataclasses.replace(
+        scn, controllers={**scn.controllers, "nmpc": {"tail_lookahead_s": 0}}
+    )
+    assert between_samples_min_distance(run_scenario(off, "nmpc"), substeps=4) < 0.0
 
 
 def test_recovery_is_what_reaches_the_stalled_goal():

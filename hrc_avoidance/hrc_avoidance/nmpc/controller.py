@@ -234,6 +234,10 @@ class NmpcController:
             "max_slack_m": max_slack,
             "plan": plan_now,  # predicted actual positions at samples k+τ_d+1 … (rad)
             "fixed_states": x_prev,  # x_{−1}, x_0 fixed by the past (rad)
+            # (L, k, 3) sphere positions the tail rows keep x_N clear of (active slots)
+            "tail_centers": data.tail_centers[:, data.sphere_active]
+            if data.tail_centers is not None
+            else np.zeros((0, 0, 3)),
             "measured_offset": self._offset.copy(),  # Smith correction d̂ in x_prev (rad)
             "max_pad_m": float(np.max(data.sphere_pads[:, :, data.sphere_active], initial=0.0))
             if data.sphere_pads is not None
@@ -308,6 +312,14 @@ class NmpcController:
         if obstacles.n_spheres and L:
             t_tail = times[-1] + self.params.tail_s * np.arange(1, L + 1) / L - state.t
             tail[:, : len(idx)] = c[None] + t_tail[:, None, None] * v[None]
+            if self.params.tail_lookahead_s > self.params.tail_s:
+                w0 = self._warm_start(x_prev) if w0 is None else w0
+                x_n = w0[(N - 1) * self.n : N * self.n]
+                tau = self._closest_approach(
+                    x_n, c + (times[-1] - state.t) * v, v, radii[: len(idx)]
+                )
+                t_last = times[-1] - state.t + np.maximum(tau, self.params.tail_s)
+                tail[-1, : len(idx)] = c + t_last[:, None] * v
         pads = None
         if obstacles.n_spheres and not self.pad.is_constant:
             w0 = self._warm_start(x_prev) if w0 is None else w0
@@ -359,6 +371,19 @@ class NmpcController:
         vel = (1.0 - t)[..., None] * va[:, :, None, :] + t[..., None] * vb[:, :, None, :]
         arm = np.linalg.norm(vel, axis=-1)
         return self.pad(arm, speeds[None, None, :], np.asarray(t_pred)[:, None, None])
+
+    def _closest_approach(
+        self, q: FloatArray, c: FloatArray, v: FloatArray, r: FloatArray
+    ) -> FloatArray:
+        """(k,) time in [0, tail_lookahead_s] of each sphere's nearest approach to the arm.
+
+        Each straight path (from ``c`` at velocity ``v``) is sampled every 0.05 s against the
+        capsules at ``q``.
+        """
+        taus = np.arange(0.0, self.params.tail_lookahead_s + 1e-9, 0.05)
+        pts = c[:, None, :] + taus[None, :, None] * v[:, None, :]  # (k, S, 3)
+        d = self._surface_distances(q, pts.reshape(-1, 3), np.repeat(r, len(taus)))
+        return taus[np.argmin(d.min(axis=0).reshape(len(c), len(taus)), axis=1)]
 
     def _closest_spheres(self, q: FloatArray, obstacles: HumanModel, K: int) -> NDArray[np.int64]:
         """Indices of the (at most K) spheres nearest to the arm's capsules at ``q``."""

@@ -50,6 +50,12 @@ class NmpcParams:
             way (random crossings, issue 9): the tail is prediction long in time at the cost of
             L·m·K rows of the last step only, not N more steps.
         tail_points: L, sphere positions sampled over the tail (0 = no tail rows).
+        tail_lookahead_s: the last tail point of each sphere is where its straight path
+            comes nearest the capsules at x_N (of the plan the QP is linearized at) within
+            this time after t_N, if that is later than ``tail_s``: the rows then see a slow
+            sphere's whole crossing, as CLIKFR's looked-ahead rows do (the same 1.2 s).
+            Random crossings, seeds 41–43: collision-free 91.3 → 95.0 % (0.8 s: 93.7 %,
+            1.6 s: 94.3 %), normalized time 1.29 → 1.24 (README.md). ≤ ``tail_s`` = off.
         plane_margin_m: d_p, required surface distance capsule–plane (m).
         measured_feedback: correct the prediction from the commands in flight by the
             filtered offset between the measured joints and the model's delayed commands
@@ -104,6 +110,7 @@ class NmpcParams:
     plane_margin_m: float = 0.02
     tail_s: float = 0.3
     tail_points: int = 3
+    tail_lookahead_s: float = 1.2
     max_spheres: int = 8
     max_planes: int = 2
     slack_l1: float = 1e6
@@ -146,6 +153,7 @@ class NmpcParams:
             "feedback_filter_s",
             "plane_margin_m",
             "tail_s",
+            "tail_lookahead_s",
             "damping",
         ):
             v = getattr(self, name)
