@@ -18,6 +18,10 @@ Jacobian J can accelerate at most a = Σ_j a_max,j ‖J_j‖ and move at most
 v = Σ_j v_max,j ‖J_j‖, so it covers at most s(t) = ½at² (t ≤ v/a), vt − v²/2a after. A
 scenario is ``infeasible`` when s(t_c − τ_d·T) < δ for some sphere: no controller within the
 joint limits can get out of the way, even knowing the future (the safety shield's case).
+That bound is optimistic (it calls every generated file feasible); ``--escape`` answers the
+question by search instead (:mod:`hrc_sim.escape`): on each file some run collided on, a
+trajectory the arm can execute that keeps clear of everything, verified with this bench's
+metric — or "no escape found".
 """
 
 from __future__ import annotations
@@ -127,6 +131,17 @@ def escape_bound(path: str | Path) -> dict[str, Any]:
         "feasible": bool(worst_margin >= 0),
         "escape_margin_m": None if math.isinf(worst_margin) else worst_margin,
     }
+
+
+def escape_search(path: str | Path) -> dict[str, Any]:
+    """:func:`hrc_sim.escape.find_escape` on one file, as a JSON-able record."""
+    from hrc_sim.escape import find_escape
+    from hrc_sim.scenarios import load_scenario
+
+    res = find_escape(load_scenario(path), _robot())
+    return {"escapable": res.escapable, "best_separation_m": res.best_separation_m,
+            "start": res.start, "starts_tried": res.starts_tried, "solve_s": res.solve_s,
+            "covers_all": res.covers_all}  # fmt: skip
 
 
 def _sphere_distance(robot: Any, q: Any, scn: Any, t: float, i: int) -> float:
@@ -391,9 +406,19 @@ def _bench(args: argparse.Namespace) -> int:
                 r["controller"] += v
                 rows.append(r)
         sys.stderr.write("\n")
+        escapes: dict[str, dict[str, Any]] = {}
+        if args.escape:  # the files some run collided on: physics or the controller's?
+            hit = sorted({r["file"] for r in rows if r["min_separation_m"] < 0})
+            by_name = {f.name: f for f in files}
+            for i, name in enumerate(hit):
+                escapes[name] = escape_search(by_name[name])
+                progress(i + 1, len(hit), f"escape search {name}")
+            sys.stderr.write("\n")
         for r in rows:
             r["seed"] = seed
             r.update(feas.get(r["file"], {}))
+            if r["file"] in escapes:
+                r["escape"] = escapes[r["file"]]
         all_rows.extend(rows)
         per_seed[str(seed)] = {}
         print(f"\nseed {seed}: {len(files)} scenarios")
@@ -402,6 +427,11 @@ def _bench(args: argparse.Namespace) -> int:
             print(
                 f"  escape infeasible by the bound: {n_inf} ({', '.join(k for k, v in feas.items() if not v['feasible']) or '—'})"
             )
+        if args.escape:
+            ok = [k for k, v in escapes.items() if v["escapable"]]
+            none = [k for k, v in escapes.items() if not v["escapable"]]
+            print(f"  escape search on the {len(escapes)} file(s) with a collision: {len(ok)} "
+                  f"escapable, no escape found on {len(none)} ({', '.join(none) or '—'})")  # fmt: skip
         print(HEADER)
         for c in labels:
             cr = [r for r in rows if r["controller"] == c]
@@ -446,6 +476,7 @@ def _bench(args: argparse.Namespace) -> int:
                 f"{'reached' if r['reached'] else 'NOT reached':11s} err {r['position_error_mm']:6.1f} "
                 f"j{r['final_joint_at_limit']} {r['final_min_joint_margin_deg']:5.1f}° "
                 f"v {r['max_speed_m_s']:.2f} n {r['n_spheres']} {'plane' if r['plane'] else ''}"
+                + ({True: " escapable", False: " no escape found"}.get(r["escapable"], ""))
             )
     wall = time.perf_counter() - t0
     write_report(
@@ -508,6 +539,7 @@ def _brief(r: dict[str, Any]) -> dict[str, Any]:
         "n_spheres": r["n_spheres"],
         "plane": r["plane"],
         "feasible": r.get("feasible"),
+        "escapable": r["escape"]["escapable"] if "escape" in r else None,
     }
 
 
@@ -532,6 +564,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--feasibility", action="store_true", help="also classify by the escape-feasibility bound"
     )
+    p.add_argument(
+        "--escape", action="store_true",
+        help="search the files with a collision for an escape with the future known "
+        "(hrc_sim.escape: a verified trajectory within the limits, or none found)",
+    )  # fmt: skip
     p.add_argument(
         "--perception",
         action="store_true",

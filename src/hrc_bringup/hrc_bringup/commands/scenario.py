@@ -1,6 +1,9 @@
-"""``hrc scenario list``, ``run NAME`` (one offline closed-loop run), ``generate crossings``.
+"""``hrc scenario list``, ``run NAME`` (one offline closed-loop run), ``generate crossings``, ``escape``.
 
-``generate crossings`` writes random crossing scenario files (:mod:`hrc_sim.crossings`).
+``generate crossings`` writes random crossing scenario files (:mod:`hrc_sim.crossings`);
+``escape FILE…`` searches each for a trajectory within the arm's limits that keeps clear of
+every obstacle with their future known (:mod:`hrc_sim.escape`): is a collision there physics
+or the controller's?
 """
 
 from __future__ import annotations
@@ -94,8 +97,61 @@ def _generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _escape(args: argparse.Namespace) -> int:
+    from hrc_avoidance.errors import AvoidanceError
+    from hrc_sim.errors import SimError
+    from hrc_sim.escape import EscapeParams, find_escape
+    from hrc_sim.scenarios import load_scenario
+
+    from hrc_kinematics import KinematicsError, load_robot
+
+    if args.random_starts < 0:
+        print("hrc scenario escape: --random-starts must be ≥ 0", file=sys.stderr)
+        return 2
+    params = EscapeParams(random_starts=args.random_starts, seed=args.seed,
+                          controller_starts=tuple(args.controller_starts))  # fmt: skip
+    rows, failed, robots = [], 0, {}
+    for name in args.files:
+        try:
+            scn = load_scenario(name)
+            robot = robots.get(scn.robot) or robots.setdefault(scn.robot, load_robot(scn.robot))
+            res = find_escape(scn, robot, params)
+        except (SimError, AvoidanceError, KinematicsError, OSError) as exc:
+            print(f"hrc scenario escape: {name}: {exc}", file=sys.stderr)
+            failed += 1
+            continue
+        verdict = "escapable" if res.escapable else "no escape found"
+        print(f"{Path(name).name:32s} {verdict:16s} best {1e3 * res.best_separation_m:+7.1f} mm "
+              f"({res.start or '-'}, {res.starts_tried} start(s), window {res.window_s:.2f} s"
+              f"{'' if res.covers_all else ' (cut: a sphere still in reach)'}, "
+              f"{res.solve_s:.1f} s)")  # fmt: skip
+        rows.append({"file": str(name), "escapable": res.escapable,
+                     "best_separation_m": res.best_separation_m, "start": res.start,
+                     "starts_tried": res.starts_tried, "window_s": res.window_s, "covers_all": res.covers_all,
+                     "static_separation_m": res.static_separation_m, "solve_s": res.solve_s})  # fmt: skip
+    n_ok = sum(r["escapable"] for r in rows)
+    print(f"{n_ok} of {len(rows)} escapable" + (f", {failed} unreadable" if failed else ""))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(
+            json.dumps(
+                {
+                    "params": {
+                        "random_starts": params.random_starts,
+                        "seed": params.seed,
+                        "controller_starts": list(params.controller_starts),
+                    },
+                    "rows": rows,
+                },
+                indent=2,
+            )
+            + "\n"
+        )
+    return 2 if failed else 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``scenario list``, ``scenario run`` and ``scenario generate``."""
+    """Add ``scenario list``, ``run``, ``generate`` and ``escape``."""
     p = sub.add_parser("list", help="shipped scenario files")
     p.set_defaults(func=_list)
     p = sub.add_parser(
@@ -136,3 +192,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--through-table", action="store_true",
                    help="family 1: spheres may pass through the table top (no rule (e))")  # fmt: skip
     p.set_defaults(func=_generate)
+
+    p = sub.add_parser("escape", help="does an escape exist? offline search with the future known")
+    p.add_argument("files", nargs="+", help="scenario names or YAML files")
+    p.add_argument("--random-starts", type=int, default=6, help="random initial guesses")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random guesses")
+    p.add_argument("--controller-starts", nargs="*", default=["nmpc", "clikfr"],
+                   help="controllers whose runs are the last guesses (default nmpc clikfr)")  # fmt: skip
+    p.add_argument("--json", help="write the results here")
+    p.set_defaults(func=_escape)
