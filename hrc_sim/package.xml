@@ -18,6 +18,7 @@
   <exec_depend>hrc_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
 
+  <exec_depend>casadi-pip</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-pil</exec_depend>
