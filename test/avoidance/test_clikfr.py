@@ -447,24 +447,56 @@ def test_looked_ahead_rows_step_out_of_a_fast_sphere_path_instead_of_running_ahe
     )  # fmt: skip
     ref = LinePoseReference(T0, T0, 1.0)
     moves = {}
-    for look in (0.0, 1.2):
+    for look in (0.0, 1.2, "wrist"):
         for backend in ("numba", "numpy"):
-            # without the pad, 30 mm clearance: the rows alone, before the looked-ahead ones
-            par = CLIKFRParams(lookahead_s=look, pad_time_s=0.0, pad_velocity_error=0.0,
-                               sphere_clearance_m=0.03)  # fmt: skip
+            # without the pad, 30 mm clearance: the rows alone, before the looked-ahead ones;
+            # the wrist as free in position-only mode as with the present rows (weight 0.01)
+            # except for "wrist": the default weight when only far looked-ahead rows switch
+            wrist = {} if look == "wrist" else {"dropped_orientation_weight_ahead": 0.01}
+            par = CLIKFRParams(lookahead_s=1.2 if look == "wrist" else look, pad_time_s=0.0,
+                               pad_velocity_error=0.0, sphere_clearance_m=0.03,
+                               **wrist)  # fmt: skip
             c = CLIKFR(elfin, par, period=1 / 30, delay_samples=2, backend=backend)
             c.reset(ArmState(q=q, dq=np.zeros(6), t=0.5))
             dq = np.zeros(6)
             for i in range(4):
                 dq = c.step(ArmState(q=q, dq=dq, t=0.5 + i / 30), human, ref).dq
             moves[look, backend] = c._q_cmd.copy()
-    for look in (0.0, 1.2):
+    for look in (0.0, 1.2, "wrist"):
         np.testing.assert_allclose(moves[look, "numba"], moves[look, "numpy"], atol=1e-9)
     along, across = {}, {}
-    for look in (0.0, 1.2):
+    for look in (0.0, 1.2, "wrist"):
         d = elfin.fk(moves[look, "numba"])[:3, 3] - tool
         along[look], across[look] = float(d @ u), float(np.linalg.norm(d - (d @ u) * u))
     # measured (mm after 4 steps): along / across 30.8 / 13.0 without, 10.0 / 17.2 with
     assert along[0.0] > 2 * across[0.0] > 0  # runs ahead of the sphere
     assert across[1.2] > 1.5 * along[1.2] > 0  # steps out of its path
     assert along[1.2] < 0.5 * along[0.0] and across[1.2] > 1.2 * across[0.0]
+    # with the wrist held (default 0.1): 14.9 / 16.4 — less across, still less along than without
+    assert along["wrist"] < 0.8 * along[0.0] and across["wrist"] > 1.1 * across[0.0]
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_the_wrist_is_kept_when_only_a_far_looked_ahead_row_drops_orientation(elfin, backend):
+    """dropped_orientation_weight_ahead: a fast sphere still 0.45 m away switches to
+    position-only through its looked-ahead rows alone — the orientation rows keep 0.3; once
+    the present rows are active too (the sphere near), the wrist is freed (0.01)."""
+    q = np.array([0.3, -0.5, 1.2, 0.1, 0.8, 0.0])
+    T0 = elfin.fk(q)
+    tool = T0[:3, 3]
+    u = np.array([0.0, -1.0, 0.0])
+    ref = LinePoseReference(T0, T0, 1.0)
+    weights = {}
+    for away in (0.45, 0.12):
+        human = HumanModel(centers=(tool - away * u + np.array([0.0, 0.0, 0.03]))[None],
+                           radii=np.array([0.06]), velocities=(1.5 * u)[None], planes=(),
+                           stamp=0.0)  # fmt: skip
+        c = CLIKFR(elfin, CLIKFRParams(), period=1 / 30, delay_samples=0, backend=backend)
+        state = ArmState(q=q, dq=np.zeros(6), t=0.0)
+        c.reset(state)
+        cmd = c.step(state, human, ref)
+        assert cmd.mode is Mode.POSITION_ONLY
+        weights[away] = float(c.w[3:6].max())
+    p = CLIKFRParams()
+    assert weights[0.45] == pytest.approx(p.dropped_orientation_weight_ahead)
+    assert weights[0.12] == pytest.approx(p.dropped_orientation_weight)

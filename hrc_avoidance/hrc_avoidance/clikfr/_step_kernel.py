@@ -75,7 +75,9 @@ F_SHIFT_ON = 30  # 1: shift the reference by (Δp, ΔR) below (measured offset, 
 F_SHIFT_P = 31  # Δp (3)
 F_SHIFT_R = 34  # ΔR (9, row-major)
 F_LOOKAHEAD = 43  # > 0: a second sphere block against each path's closest point, ≤ this ahead (s)
-F_SIZE = 44
+F_DROPPED_W_AHEAD = 44  # orientation weight when only far looked-ahead rows make the switch
+F_FB_SPEED_NEAR = 45  # cap on ‖K_p e_p‖ while obstacle rows are active (0 = none)
+F_SIZE = 46
 #: A looked-ahead sphere closer than this to the critical point (aimed at it): the row's normal
 #: is ċ × capsule axis (out of the path, across the link), not the ill-defined p − c.
 AHEAD_EPS = 1e-6
@@ -384,7 +386,8 @@ def step_kernel(
     k = min(k_max, centers.shape[0])
     dtp = fp[F_DT_PRED]
     look = fp[F_LOOKAHEAD]
-    sw = 0.0
+    sw = 0.0  # present sphere and plane activations
+    sw_ahead = 0.0  # looked-ahead sphere activations
     for i in range(k):
         cx = centers[i, 0] + vel[i, 0] * dtp
         cy = centers[i, 1] + vel[i, 1] * dtp
@@ -413,7 +416,13 @@ def step_kernel(
                     vx, vy, vz, radii[i], dq_prev, fp, ip[I_VEL_TERM], True, True,
                     A, b, w, act, r2,
                 )  # fmt: skip
-                sw += sig2
+                # far ahead (the centre looked ahead moves by more than the row's d_s): its
+                # own count, for the wrist weight; else it duplicates the present row
+                d_base = max(fp[F_SPH_CENTER], cap_radii[j] + radii[i] + fp[F_SPH_CLEAR])
+                if math.sqrt(vv) * tau >= d_base:
+                    sw_ahead += sig2
+                else:
+                    sw += sig2
             sw += sig
             dist[i * m + j] = delta - cap_radii[j] - radii[i]
     # Planes × capsules (PlaneRows): row 6 + k_max·m + p·m + j.
@@ -463,7 +472,9 @@ def step_kernel(
         w[jb + i] = weight * on_u
         w[jb + n + i] = weight * on_l
     # Functional-redundancy switch (4.51–4.53) and the pose rows (PoseTaskRows).
-    drop = fp[F_FR] > 0.5 and sw > fp[F_SWITCH]
+    drop = fp[F_FR] > 0.5 and sw + sw_ahead > fp[F_SWITCH]
+    w_rot = fp[F_DROPPED_W] if sw > fp[F_SWITCH] else fp[F_DROPPED_W_AHEAD]
+    near = sw + sw_ahead > fp[F_SWITCH]  # obstacle rows active: the lower feedback cap
     pose = np.empty((4, 4))
     twist = np.empty(6)
     if ip[I_REF_MODE] == 1:
@@ -501,9 +512,9 @@ def step_kernel(
         b[i] = fp[F_GAIN_POS] * (pose[i, 3] - tool[i, 3])
         b[3 + i] = fp[F_GAIN_ORI] * eo[i]
         w[i] = 1.0
-        w[3 + i] = fp[F_DROPPED_W] if drop else 1.0
+        w[3 + i] = w_rot if drop else 1.0
     for blk in range(2):
-        cap = fp[F_FB_SPEED] if blk == 0 else fp[F_FB_RATE]
+        cap = (fp[F_FB_SPEED_NEAR] if near else fp[F_FB_SPEED]) if blk == 0 else fp[F_FB_RATE]
         size = math.sqrt(b[3 * blk] ** 2 + b[3 * blk + 1] ** 2 + b[3 * blk + 2] ** 2)
         if cap > 0.0 and size > cap:
             for i in range(3 * blk, 3 * blk + 3):
@@ -572,7 +583,7 @@ def step_kernel(
     for r in range(k_max * m, n_dist):
         if dist[r] < dp_best:
             dp_best, ip_best = dist[r], r - k_max * m
-    info[INFO_WEIGHT_SUM] = sw
+    info[INFO_WEIGHT_SUM] = sw + sw_ahead
     info[INFO_PASSES] = passes
     info[INFO_DROP] = 1.0 if drop else 0.0
     info[INFO_ACTIVE] = n_act

@@ -109,6 +109,8 @@ class CLIKFR:
             p.feedforward,
             p.dropped_orientation_weight,
             (p.feedback_speed_m_s, p.feedback_rate_rad_s),
+            p.dropped_orientation_weight_ahead,
+            p.feedback_speed_near_m_s,
         )
         sphere_kw = dict(
             center_distance_m=p.sphere_center_distance_m,
@@ -293,10 +295,12 @@ class CLIKFR:
         fp[sk.F_J_STOP] = p.joint_stop_rad
         fp[sk.F_SWITCH] = p.switch_threshold
         fp[sk.F_DROPPED_W] = p.dropped_orientation_weight
+        fp[sk.F_DROPPED_W_AHEAD] = p.dropped_orientation_weight_ahead
         fp[sk.F_FR] = float(p.functional_redundancy)
         fp[sk.F_PERIOD] = self.period
         fp[sk.F_TOL] = 1e-9
         fp[sk.F_FB_SPEED] = p.feedback_speed_m_s
+        fp[sk.F_FB_SPEED_NEAR] = p.feedback_speed_near_m_s
         fp[sk.F_FB_RATE] = p.feedback_rate_rad_s
         fp[sk.F_PAD_TIME] = p.pad_time_s
         fp[sk.F_PAD_EPS] = p.pad_velocity_error
@@ -502,8 +506,15 @@ class CLIKFR:
         for blk, sl in zip(self._blocks[1:], self._slices[1:], strict=True):
             blk.fill(ctx, A[sl], b[sl], w[sl], act[sl])
         weight_sum = float(act[self._n_task : self._n_obstacle_end].sum())
+        ahead_sum = sum(  # far looked-ahead rows (SphereRows.far)
+            float(act[sl][blk.far].sum())
+            for blk, sl in zip(self._blocks, self._slices, strict=True)
+            if getattr(blk, "ahead", False)
+        )
         drop = p.functional_redundancy and weight_sum > p.switch_threshold
         ctx.drop_orientation = drop
+        ctx.drop_ahead_only = drop and weight_sum - ahead_sum <= p.switch_threshold
+        ctx.obstacles_near = weight_sum > p.switch_threshold
         sl0 = self._slices[0]
         self.pose_rows.fill(ctx, A[sl0], b[sl0], w[sl0], act[sl0])
         if p.limit_mode == "box":

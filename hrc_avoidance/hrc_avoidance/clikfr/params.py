@@ -45,7 +45,13 @@ class CLIKFRParams:
             Once the arm is held back by an obstacle the reference runs on and ``K e``
             grows without bound (0.4 m × 8/s = 3.2 m/s on the static-arm run), which
             out-weighs the safety rows in the least squares (penetration) and drives the
-            arm into whatever blocks it.
+            arm into whatever blocks it. This cap (0.5 m/s, was 0.25) holds while no
+            obstacle row is active; ``feedback_speed_near_m_s`` while they are.
+        feedback_speed_near_m_s: the cap while the sphere and plane rows' summed activation
+            exceeds ``switch_threshold`` (0.25 m/s, the old single cap). After a dodge the arm
+            came back at 0.25 m/s (random crossings: median 330 mm behind the reference
+            when it ended); 0.5 m/s during the dodge as well pressed `crossing_s1_022`'s
+            forearm into its torso plane (+4 → −73 mm).
         feedback_rate_rad_s: the same cap on ‖K_o e_o‖ (rad/s); 0 = no cap.
         sphere_center_distance_m: thesis d_s, the desired centre-line-to-centre distance.
         sphere_clearance_m: desired surface gap; the row keeps
@@ -99,6 +105,17 @@ class CLIKFRParams:
             near a limit, and then orientation can never be restored.
         dropped_orientation_weight: weight of the orientation rows in position-only mode
             (thesis: 0). A small weight keeps the wrist from drifting in the freed null space.
+        dropped_orientation_weight_ahead: the same weight when only the looked-ahead rows
+            far ahead make the switch (their looked-ahead centre moved by more than the row's
+            d_s; nearer ones duplicate the present rows and count with them), the present
+            sphere and plane rows alone staying below ``switch_threshold``: 0.1 (safety rows
+            weigh 100). With 0.01 there the wrist turned up to 178° off its goal during a
+            dodge of a sphere still far away (``crossing_s24601_008``: never nearer than
+            235 mm), and undoing that at the 1 rad/s cap cost ~3 s; a weight in every
+            position-only step instead stalls ``elfin5_static_arm`` under the static hand
+            (the freed wrist is how it gets round). 0.1 / 0.3 / 1.0 measured alike on 800
+            random crossings (90.2 / 90.6 / 89.4 %); 0.1 keeps the regression set clear
+            (``crossing_s1_022``: +15 / −1 / +6 mm). docs/benchmarks.md.
         max_passes: active-set passes of the solver (each adds the violated one-sided rows).
         functional_redundancy: allow the switch to position-only (4.51–4.53).
         delay_compensation: evaluate kinematics at the last command (where the arm will be
@@ -124,7 +141,8 @@ class CLIKFRParams:
     gain_position: float = 8.0
     gain_orientation: float = 8.0
     feedforward: bool = True
-    feedback_speed_m_s: float = 0.25
+    feedback_speed_m_s: float = 0.5
+    feedback_speed_near_m_s: float = 0.25
     feedback_rate_rad_s: float = 1.0
     sphere_center_distance_m: float = 0.0
     sphere_clearance_m: float = 0.03
@@ -147,6 +165,7 @@ class CLIKFRParams:
     joint_stop_rad: float = 0.005
     switch_threshold: float = 0.1
     dropped_orientation_weight: float = 0.01
+    dropped_orientation_weight_ahead: float = 0.1
     max_passes: int = 8
     functional_redundancy: bool = True
     delay_compensation: bool = True
@@ -174,6 +193,8 @@ class CLIKFRParams:
             "joint_stop_rad",
             "switch_threshold",
             "dropped_orientation_weight",
+            "dropped_orientation_weight_ahead",
+            "feedback_speed_near_m_s",
         )
         positive = (
             "gain_position",
@@ -265,6 +286,7 @@ class CLIKFRParams:
 THESIS_PRESET: dict[str, Any] = {
     "damping": 1e-4,
     "feedback_speed_m_s": 0.0,
+    "feedback_speed_near_m_s": 0.0,
     "feedback_rate_rad_s": 0.0,
     "sphere_center_distance_m": 0.10,
     "sphere_clearance_m": 0.0,
@@ -287,6 +309,7 @@ THESIS_PRESET: dict[str, Any] = {
     "joint_stop_rad": 0.1,
     "switch_threshold": 0.1,
     "dropped_orientation_weight": 0.0,
+    "dropped_orientation_weight_ahead": 0.0,
     "functional_redundancy": True,
     "delay_compensation": False,
     "measured_feedback": False,

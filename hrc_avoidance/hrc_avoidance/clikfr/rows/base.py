@@ -39,6 +39,10 @@ class StepContext:
         lower, upper: (n,) joint position limits (rad).
         pose_des, twist_des: reference tool pose (4×4) and twist (6,) at the evaluation time.
         drop_orientation: set by the controller after the switch (4.51–4.53).
+        drop_ahead_only: the switch was made only with the looked-ahead rows' activations
+            (the present sphere and plane rows alone stay below the threshold).
+        obstacles_near: the sphere and plane rows' summed activation exceeds the switch
+            threshold (the pose feedback then has ``feedback_speed_near_m_s`` as its cap).
     """
 
     q: FloatArray
@@ -57,6 +61,8 @@ class StepContext:
     pose_des: FloatArray
     twist_des: FloatArray
     drop_orientation: bool = False
+    drop_ahead_only: bool = False
+    obstacles_near: bool = False
 
 
 class Rows(ABC):

@@ -36,11 +36,21 @@ class PoseTaskRows(Rows):
         feedforward: bool = True,
         dropped_orientation_weight: float = 0.0,
         feedback_limits: tuple[float, float] = (0.0, 0.0),
+        dropped_orientation_weight_ahead: float | None = None,
+        feedback_speed_near: float | None = None,
     ) -> None:
         self.gain = np.array([gain_position] * 3 + [gain_orientation] * 3)
         self.feedback_limits = feedback_limits
+        self.feedback_speed_near = (
+            feedback_limits[0] if feedback_speed_near is None else feedback_speed_near
+        )
         self.feedforward = feedforward
         self.dropped_orientation_weight = dropped_orientation_weight
+        self.dropped_orientation_weight_ahead = (
+            dropped_orientation_weight
+            if dropped_orientation_weight_ahead is None
+            else dropped_orientation_weight_ahead
+        )
 
     def fill(
         self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray
@@ -49,12 +59,21 @@ class PoseTaskRows(Rows):
         A[:] = ctx.kin.jacobian
         e = pose_error(ctx.pose_des, ctx.kin.tool)
         b[:] = self.gain * e
-        for blk, cap in zip((slice(0, 3), slice(3, 6)), self.feedback_limits, strict=True):
+        caps = (
+            self.feedback_speed_near if ctx.obstacles_near else self.feedback_limits[0],
+            self.feedback_limits[1],
+        )
+        for blk, cap in zip((slice(0, 3), slice(3, 6)), caps, strict=True):
             size = float(np.linalg.norm(b[blk]))
             if cap > 0.0 and size > cap:
                 b[blk] *= cap / size
         if self.feedforward:
             b += ctx.twist_des
         w[:3] = 1.0
-        w[3:] = self.dropped_orientation_weight if ctx.drop_orientation else 1.0
+        if not ctx.drop_orientation:
+            w[3:] = 1.0
+        elif ctx.drop_ahead_only:  # only looked-ahead rows made the switch: keep the wrist
+            w[3:] = self.dropped_orientation_weight_ahead
+        else:
+            w[3:] = self.dropped_orientation_weight
         act[:] = 0.0

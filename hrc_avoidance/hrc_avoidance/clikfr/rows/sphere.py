@@ -124,6 +124,7 @@ class SphereRows(Rows):
         self.ahead = bool(ahead)
         # Diagnostics of the last fill (for logs/tests): surface distance per row.
         self.surface_distance = np.full(self.size, np.inf)
+        self.far = np.zeros(self.size, dtype=bool)  # looked-ahead rows far ahead (last fill)
         self._links = np.zeros(self.size, dtype=np.int64)
 
     def fill(
@@ -135,6 +136,7 @@ class SphereRows(Rows):
         w[:] = 0.0
         act[:] = 0.0
         self.surface_distance[:] = np.inf
+        self.far[:] = False
         k = min(self.k, ctx.centers.shape[0])
         if k == 0:
             return
@@ -189,6 +191,10 @@ class SphereRows(Rows):
             act[:R][~looked] = 0.0
             w[:R][~looked] = 0.0
         self.surface_distance[:R] = now_dist
+        if self.ahead:  # far ahead: the centre looked ahead moves by more than the row's d_s
+            base = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
+            self.far[:R] = looked & (np.linalg.norm(vel, axis=1) * tau >= base)
+            self.far[R:] = False
 
     def _tau(self, ctx: StepContext, k: int, pts: FloatArray, v: FloatArray) -> FloatArray:
         """τ per row: when the sphere's path comes closest to the critical point (s).
