@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from hrc_kinematics import separation
 
 from .arm import DelayedArm
-from .runner import arm_limits, run_scenario, start_configuration
+from .runner import arm_limits, path_points, run_scenario, start_configuration
 from .scenarios import Scenario
 
 FloatArray = NDArray[np.float64]
@@ -109,6 +109,15 @@ class EscapeResult:
     t: FloatArray = field(repr=False)
     solve_s: float
 
+    def to_dict(self) -> dict[str, Any]:
+        """The scalar fields, JSON-ready (non-finite → None; the trajectory is left out)."""
+        out: dict[str, Any] = {}
+        for k, v in self.__dict__.items():
+            if k in ("q", "t"):
+                continue
+            out[k] = None if isinstance(v, float) and not math.isfinite(v) else v
+        return out
+
 
 def _window(scn: Scenario, reach_m: float, max_s: float) -> float:
     """Last time (s) some sphere centre is within ``reach_m`` of the base origin."""
@@ -137,7 +146,7 @@ class _Problem:
             segment_sphere_sq_distance,
         )
 
-        T, d = scn.period_s, scn.delay_samples
+        T = scn.period_s
         lim = arm_limits(robot, scn)
         chain = Chain.from_robot(robot)
         n = chain.n
@@ -195,8 +204,7 @@ class _Problem:
         self.lbx = np.concatenate([np.tile(lim.lower, free), [-np.inf]])
         self.ubx = np.concatenate([np.tile(lim.upper, free), [params.margin_cap_m]])
         self.lbg, self.ubg = lbg, ubg
-        self.n, self.d, self.K, self.free, self.prefix = n, d, K, free, pre
-        self.limits, self.T = lim, T
+        self.n, self.K, self.free, self.prefix, self.T = n, K, free, pre, T
 
     def solve(self, guess: FloatArray, margin: float) -> FloatArray:
         """Actual joint samples 0..K (K+1, n) from an initial guess of the same shape.
@@ -231,15 +239,32 @@ def verify(scn: Scenario, robot: Any, q_plan: FloatArray, substeps: int = 10
         arm.step(q_plan[min(k + d + 1, K)])
         qs.append(arm.actual_state.q)
     q = np.array(qs)
-    fr = np.linspace(0.0, 1.0, substeps + 1)[:-1]
-    best = math.inf
-    for k in range(K):
-        for s in fr:
-            t = (k + s) * T
-            st = robot.state((1 - s) * q[k] + s * q[k + 1])
-            best = min(best, separation(st, scn.obstacles_at(t)).distance)
-    best = min(best, separation(robot.state(q[K]), scn.obstacles_at(K * T)).distance)
+    best = min(
+        separation(robot.state(qq), scn.obstacles_at(t)).distance
+        for t, qq in path_points(np.arange(K + 1) * T, q, substeps)
+    )
     return float(best), q
+
+
+def _sample_margin(scn: Scenario, robot: Any, q: FloatArray) -> float:
+    """Smallest separation at the samples of a joint trajectory (where the NLP's rows are)."""
+    T = scn.period_s
+    return min(
+        separation(robot.state(qk), scn.obstacles_at(k * T)).distance for k, qk in enumerate(q)
+    )
+
+
+def _random_move(
+    rng: np.random.Generator, start: FloatArray, steps: int, period: float, lim: Any
+) -> FloatArray:
+    """(steps, n) a smooth move from ``start`` to a random joint target within ±1.2 rad.
+
+    The target is reached in 1 s; rows are the samples after ``start`` (the first a period
+    later).
+    """
+    target = np.clip(start + rng.uniform(-1.2, 1.2, start.size), lim.lower + 0.2, lim.upper - 0.2)
+    s = np.clip(np.arange(1, steps + 1) * period, 0.0, 1.0)
+    return start + (3 * s**2 - 2 * s**3)[:, None] * (target - start)
 
 
 def _static_separation(scn: Scenario, robot: Any, q0: FloatArray, K: int) -> float:
@@ -270,11 +295,8 @@ def _guesses(scn: Scenario, robot: Any, q0: FloatArray, K: int, params: EscapePa
     yield "held", np.tile(q0, (K + 1, 1))
     yield "plain", _run_q(scn, robot, "none", K)
     rng = np.random.default_rng(params.seed)
-    s = np.clip(np.arange(K + 1) * scn.period_s / 1.0, 0.0, 1.0)
-    blend = 3 * s**2 - 2 * s**3  # reach the target in 1 s, smoothly
     for i in range(params.random_starts):
-        target = np.clip(q0 + rng.uniform(-1.2, 1.2, q0.size), lim.lower + 0.2, lim.upper - 0.2)
-        yield f"random{i}", q0 + blend[:, None] * (target - q0)
+        yield f"random{i}", np.vstack([q0, _random_move(rng, q0, K, scn.period_s, lim)])
     for name in params.controller_starts:
         yield name, _run_q(scn, robot, name, K)
 
@@ -294,11 +316,7 @@ def find_escape(scn: Scenario, robot: Any, params: EscapeParams | None = None) -
     tried = 0
     for name, guess in _guesses(scn, robot, q0, prob.K, p):
         tried += 1
-        margin = min(
-            separation(robot.state(q), scn.obstacles_at(k * prob.T)).distance
-            for k, q in enumerate(guess)
-        )
-        plan = prob.solve(guess, margin)
+        plan = prob.solve(guess, _sample_margin(scn, robot, guess))
         sep, q = verify(scn, robot, plan, p.substeps)
         if sep > best[0]:
             best = (sep, name, q)
@@ -355,20 +373,18 @@ def escape_deadline(scn: Scenario, robot: Any, params: EscapeParams | None = Non
     """
     p = params or EscapeParams()
     lim = arm_limits(robot, scn)
-    q0 = start_configuration(robot, scn, lim)
     T, d = scn.period_s, scn.delay_samples
     window = min(_window(scn, p.reach_m, p.max_window_s), p.max_window_s)
     K = math.ceil(window / T - 1e-9)
     plain = _run_q(scn, robot, "none", K)
-    contact = None
-    for k in range(K):
-        for s in np.linspace(0.0, 1.0, p.substeps + 1)[:-1]:
-            st = robot.state((1 - s) * plain[k] + s * plain[k + 1])
-            if separation(st, scn.obstacles_at((k + s) * T)).distance < 0:
-                contact = k + s
-                break
-        if contact is not None:
-            break
+    contact = next(
+        (
+            t
+            for t, q in path_points(np.arange(K + 1) * T, plain, p.substeps)
+            if separation(robot.state(q), scn.obstacles_at(t)).distance < 0
+        ),
+        None,
+    )
     if contact is None:
         return None
     rng = np.random.default_rng(p.seed)
@@ -380,22 +396,17 @@ def escape_deadline(scn: Scenario, robot: Any, params: EscapeParams | None = Non
         held = np.vstack([prefix, np.tile(prefix[-1], (K + 1 - P, 1))])
         guesses = [plain, held]
         for _ in range(2):
-            target = np.clip(prefix[-1] + rng.uniform(-1.2, 1.2, q0.size), lim.lower + 0.2,
-                             lim.upper - 0.2)  # fmt: skip
-            s = np.clip(np.arange(1, K + 2 - P) * T, 0.0, 1.0)
-            blend = (3 * s**2 - 2 * s**3)[:, None]
-            guesses.append(np.vstack([prefix, prefix[-1] + blend * (target - prefix[-1])]))
+            guesses.append(np.vstack([prefix, _random_move(rng, prefix[-1], K + 1 - P, T, lim)]))
         best = -math.inf
         for g in guesses:
-            margin = min(separation(robot.state(q), scn.obstacles_at(k * T)).distance
-                         for k, q in enumerate(g))  # fmt: skip
-            sep, _ = verify(scn, robot, prob.solve(g, margin), p.substeps)
+            sep, _ = verify(scn, robot, prob.solve(g, _sample_margin(scn, robot, g)), p.substeps)
             best = max(best, sep)
             if best >= p.clear_m:
                 break
         return best
 
-    lo, hi = 0, math.floor(contact)  # escapable at lo (checked), not at hi (contact)
+    # escapable at lo (checked), not at hi (the sample of the contact)
+    lo, hi = 0, math.floor(contact / T + 1e-9)
     sep_lo = escapable(lo)
     if sep_lo < p.clear_m:
         return None
@@ -406,5 +417,5 @@ def escape_deadline(scn: Scenario, robot: Any, params: EscapeParams | None = Non
             lo, sep_lo = mid, sep
         else:
             hi = mid
-    return Deadline(decide_s=lo * T, contact_s=contact * T, lead_s=(contact - lo) * T,
+    return Deadline(decide_s=lo * T, contact_s=contact, lead_s=contact - lo * T,
                     separation_m=float(sep_lo))  # fmt: skip

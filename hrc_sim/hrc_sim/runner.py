@@ -17,7 +17,7 @@ the perceived person scored against its capsules).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -375,15 +375,29 @@ def between_samples_min_distance(result: RunResult, substeps: int = 10) -> float
     """
     sc, robot = result.scenario, result.robot
     best = float(np.min(result.distance))
-    fractions = np.linspace(0.0, 1.0, substeps + 1)[1:-1]
-    for k in range(len(result.t) - 1):
-        for s in fractions:
-            q = (1 - s) * result.q[k] + s * result.q[k + 1]
-            t = (1 - s) * result.t[k] + s * result.t[k + 1]
-            st = robot.state(q)
-            d = separation(st, sc.obstacles_at(t)).distance if result.truth is None else None
-            best = min(best, d if d is not None else result.truth(st, float(t)))
+    for t, q in path_points(result.t, result.q, substeps, samples=False):
+        st = robot.state(q)
+        d = separation(st, sc.obstacles_at(t)).distance if result.truth is None else None
+        best = min(best, d if d is not None else result.truth(st, float(t)))
     return best
+
+
+def path_points(
+    t: FloatArray, q: FloatArray, substeps: int = 10, *, samples: bool = True
+) -> Iterator[tuple[float, FloatArray]]:
+    """(time, joints) along a run in time order: ``substeps`` − 1 points between samples.
+
+    The rule of :func:`between_samples_min_distance`: joints (and the scripted spheres, at
+    that time) move linearly between samples. ``samples``: also yield every sample itself.
+    """
+    fractions = np.linspace(0.0, 1.0, substeps + 1)[:-1]
+    if not samples:
+        fractions = fractions[1:]
+    for k in range(len(t) - 1):
+        for s in fractions:
+            yield float((1 - s) * t[k] + s * t[k + 1]), (1 - s) * q[k] + s * q[k + 1]
+    if samples and len(t):
+        yield float(t[-1]), q[-1]
 
 
 #: Order of controllers in ``hrc bench thesis`` (baseline, thesis, ours, NMPC).

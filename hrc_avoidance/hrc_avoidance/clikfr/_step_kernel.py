@@ -472,9 +472,9 @@ def step_kernel(
         w[jb + i] = weight * on_u
         w[jb + n + i] = weight * on_l
     # Functional-redundancy switch (4.51–4.53) and the pose rows (PoseTaskRows).
-    drop = fp[F_FR] > 0.5 and sw + sw_ahead > fp[F_SWITCH]
-    w_rot = fp[F_DROPPED_W] if sw > fp[F_SWITCH] else fp[F_DROPPED_W_AHEAD]
     near = sw + sw_ahead > fp[F_SWITCH]  # obstacle rows active: the lower feedback cap
+    drop = fp[F_FR] > 0.5 and near
+    w_rot = fp[F_DROPPED_W] if sw > fp[F_SWITCH] else fp[F_DROPPED_W_AHEAD]
     pose = np.empty((4, 4))
     twist = np.empty(6)
     if ip[I_REF_MODE] == 1:

@@ -511,10 +511,10 @@ class CLIKFR:
             for blk, sl in zip(self._blocks, self._slices, strict=True)
             if getattr(blk, "ahead", False)
         )
-        drop = p.functional_redundancy and weight_sum > p.switch_threshold
+        ctx.obstacles_near = weight_sum > p.switch_threshold
+        drop = p.functional_redundancy and ctx.obstacles_near
         ctx.drop_orientation = drop
         ctx.drop_ahead_only = drop and weight_sum - ahead_sum <= p.switch_threshold
-        ctx.obstacles_near = weight_sum > p.switch_threshold
         sl0 = self._slices[0]
         self.pose_rows.fill(ctx, A[sl0], b[sl0], w[sl0], act[sl0])
         if p.limit_mode == "box":

@@ -161,7 +161,8 @@ class SphereRows(Rows):
         Jp = ctx.kin.point_jacobians(links, pts)  # (k·m, 3, n)
         A[:R] = np.einsum("ri,rin->rn", n, Jp)
         n_cdot = np.einsum("ri,ri->r", n, vel)
-        d_s = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
+        d_base = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
+        d_s = d_base
         pad = np.zeros(R)
         if self.pad is not None:
             arm_speed = np.linalg.norm(np.einsum("rin,n->ri", Jp, ctx.dq_prev), axis=1)
@@ -192,8 +193,7 @@ class SphereRows(Rows):
             w[:R][~looked] = 0.0
         self.surface_distance[:R] = now_dist
         if self.ahead:  # far ahead: the centre looked ahead moves by more than the row's d_s
-            base = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
-            self.far[:R] = looked & (np.linalg.norm(vel, axis=1) * tau >= base)
+            self.far[:R] = looked & (np.linalg.norm(vel, axis=1) * tau >= d_base)
             self.far[R:] = False
 
     def _tau(self, ctx: StepContext, k: int, pts: FloatArray, v: FloatArray) -> FloatArray:

@@ -138,10 +138,7 @@ def escape_search(path: str | Path) -> dict[str, Any]:
     from hrc_sim.escape import find_escape
     from hrc_sim.scenarios import load_scenario
 
-    res = find_escape(load_scenario(path), _robot())
-    return {"escapable": res.escapable, "best_separation_m": res.best_separation_m,
-            "start": res.start, "starts_tried": res.starts_tried, "solve_s": res.solve_s,
-            "covers_all": res.covers_all}  # fmt: skip
+    return find_escape(load_scenario(path), _robot()).to_dict()
 
 
 def _sphere_distance(robot: Any, q: Any, scn: Any, t: float, i: int) -> float:

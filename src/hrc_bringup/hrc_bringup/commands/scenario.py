@@ -9,6 +9,7 @@ or the controller's?
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -114,8 +115,9 @@ def _escape(args: argparse.Namespace) -> int:
     for name in args.files:
         try:
             scn = load_scenario(name)
-            robot = robots.get(scn.robot) or robots.setdefault(scn.robot, load_robot(scn.robot))
-            res = find_escape(scn, robot, params)
+            if scn.robot not in robots:
+                robots[scn.robot] = load_robot(scn.robot)
+            res = find_escape(scn, robots[scn.robot], params)
         except (SimError, AvoidanceError, KinematicsError, OSError) as exc:
             print(f"hrc scenario escape: {name}: {exc}", file=sys.stderr)
             failed += 1
@@ -125,28 +127,13 @@ def _escape(args: argparse.Namespace) -> int:
               f"({res.start or '-'}, {res.starts_tried} start(s), window {res.window_s:.2f} s"
               f"{'' if res.covers_all else ' (cut: a sphere still in reach)'}, "
               f"{res.solve_s:.1f} s)")  # fmt: skip
-        rows.append({"file": str(name), "escapable": res.escapable,
-                     "best_separation_m": res.best_separation_m, "start": res.start,
-                     "starts_tried": res.starts_tried, "window_s": res.window_s, "covers_all": res.covers_all,
-                     "static_separation_m": res.static_separation_m, "solve_s": res.solve_s})  # fmt: skip
+        rows.append({"file": str(name), **res.to_dict()})
     n_ok = sum(r["escapable"] for r in rows)
     print(f"{n_ok} of {len(rows)} escapable" + (f", {failed} unreadable" if failed else ""))
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(
-            json.dumps(
-                {
-                    "params": {
-                        "random_starts": params.random_starts,
-                        "seed": params.seed,
-                        "controller_starts": list(params.controller_starts),
-                    },
-                    "rows": rows,
-                },
-                indent=2,
-            )
-            + "\n"
-        )
+        report = {"params": dataclasses.asdict(params), "rows": rows}
+        Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
     return 2 if failed else 0
 
 
