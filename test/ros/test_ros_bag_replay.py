@@ -15,7 +15,7 @@ from hrc_sim.ros.recorder import Recorder
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
@@ -63,9 +63,11 @@ def test_replay_plays_every_topic_at_the_recorded_rate_restamped_and_is_recorded
         Parameter("output", value=str(tmp_path / "out")), Parameter("topics", value=[TOPIC])])  # fmt: skip
     listener = Node("listener", context=ros_context)
     got: list[tuple[float, PointCloud2]] = []
-    listener.create_subscription(
-        PointCloud2, TOPIC, lambda m: got.append((time.time(), m)), qos_profile_sensor_data
-    )
+    # best effort like the sensor profile, but deep enough for all N: after a VM stall the replay
+    # (skip_late off) sends the due frames in one burst, and a depth-5 queue kept only the last 5
+    # of them (a fresh-clone CI run received frames 5-11 of 0-11 that way)
+    deep = QoSProfile(depth=2 * N, reliability=ReliabilityPolicy.BEST_EFFORT)
+    listener.create_subscription(PointCloud2, TOPIC, lambda m: got.append((time.time(), m)), deep)
     ex = SingleThreadedExecutor(context=ros_context)
     for n in (replay, rec, listener):
         ex.add_node(n)
@@ -87,10 +89,13 @@ def test_replay_plays_every_topic_at_the_recorded_rate_restamped_and_is_recorded
         n.destroy_node()
     assert replay.done and replay.published == N + 1
     assert [pointcloud2_to_arrays(m)[0][0, 0, 0] for _, m in got] == list(range(N))  # fmt: skip
+    # the rate from the stamps (restamped at publish, in the replay's own thread): the listener's
+    # receive times bunch up whenever this test's executor stalls, the replay's do not
     rx = np.array([t for t, _ in got])
-    assert np.median(np.diff(rx)) == pytest.approx(PERIOD_NS * 1e-9, abs=0.006)
     stamps = np.array([stamp_to_sec(m.header.stamp) for _, m in got])
-    assert np.all(np.abs(stamps - rx) < 0.05)  # restamped to the publish time, not 100 s
+    assert np.median(np.diff(stamps)) == pytest.approx(PERIOD_NS * 1e-9, abs=0.006)
+    assert np.all(np.abs(stamps - rx) < 1.0)  # restamped to the publish time, not 100 s ago
+    assert np.all(stamps <= rx + 0.005)  # and stamped before it was received
     assert counts[TOPIC] == N
     assert len(list(read_bag(tmp_path / "out"))) == N
 
