@@ -96,9 +96,11 @@ def test_predicted_plan_keeps_distance_and_joint_limits_near_a_moving_sphere() -
         cmd = ctrl.step(st, hm, ref)
         assert cmd.info["qp_success"], cmd.info["qp_status"]
         plan, fixed = cmd.info["plan"], cmd.info["fixed_states"]
+        off = ctrl.problem.offsets  # the knots: N_p samples, then every coarse_factor-th
+        assert len(plan) == off[-1] == 9 + ctrl.params.coarse_steps * ctrl.params.coarse_factor
         if cmd.info["max_slack_m"] < 1e-6:  # rows hard-satisfied: check them independently
-            for i, qi in enumerate(plan):
-                t_i = st.t + (2 + i + 1) * T_S
+            for i, qi in zip(off, plan[off - 1], strict=True):
+                t_i = st.t + (2 + i) * T_S
                 seg = ELFIN.capsule_segments(qi)
                 d = capsule_sphere(
                     seg[:, 0], seg[:, 1], ELFIN.capsule_radii, hm.predicted_centers(t_i), hm.radii
@@ -121,14 +123,28 @@ def test_predicted_plan_keeps_distance_and_joint_limits_near_a_moving_sphere() -
                 d = capsule_sphere(seg[:, 0], seg[:, 1], ELFIN.capsule_radii, c, hm.radii)
                 assert d.distance.min() >= prm.sphere_margin_m - 2e-3
             checked += 1
-        xs = np.vstack([fixed, plan])
+        # per sample over the N_p fine steps; over the knots with each step's length after
+        xs = np.vstack([fixed, plan[:9]])
         vel, acc = np.diff(xs, axis=0) / T_S, np.diff(xs, 2, axis=0) / T_S**2
         assert np.all(plan >= lim.lower - 1e-9) and np.all(plan <= lim.upper + 1e-9)
-        assert np.all(np.abs(vel) <= lim.velocity + 1e-6)
-        assert np.all(np.abs(acc) <= lim.acceleration + 1e-6)
+        # DAQP's tolerance: up to ~1e-6 rad per sample (the clamp guarantees the command)
+        assert np.all(np.abs(vel) <= lim.velocity + 1e-4)
+        assert np.all(np.abs(acc) <= lim.acceleration + 1e-3)
+        _assert_knots_within_limits(ctrl, fixed, plan)
         arm.step(cmd.q)
     assert checked > 30
     assert arm.clamp_events == 0  # the arm never had to limit an NMPC command
+
+
+def _assert_knots_within_limits(ctrl: NmpcController, fixed: np.ndarray, plan: np.ndarray) -> None:
+    """The plan at its knots: |Δx| ≤ v_max·dt_i, |Δv| ≤ a_max·(dt_i + dt_{i−1})/2."""
+    lim, prob = ELFIN.limits, ctrl.problem
+    knots = np.vstack([fixed, plan[prob.offsets - 1]])
+    dts = np.concatenate([[T_S], prob.dts])
+    v = np.diff(knots, axis=0) / dts[:, None]
+    assert np.all(np.abs(v[1:]) <= lim.velocity + 1e-4)
+    mid = 0.5 * (dts[1:] + dts[:-1])
+    assert np.all(np.abs(np.diff(v, axis=0)) <= lim.acceleration * mid[:, None] + 1e-4)
 
 
 @pytest.mark.parametrize("delay", [0, 1, 2])
@@ -142,6 +158,7 @@ def test_predicted_states_equal_the_delayed_arm_when_nothing_moves(delay: int) -
         arm.step(ctrl.step(arm.state, static, ref).q)
     cmd = ctrl.step(arm.state, static, ref)
     plan, fixed = cmd.info["plan"], cmd.info["fixed_states"]
+    plan = plan[: ctrl.params.horizon]  # the fine steps (per sample; coarse knots after them)
     # open loop: send the plan; the arm's actual states must be x_1 … x_N, τ_d samples later
     states = [arm.step(u).q for u in plan]
     assert arm.clamp_events == 0  # the arm applied the plan unchanged
@@ -233,8 +250,9 @@ def test_shifted_plan_is_not_followed_into_a_sphere_that_appeared(fallback: str)
         cmd = ctrl.step(arm.state, HumanModel(), ref)
         arm.step(cmd.q)
     plan = cmd.info["plan"]
-    seg = ELFIN.capsule_segments(plan[-1])
-    blocker = HumanModel(centers=[seg[2, 1]], radii=[0.05])  # on the tool at the plan's end
+    seg = ELFIN.capsule_segments(plan[ctrl.params.horizon - 1])
+    # on the tool at the end of the plan's fine steps (the window a fallback is scored on)
+    blocker = HumanModel(centers=[seg[2, 1]], radii=[0.05])
     ctrl.force_failure = True
     cmd = ctrl.step(arm.state, blocker, ref)
     assert cmd.info["fallback"] == f"{fallback} (forced)"
@@ -297,6 +315,9 @@ def test_parameters_are_validated_with_typed_errors() -> None:
         ("planar3_dynamic_sphere_nmpc", None),
         ("elfin5_dynamic_sphere_nmpc", None),
         ("elfin5_dynamic_headon", 1000.0),
+        # 0.5 m away at 3 m/s: the coarse knots' rows against the receding sphere pulled
+        # the arm back into it (−35 mm) before they were dropped (NmpcController._receding)
+        ("elfin5_dynamic_headon", 3000.0),
     ],
 )
 def test_closed_loop_runs_keep_separation_and_reference_time(
@@ -446,10 +467,11 @@ def test_tail_rows_are_the_last_step_against_later_sphere_positions() -> None:
         _controller(horizon=4, tail_points=3),
         _controller(horizon=4, tail_points=0),
     )
-    m, K = with_tail.problem.m, with_tail.problem.K
-    assert with_tail.problem.n_rows_sph == (4 + 3) * m * K
-    assert without.problem.n_rows_sph == 4 * m * K
-    assert np.all(with_tail.problem._sph_step[4 * m * K :] == 3)
+    m, K, N = with_tail.problem.m, with_tail.problem.K, with_tail.problem.N
+    assert N == 4 + with_tail.params.coarse_steps
+    assert with_tail.problem.n_rows_sph == (N + 3) * m * K
+    assert without.problem.n_rows_sph == N * m * K
+    assert np.all(with_tail.problem._sph_step[N * m * K :] == N - 1)
     with pytest.raises(InvalidNmpcParameter):
         NmpcParams(tail_points=-1)
 
@@ -461,7 +483,7 @@ def test_the_last_tail_point_is_where_a_slow_spheres_path_comes_nearest() -> Non
     for look in (1.2, 0.0):
         ctrl = _controller(horizon=4, tail_lookahead_s=look)
         ctrl.reset(ArmState(q0, np.zeros(6), 0.0))
-        t_n = (ctrl.params.delay_steps + 4) * T_S
+        t_n = (ctrl.params.delay_steps + ctrl.problem.offsets[-1]) * T_S  # the last knot
         tool = ELFIN.fk(q0)[:3, 3]
         c0 = tool + np.array([0.0, 0.0, 0.1]) - v * (t_n + 0.8)  # over the tool at t_N + 0.8 s
         hm = HumanModel(centers=[c0], radii=[0.05], velocities=[v], stamp=0.0)
@@ -474,3 +496,82 @@ def test_the_last_tail_point_is_where_a_slow_spheres_path_comes_nearest() -> Non
             assert tau == pytest.approx(ctrl.params.tail_s)
     with pytest.raises(InvalidNmpcParameter):
         NmpcParams(tail_lookahead_s=-1.0)
+
+
+def test_coarse_steps_extend_the_horizon_in_time_with_rows_scaled_to_each_step() -> None:
+    """9 steps of T, then 4 of 3T: the plan reaches 21 samples (0.7 s) with 13 steps."""
+    ctrl = _controller(horizon=9, coarse_steps=4, coarse_factor=3)
+    prob = ctrl.problem
+    assert prob.N == 13 and list(prob.offsets) == [*range(1, 10), 12, 15, 18, 21]
+    n = prob.n
+    v_rows = prob.ubg_const[: prob.N * n].reshape(prob.N, n)
+    a_rows = prob.ubg_const[prob.N * n : 2 * prob.N * n].reshape(prob.N, n)
+    v, a = ELFIN.limits.velocity, ELFIN.limits.acceleration
+    np.testing.assert_allclose(v_rows[:9], np.tile(v * T_S, (9, 1)))
+    np.testing.assert_allclose(v_rows[9:], np.tile(v * 3 * T_S, (4, 1)))  # |Δx| ≤ v·3T
+    np.testing.assert_allclose(a_rows[:9], np.tile(a * T_S**2, (9, 1)))
+    np.testing.assert_allclose(a_rows[9], a * T_S * 2 * T_S)  # knot between T and 3T
+    np.testing.assert_allclose(a_rows[10:], np.tile(a * T_S * 3 * T_S, (3, 1)))
+    uniform = _controller(horizon=9, coarse_steps=0)
+    assert uniform.problem.N == 9 and list(uniform.problem.offsets) == list(range(1, 10))
+    # the per-sample plan is linear between knots, through them
+    q0, ref = _elfin_task()
+    ctrl.reset(ArmState(q0, np.zeros(6), 0.0))
+    for _ in range(3):
+        cmd = ctrl.step(ArmState(q0, np.zeros(6), 0.0), HumanModel(), ref)
+    plan = cmd.info["plan"]
+    assert plan.shape == (21, 6)
+    for k0 in (9, 12, 15, 18):  # knots at samples k0 and k0 + 3: plan index k−1
+        lo, hi = plan[k0 - 1], plan[k0 + 2]
+        np.testing.assert_allclose(plan[k0], lo + (hi - lo) / 3, atol=1e-12)
+        np.testing.assert_allclose(plan[k0 + 1], lo + 2 * (hi - lo) / 3, atol=1e-12)
+    for bad in ({"coarse_steps": -1}, {"coarse_factor": 0}, {"coarse_steps": 1.5}):
+        with pytest.raises(InvalidNmpcParameter):
+            NmpcParams(**bad)  # type: ignore[arg-type]
+
+
+def test_the_distance_row_keeps_its_gradient_deep_inside_where_the_squared_row_goes_flat() -> None:
+    """√(d² + ε²) − D: value ≈ d − D, slope ≈ 1; (d² − D²)/2D: slope d/D, → −D/2."""
+    from hrc_avoidance.nmpc.problem import SPHERE_ROW_EPS_M
+
+    d, D = ca.SX.sym("d"), 0.5
+    for form, value, slope in (
+        ("distance", np.sqrt(0.05**2 + SPHERE_ROW_EPS_M**2) - D, 0.995),
+        ("squared", (0.05**2 - D**2) / (2 * D), 0.1),
+    ):
+        prob = _controller(horizon=2, coarse_steps=0, sphere_row=form).problem
+        row = prob._sphere_row(d**2, D)
+        f = ca.Function("f", [d], [row, ca.jacobian(row, d)])
+        val, grad = (float(x) for x in f(0.05))
+        assert val == pytest.approx(value, abs=1e-12)
+        assert grad == pytest.approx(slope, abs=1e-3)
+    # so one linearized row asks for −value/slope of motion: 0.45 m (distance), 2.5 m (squared)
+    with pytest.raises(InvalidNmpcParameter):
+        NmpcParams(sphere_row="cubic")
+
+
+def test_coarse_knots_drop_the_rows_of_receding_spheres_only() -> None:
+    """A sphere moving away from the arm's nearest point has no row at a coarse knot."""
+    q0, _ = _elfin_task()
+    ctrl = _controller(horizon=9, coarse_steps=4)
+    ctrl.reset(ArmState(q0, np.zeros(6), 0.0))
+    tool = ELFIN.fk(q0)[:3, 3]
+    away, toward = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -0.2])
+    hm = HumanModel(  # both 0.5 m above the tool: one rising, one sinking slowly
+        centers=[tool + np.array([0.0, 0.0, 0.5]), tool + np.array([0.3, 0.0, 0.5])],
+        radii=[0.05, 0.05],
+        velocities=[away, toward],
+        stamp=0.0,
+    )
+    x_prev = ctrl._fixed_states(ArmState(q0, np.zeros(6), 0.0), q0)
+    data = ctrl._data(ArmState(q0, np.zeros(6), 0.0), x_prev, hm, LinePoseReference(
+        ELFIN.fk(q0), ELFIN.fk(q0), 1.0))  # fmt: skip
+    off = data.sphere_rows_off
+    assert off is not None and off.shape == (13, ctrl.chain.m, ctrl.problem.K)
+    assert not off[:9].any()  # the fine steps keep every row
+    assert off[9:, :, 0].all() and not off[9:, :, 1].any()
+    lbg, _ = ctrl.problem.row_bounds(data)
+    sph = lbg[ctrl.problem.n_rows_lin : ctrl.problem.n_rows_lin + 13 * ctrl.chain.m * 8]
+    rows = sph.reshape(13, ctrl.chain.m, 8)
+    assert np.all(rows[9:, :, 0] == -np.inf) and np.all(rows[:9, :, 0] == 0.0)
+    assert np.all(rows[:, :, 1] == 0.0)

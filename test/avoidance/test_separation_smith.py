@@ -71,13 +71,16 @@ def test_nmpc_sphere_pads_follow_the_critical_point_speed_of_the_plan() -> None:
             t = np.clip((cs.point_on_axis[j, 0] - seg[j, 0]) @ ab / (ab @ ab), 0, 1)
             p_now = seg[j, 0] + t * ab
             p_before = seg0[j, 0] + t * (seg0[j, 1] - seg0[j, 0])
-            speed = np.linalg.norm(p_now - p_before) / T_S
-            t_i = (2 + i + 1) * T_S
+            speed = np.linalg.norm(p_now - p_before) / ctrl.problem.dts[i]  # step length
+            t_i = (2 + ctrl.problem.offsets[i]) * T_S
             expected = 0.02 + 0.1 * speed + (0.1 + 0.2 * t_i) * 1.5
             assert pads[i, j, 0] == pytest.approx(expected, rel=1e-9)
         prev = x
-    at_rest = ctrl._data(st, x_prev, hm, ref, ctrl.problem.pack_w(np.tile(q0, (9, 1))))
-    expected = 0.02 + (0.1 + 0.2 * np.arange(3, 12) * T_S) * 1.5  # (t_u + ε·t_i)·‖ĉ‖ only
+    at_rest = ctrl._data(
+        st, x_prev, hm, ref, ctrl.problem.pack_w(np.tile(q0, (ctrl.problem.N, 1)))
+    )
+    t_i = (2 + ctrl.problem.offsets) * T_S  # 3 … 11 samples, then the coarse knots 14 … 23
+    expected = 0.02 + (0.1 + 0.2 * t_i) * 1.5  # (t_u + ε·t_i)·‖ĉ‖ only
     np.testing.assert_allclose(
         at_rest.sphere_pads[:, :, 0], np.tile(expected[:, None], (1, ctrl.chain.m))
     )

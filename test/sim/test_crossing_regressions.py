@@ -8,7 +8,7 @@ from hrc_sim.scenarios import load_scenario
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "crossings"
 FILES = sorted(DATA.glob("crossing_*.yaml"))
-NMPC = ("005", "006", "008", "011", "s41_063", "s42_010", "s43_001")
+NMPC = ("005", "006", "008", "011", "s41_063", "s42_010", "s43_001", "s41_078", "s41_079")
 
 
 def _check(path: Path, controller: str) -> None:
@@ -50,15 +50,27 @@ def test_nmpc_clears_and_reaches(path):
     _check(path, "nmpc")
 
 
-@pytest.mark.parametrize("name", ["crossing_s41_063", "crossing_s42_010"])
+# crossing_s42_010 was the second file here: since the coarse steps (NmpcParams.coarse_steps)
+# the NMPC clears it without the tail's nearest-approach point as well
+@pytest.mark.parametrize("name", ["crossing_s41_063"])
 def test_nmpc_without_the_tail_lookahead_is_hit(name):
-    """The tail's nearest-approach point is what clears these (the test can fail)."""
+    """The tail's nearest-approach point is what clears this (the test can fail)."""
     import dataclasses
 
     scn = load_scenario(DATA / f"{name}.yaml")
     off = dataclasses.replace(
         scn, controllers={**scn.controllers, "nmpc": {"tail_lookahead_s": 0}}
     )
+    assert between_samples_min_distance(run_scenario(off, "nmpc"), substeps=4) < 0.0
+
+
+def test_nmpc_with_the_squared_rows_on_the_uniform_horizon_is_hit():
+    """Distance rows + coarse steps are what clear this one (the test can fail)."""
+    import dataclasses
+
+    scn = load_scenario(DATA / "crossing_s41_078.yaml")
+    old = {"sphere_row": "squared", "coarse_steps": 0}
+    off = dataclasses.replace(scn, controllers={**scn.controllers, "nmpc": old})
     assert between_samples_min_distance(run_scenario(off, "nmpc"), substeps=4) < 0.0
 
 

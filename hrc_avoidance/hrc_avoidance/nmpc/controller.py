@@ -121,6 +121,9 @@ class NmpcController:
         self._plan: FloatArray = np.zeros((0, self.n))  # future commands not yet sent
         self._slack: FloatArray = np.zeros(0)
         self._plan_solved = False  # the current plan comes from a solve (may be shifted on)
+        # samples left of that plan's N_p fine steps: only these are followed as a fallback
+        # (after them the plan is linear between coarse knots, not a per-sample motion)
+        self._fine_left = 0
         self._sent: deque[FloatArray] = deque(maxlen=max(self.params.delay_steps, 1))
         self._ready = False  # reset() has run
         self.force_failure = False
@@ -150,6 +153,7 @@ class NmpcController:
         self._plan = np.zeros((0, self.n))
         self._slack = np.zeros(0)
         self._plan_solved = False
+        self._fine_left = 0
         self._sent.clear()
         for _ in range(self.params.delay_steps):
             self._sent.append(q.copy())  # commands in flight = hold position
@@ -191,8 +195,10 @@ class NmpcController:
         fallback_s = 0.0
         if ok and not over_budget and not self.force_failure:
             plan, slack = self.problem.unpack_w(w)
-            self._plan, self._slack = plan.copy(), slack.copy()
+            self._plan = self._per_sample(plan, x_prev[1])
+            self._slack = np.repeat(slack, self.problem.steps)
             self._plan_solved = True
+            self._fine_left = self.params.horizon  # samples of the plan from fine steps
         else:
             t_fb = time.perf_counter()
             self.fallbacks += 1
@@ -210,6 +216,7 @@ class NmpcController:
             mode = Mode.STOPPED
         self._plan = self._plan[1:]
         self._slack = self._slack[1:]
+        self._fine_left -= 1
         dq = (x1 - x_prev[1]) / self.period
         u = x1
         if np.any(self._offset):  # the command that puts the actual arm at x1 (module doc)
@@ -232,7 +239,9 @@ class NmpcController:
             "fallback_counts": dict(self.fallback_counts),
             "fallback_time_s": fallback_s,
             "max_slack_m": max_slack,
-            "plan": plan_now,  # predicted actual positions at samples k+τ_d+1 … (rad)
+            # predicted actual positions at samples k+τ_d+1 … (rad), one per sample: the N_p
+            # fine steps, then linear between the coarse knots
+            "plan": plan_now,
             "fixed_states": x_prev,  # x_{−1}, x_0 fixed by the past (rad)
             # (L, k, 3) sphere positions the tail rows keep x_N clear of (active slots)
             "tail_centers": data.tail_centers[:, data.sphere_active]
@@ -287,7 +296,7 @@ class NmpcController:
         the warm start from ``x_prev``).
         """
         N, K, P, T = self.problem.N, self.problem.K, self.problem.P, self.period
-        times = state.t + (self.params.delay_steps + np.arange(1, N + 1)) * T
+        times = state.t + (self.params.delay_steps + self.problem.offsets) * T
         samples = [reference.sample(float(t)) for t in times]
         ref_pos = np.array([np.asarray(s.pose)[:3, 3] for s in samples])
         ref_rot = np.array([np.asarray(s.pose)[:3, :3] for s in samples])
@@ -327,6 +336,17 @@ class NmpcController:
             speeds = np.zeros(K)
             speeds[: len(idx)] = np.linalg.norm(v, axis=1)
             pads = self._sphere_pads(x_prev[1], plan, centers, speeds, times - obstacles.stamp)
+        rows_off = None
+        if obstacles.n_spheres and N > self.params.horizon:
+            # coarse knots keep rows only for spheres that come nearer: against a receding
+            # sphere's far-ahead position the padded row (≈ 0.9 m at 3 m/s, 0.77 s ahead)
+            # pulls the arm back toward it (head-on 3000 mm/s: −35 mm; off: +47 mm)
+            w0 = self._warm_start(x_prev) if w0 is None else w0
+            plan = w0[: N * self.n].reshape(N, self.n)
+            vel = np.zeros((K, 3))
+            vel[: len(idx)] = v
+            rows_off = self._receding(x_prev[1], plan, centers, vel)
+            rows_off[: self.params.horizon] = False
         normals = np.tile([0.0, 0.0, 1.0], (P, 1))
         offsets = np.full(P, DUMMY_DISTANCE_M)
         pl_active = np.zeros(P, dtype=bool)
@@ -344,7 +364,28 @@ class NmpcController:
             plane_active=pl_active,
             sphere_pads=pads,
             tail_centers=tail,
+            sphere_rows_off=rows_off,
         )
+
+    def _receding(
+        self, x0: FloatArray, plan: FloatArray, centers: FloatArray, vel: FloatArray
+    ) -> NDArray[np.bool_]:
+        """(N, m, K) True where sphere k moves away from capsule j's nearest point at step i.
+
+        Relative velocity (sphere − that point, finite difference over the step) · the
+        offset from the point to the centre > 0, on the plan the QP is linearized at.
+        """
+        dts = self.problem.dts[:, None, None]
+        segs = np.array([self._segments(x) for x in (x0, *plan)])
+        a, b = segs[1:, :, 0], segs[1:, :, 1]
+        va, vb = (a - segs[:-1, :, 0]) / dts, (b - segs[:-1, :, 1]) / dts
+        ab = b - a
+        den = np.maximum(np.einsum("nmx,nmx->nm", ab, ab), 1e-12)
+        rel = centers[:, None, :, :] - a[:, :, None, :]
+        t = np.clip(np.einsum("nmkx,nmx->nmk", rel, ab) / den[:, :, None], 0.0, 1.0)
+        p = a[:, :, None, :] + t[..., None] * ab[:, :, None, :]
+        vp = (1.0 - t)[..., None] * va[:, :, None, :] + t[..., None] * vb[:, :, None, :]
+        return np.einsum("nmkx,nmkx->nmk", centers[:, None] - p, vel[None, None] - vp) > 0.0
 
     def _sphere_pads(
         self,
@@ -360,10 +401,10 @@ class NmpcController:
         i−1 and i (x_0 before the first): ``(1−t)·ȧ + t·ḃ`` with the segment parameter t
         of that point, the end-point velocities by finite difference over one period.
         """
-        T = self.period
+        dts = self.problem.dts[:, None, None]  # each step's length (s)
         segs = np.array([self._segments(x) for x in (x0, *plan)])
         a, b = segs[1:, :, 0], segs[1:, :, 1]  # (N, m, 3)
-        va, vb = (a - segs[:-1, :, 0]) / T, (b - segs[:-1, :, 1]) / T
+        va, vb = (a - segs[:-1, :, 0]) / dts, (b - segs[:-1, :, 1]) / dts
         ab = b - a
         den = np.maximum(np.einsum("nmx,nmx->nm", ab, ab), 1e-12)
         rel = centers[:, None, :, :] - a[:, :, None, :]  # (N, m, K, 3)
@@ -373,14 +414,20 @@ class NmpcController:
         return self.pad(arm, speeds[None, None, :], np.asarray(t_pred)[:, None, None])
 
     def _closest_approach(
-        self, q: FloatArray, c: FloatArray, v: FloatArray, r: FloatArray
+        self,
+        q: FloatArray,
+        c: FloatArray,
+        v: FloatArray,
+        r: FloatArray,
+        within_s: float | None = None,
     ) -> FloatArray:
-        """(k,) time in [0, tail_lookahead_s] of each sphere's nearest approach to the arm.
+        """(k,) time in [0, within_s] of each sphere's nearest approach to the arm.
 
         Each straight path (from ``c`` at velocity ``v``) is sampled every 0.05 s against the
-        capsules at ``q``.
+        capsules at ``q``; ``within_s`` defaults to ``tail_lookahead_s``.
         """
-        taus = np.arange(0.0, self.params.tail_lookahead_s + 1e-9, 0.05)
+        within = self.params.tail_lookahead_s if within_s is None else within_s
+        taus = np.arange(0.0, within + 1e-9, 0.05)
         pts = c[:, None, :] + taus[None, :, None] * v[:, None, :]  # (k, S, 3)
         d = self._surface_distances(q, pts.reshape(-1, 3), np.repeat(r, len(taus)))
         return taus[np.argmin(d.min(axis=0).reshape(len(c), len(taus)), axis=1)]
@@ -411,16 +458,26 @@ class NmpcController:
         Without a plan (after reset: at rest, i.e. hold; after a CLIKFR fallback step) the
         extension starts from the fixed states at their current velocity.
         """
-        N = self.problem.N
+        S, at = int(self.problem.offsets[-1]), self.problem.offsets - 1
         plan = list(self._plan)
         last, prev = (plan[-1], plan[-2]) if len(plan) >= 2 else (x_prev[1], x_prev[0])
-        while len(plan) < N:
+        while len(plan) < S:
             nxt = np.clip(last + (last - prev), self.lower, self.upper)
             plan.append(nxt)
             prev, last = last, nxt
-        slack = np.zeros(N)
-        slack[: len(self._slack)] = np.maximum(self._slack[:N], 0.0)
-        return self.problem.pack_w(np.array(plan[:N]), slack)
+        slack = np.zeros(S)
+        slack[: len(self._slack)] = np.maximum(self._slack[:S], 0.0)
+        return self.problem.pack_w(np.array(plan[:S])[at], slack[at])
+
+    def _per_sample(self, knots: FloatArray, x0: FloatArray) -> FloatArray:
+        """(S, n) plan at every sample from the (N, n) plan at the steps' knots (linear)."""
+        off = self.problem.offsets
+        if off[-1] == len(off):  # uniform horizon: the knots are the samples
+            return np.array(knots, dtype=float)
+        t = np.concatenate([[0], off])
+        vals = np.vstack([x0, knots])
+        s = np.arange(1, off[-1] + 1)
+        return np.column_stack([np.interp(s, t, vals[:, j]) for j in range(self.n)])
 
     # ------------------------------------------------------------------ failure handling
 
@@ -444,22 +501,26 @@ class NmpcController:
         plan slightly inside the margin beats a CLIKFR escape that comes too late, and
         braking beats both in front of an obstacle that does not move.
         """
-        N = self.problem.N
+        N, at, fine = self.problem.N, self.problem.offsets - 1, self.params.horizon
+        S = int(self.problem.offsets[-1])
         candidates: list[tuple[str, FloatArray, Mode, FloatArray]] = []  # kind, sent, mode, w
-        if len(self._plan) and self._plan_solved:
+        if len(self._plan) and self._plan_solved and self._fine_left > 0:
             w = self._warm_start(x_prev)
             w[N * self.n :] = 0.0
             candidates.append(("shifted_plan", self._plan.copy(), Mode.FULL_POSE, w))
         if self.clikfr is not None:
-            out = self._clikfr_rollout(state, x_prev, obstacles, reference, N)
+            out = self._clikfr_rollout(state, x_prev, obstacles, reference, fine)
             if out is not None:
                 plan, mode = out
-                candidates.append(("clikfr", plan[:1], mode, self.problem.pack_w(plan)))
+                plan = np.vstack([plan, np.repeat(plan[-1:], S - fine, axis=0)])  # unscored
+                candidates.append(("clikfr", plan[:1], mode, self.problem.pack_w(plan[at])))
         brake = self._braking_plan(x_prev)
-        candidates.append(("brake", brake, Mode.STOPPING, self.problem.pack_w(brake)))
+        candidates.append(("brake", brake, Mode.STOPPING, self.problem.pack_w(brake[at])))
         best, best_score = candidates[-1], -np.inf
         for cand in candidates:
-            score = float(np.min(self.problem.distance_rows(cand[3], p, data)))
+            # scored over the N_p fine steps (with the tail rows when there are no coarse
+            # steps): the window the fallbacks were built and measured for
+            score = float(np.min(self.problem.distance_rows(cand[3], p, data)[:fine]))
             if score >= -ROW_TOLERANCE_M:
                 best = cand
                 break
@@ -551,7 +612,7 @@ class NmpcController:
         T = self.period
         x0, v = x_prev[1].copy(), (x_prev[1] - x_prev[0]) / T
         plan = []
-        for _ in range(self.problem.N):
+        for _ in range(int(self.problem.offsets[-1])):
             v = np.sign(v) * np.maximum(np.abs(v) - self.a_max * T, 0.0)
             x0 = np.clip(x0 + v * T, self.lower, self.upper)
             plan.append(x0.copy())

@@ -16,6 +16,7 @@ THESIS_PERIOD_S = 1.0 / 30.0  # T_s = 33.3 ms, the D415 frame rate (thesis 5.5.1
 QP_SOLVERS = ("daqp", "qpoases")
 FALLBACKS = ("clikfr", "brake")
 BUDGET_CLOCKS = ("wall", "thread")
+SPHERE_ROWS = ("distance", "squared")
 
 
 @dataclass(frozen=True)
@@ -24,6 +25,14 @@ class NmpcParams:
 
     Attributes:
         horizon: N_p, number of future joint commands optimized (thesis: 9 Elfin, 4 planar).
+        coarse_steps: steps added after the horizon's N_p, each ``coarse_factor`` periods
+            long (a non-uniform horizon: prediction long in time, not in steps). The plan
+            is linear between their knots; the velocity and acceleration rows use each
+            step's length; at these knots a sphere moving away from the arm has no row.
+            0 = the thesis's uniform horizon. 4 (× 3T: 0.7 s) with the distance rows:
+            random crossings 95.0 → 96.7 % (seeds 41–43), 95.0 → 96.0 % (held out), solve
+            p50 1.4 → 3.0 ms (nmpc/README.md).
+        coarse_factor: periods per coarse step (int ≥ 1).
         delay_steps: τ_d, samples between sending a position command and the arm reaching it
             (thesis 3.20: ``θ_a(t+1) = θ_c(t+1−τ_d)``).
         period_s: control period T_s (s).
@@ -56,6 +65,9 @@ class NmpcParams:
             sphere's whole crossing, as CLIKFR's looked-ahead rows do (the same 1.2 s).
             Random crossings, seeds 41–43: collision-free 91.3 → 95.0 % (0.8 s: 93.7 %,
             1.6 s: 94.3 %), normalized time 1.29 → 1.24 (README.md). ≤ ``tail_s`` = off.
+        sphere_row: form of the capsule–sphere rows (problem.py): ``"distance"``
+            (``√(d² + ε²) − D``, the default) or ``"squared"`` (``(d² − D²)/(2D)``, flat
+            when a sphere is predicted deep inside a capsule; the form before 2026-12-24).
         plane_margin_m: d_p, required surface distance capsule–plane (m).
         measured_feedback: correct the prediction from the commands in flight by the
             filtered offset between the measured joints and the model's delayed commands
@@ -96,6 +108,8 @@ class NmpcParams:
     """
 
     horizon: int = 9
+    coarse_steps: int = 4
+    coarse_factor: int = 3
     delay_steps: int = 0
     period_s: float = THESIS_PERIOD_S
     pose_weights: tuple[float, ...] | None = None
@@ -108,6 +122,7 @@ class NmpcParams:
     feedback_filter_s: float = 0.0
     feedback_tracking: bool = False
     plane_margin_m: float = 0.02
+    sphere_row: str = "distance"
     tail_s: float = 0.3
     tail_points: int = 3
     tail_lookahead_s: float = 1.2
@@ -137,8 +152,11 @@ class NmpcParams:
             need(name, isinstance(v, int) and not isinstance(v, bool) and v >= 1, "int ≥ 1")
         v = self.delay_steps
         need("delay_steps", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
-        v = self.tail_points
-        need("tail_points", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
+        for name in ("coarse_steps", "tail_points"):
+            v = getattr(self, name)
+            need(name, isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
+        v = self.coarse_factor
+        need("coarse_factor", isinstance(v, int) and not isinstance(v, bool) and v >= 1, "int ≥ 1")
         v = self.max_planes
         need("max_planes", isinstance(v, int) and not isinstance(v, bool) and v >= 0, "int ≥ 0")
         for name in ("period_s", "cost_scale", "slack_l1", "slack_l2"):
@@ -161,6 +179,7 @@ class NmpcParams:
         for name in ("measured_feedback", "feedback_tracking"):
             need(name, isinstance(getattr(self, name), bool), "true or false")
         need("qp_solver", self.qp_solver in QP_SOLVERS, f"one of {QP_SOLVERS}")
+        need("sphere_row", self.sphere_row in SPHERE_ROWS, f"one of {SPHERE_ROWS}")
         need("budget_clock", self.budget_clock in BUDGET_CLOCKS, f"one of {BUDGET_CLOCKS}")
         need("fallback", self.fallback in FALLBACKS, f"one of {FALLBACKS}")
         need(
@@ -181,6 +200,11 @@ class NmpcParams:
                 "a list of finite weights ≥ 0",
             )
             object.__setattr__(self, "pose_weights", tuple(float(x) for x in w))
+
+    @property
+    def step_samples(self) -> tuple[int, ...]:
+        """Periods per decision step: N_p ones, then ``coarse_steps`` × ``coarse_factor``."""
+        return (1,) * self.horizon + (self.coarse_factor,) * self.coarse_steps
 
     @property
     def budget_s(self) -> float:

@@ -3,9 +3,10 @@ r"""The NMPC optimal-control problem (thesis 4.54–4.64), lifted and solved by 
 Symbols (one table, as in mink's derivations):
 
 =========  ==============================================================================
-n, N       joints, horizon N_p
+n, N       joints, decision steps: N_p steps of T, then ``coarse_steps`` of ``f·T``
+dt_i       length of step i (T or f·T); o_i = Σ_{j≤i} dt_j / T its sample offset
 τ_d        delay in samples: the arm reaches command ``u_k`` at sample ``k+1+τ_d`` (3.20)
-x_i        predicted actual joint position at sample ``k+τ_d+i``, i = 1..N (decision var.)
+x_i        predicted actual joint position at sample ``k+τ_d+o_i``, i = 1..N (decision var.)
 x_0, x_-1  the last two actual positions already fixed by past commands / measurement
 s_i ≥ 0    slack of every distance row at step i (one per step, exact L1 penalty)
 m, K, P    capsules, sphere slots, plane slots (fixed; unused slots padded, rows disabled)
@@ -19,20 +20,24 @@ which times the reference and the obstacles are predicted.
 Cost (4.54, squared so that it is smooth at zero)::
 
     Σ_i ‖√Q_p (p_d,i − p(x_i))‖² + ‖vec((R_d,iᵀ R(x_i) − I) D)‖²
-        + w_a ‖(x_i − 2x_{i−1} + x_{i−2})/T²‖² + w_v ‖(x_i − x_{i−1})/T‖²
-        + ρ₁ s_i + ρ₂/2 s_i²
+        + w_a ‖Δv_i / h_i‖² + w_v ‖(x_i − x_{i−1})/dt_i‖² + ρ₁ s_i + ρ₂/2 s_i²
+
+    Δv_i = (x_i − x_{i−1})/dt_i − (x_{i−1} − x_{i−2})/dt_{i−1},  h_i = (dt_i + dt_{i−1})/2
+    (dt_0 = T; on a uniform horizon T·Δv_i = x_i − 2x_{i−1} + x_{i−2}, the thesis's form)
 
 Constraints (4.56, all smooth)::
 
     lower ≤ x_i ≤ upper                               (C1, simple bounds)
-    |x_i − x_{i−1}| ≤ v_max T                         (C2, linear)
-    |x_i − 2x_{i−1} + x_{i−2}| ≤ a_max T²             (C3, linear)
-    (d²_jl(x_i) − D_ijl²)/(2 D_ijl) + s_i ≥ 0         (C4, D = r_j + r_l + pad_ijl; ≈ d − D)
+    |x_i − x_{i−1}| ≤ v_max dt_i                      (C2, linear)
+    T·|Δv_i| ≤ a_max T h_i                            (C3, linear)
+    √(d²_jl(x_i) + ε²) − D_ijl + s_i ≥ 0              (C4, D = r_j + r_l + pad_ijl)
     n_l·e(x_i) + d_l − r_j − d_p + s_i ≥ 0            (C5, e = both capsule endpoints)
     C4 at x_N against c_l(t_N + j·t_tail/L), j = 1..L  (tail rows, step N's pad and slack)
 
 ``d²`` is the squared axis-to-centre distance with the segment parameter clamped by
-fmin/fmax (C¹). ``pad_ijl`` is the speed-dependent separation of
+fmin/fmax (C¹); ε = 5 mm keeps C4 smooth on the axis (``sphere_row="squared"`` gives the
+earlier ``(d² − D²)/(2D)``, whose slope d/D vanishes exactly where a sphere is predicted
+deep inside an arm: see ``NmpcProblem._sphere_row``). ``pad_ijl`` is the speed-dependent separation of
 :mod:`hrc_avoidance.separation` (ISO/TS 15066's protective distance as model),
 ``d_s + t_u·‖v_arm‖ + (t_u + ε·t_i)·‖ĉ_l‖``, a *parameter* of the QP computed by the
 controller from the plan the QP is linearized at (the shifted previous plan): ``‖v_arm‖`` is
@@ -70,6 +75,10 @@ Deviations from the thesis (each for a reason, measured in ``hrc bench nmpc``):
   pad above (thesis: none), because a margin ridden at 20 mm has no budget for servo lag,
   unknown delay or velocity error (``hrc bench robustness``: −42 mm at 300 mm/s combined).
 * One SQP iteration per step instead of a full NLP solve (thesis: 1.9 s per step).
+* A non-uniform horizon (``coarse_steps`` = 4 steps of 3T after the thesis's N_p = 9): the
+  plan reaches 0.7 s instead of 0.3 s for 13 instead of 9 steps. The sphere rows hold at
+  the knots; the plan is linear between them (it is re-solved every period, and only its
+  N_p fine samples are ever followed as a fallback).
 """
 
 from __future__ import annotations
@@ -110,6 +119,9 @@ DAQP_STATUS = {
     -5: "nonconvex",
     -6: "initial working set overdetermined",
 }
+# smoothing of the capsule–sphere distance row at the axis (m): √(d² + ε²) overstates d by
+# at most ε there and by ε²/2d ≈ 0.06 mm at the 0.2 m where rows start to matter
+SPHERE_ROW_EPS_M = 0.005
 DUMMY_DISTANCE_M = 50.0  # padded sphere slots sit this far away (and their rows are disabled)
 
 
@@ -144,6 +156,7 @@ class ProblemData:
     plane_active: NDArray[np.bool_]
     sphere_pads: FloatArray | None = None
     tail_centers: FloatArray | None = None
+    sphere_rows_off: NDArray[np.bool_] | None = None
 
 
 @dataclass(frozen=True)
@@ -173,12 +186,17 @@ class NmpcProblem:
     ) -> None:
         self.chain = chain
         self.params = params
-        self.n, self.N = chain.n, params.horizon
+        self.n = chain.n
+        # decision steps and their lengths (s): N_p periods, then the coarse steps
+        self.steps = np.asarray(params.step_samples, dtype=np.int64)
+        self.N = len(self.steps)
+        self.offsets = np.cumsum(self.steps)  # sample of each step after x_0 (1 … S)
+        self.dts = self.steps * params.period_s
         self.m, self.K, self.P = chain.m, params.max_spheres, params.max_planes
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
-        self.v_step = np.asarray(velocity, dtype=float) * params.period_s  # rad per sample
-        self.a_step = np.asarray(acceleration, dtype=float) * params.period_s**2
+        self.v_max = np.asarray(velocity, dtype=float)
+        self.a_max = np.asarray(acceleration, dtype=float)
         self.w_pos, self.w_rot = _pose_weights(task_space, params.pose_weights)
         self.nw = self.N * (self.n + 1)
         self._build()
@@ -217,22 +235,31 @@ class NmpcProblem:
         res, vel, acc, sph, pla = [], [], [], [], []
         for i in range(N):
             x, x1, x2 = xs[i + 2], xs[i + 1], xs[i]
+            dt, dt1 = float(self.dts[i]), float(self.dts[i - 1]) if i else T
+            # velocity change over the step (× T: x − 2x₁ + x₂ on a uniform horizon)
+            if dt == dt1 == T:  # the uniform rows exactly as before (same code, same numbers)
+                dv = x - 2 * x1 + x2
+            else:
+                dv = T * ((x - x1) / dt - (x1 - x2) / dt1)
             frames = fk_all(self.chain, x)
             tool = frames[-1]
             pd = ref[12 * i : 12 * i + 3]
             Rd = ca.reshape(ref[12 * i + 3 : 12 * i + 12], 3, 3)
             res.append(sc * np.sqrt(self.w_pos) * (tool[:3, 3] - pd))
             res.append(sc * orientation_residual(tool[:3, :3], Rd, D_rot))
-            res.append(sc * np.sqrt(prm.accel_weight) * (x - 2 * x1 + x2) / T**2)
-            res.append(sc * np.sqrt(prm.velocity_weight) * (x - x1) / T)
+            if dt == dt1 == T:
+                res.append(sc * np.sqrt(prm.accel_weight) * dv / T**2)
+            else:
+                res.append(sc * np.sqrt(prm.accel_weight) * dv / (T * 0.5 * (dt + dt1)))
+            res.append(sc * np.sqrt(prm.velocity_weight) * (x - x1) / dt)
             vel.append(x - x1)
-            acc.append(x - 2 * x1 + x2)
+            acc.append(dv)
             ends = capsule_endpoints(self.chain, frames)
             for j, (a, b) in enumerate(ends):
                 for k in range(K):
                     c = cen[3 * (K * i + k) : 3 * (K * i + k) + 3]
                     D = r_cap[j] + rad[k] + pad[(i * m + j) * K + k]
-                    sph.append((segment_sphere_sq_distance(a, b, c) - D**2) / (2 * D) + slack[i])
+                    sph.append(self._sphere_row(segment_sphere_sq_distance(a, b, c), D) + slack[i])
                 for l in range(P):
                     nrm, off = pln[4 * l : 4 * l + 3], pln[4 * l + 3]
                     rows = capsule_plane_rows(a, b, nrm, off)
@@ -246,7 +273,7 @@ class NmpcProblem:
                     c = tail[3 * (K * l + k) : 3 * (K * l + k) + 3]
                     D = r_cap[j] + rad[k] + pad[((N - 1) * m + j) * K + k]
                     sph.append(
-                        (segment_sphere_sq_distance(a, b, c) - D**2) / (2 * D) + slack[N - 1]
+                        self._sphere_row(segment_sphere_sq_distance(a, b, c), D) + slack[N - 1]
                     )
         r = ca.vertcat(*res)
         G = ca.vertcat(*vel, *acc, *sph, *pla)
@@ -279,20 +306,16 @@ class NmpcProblem:
         self.qp_data = compiled_function(fn, self.params) if prm.codegen else fn
         self.rows_fn = ca.Function("nmpc_rows", [w, p_all], [G])
         self.codegen_used = self.qp_data is not fn
-        # Row bounds on G(w): linear rows from the limits, distance rows ≥ 0.
+        # Row bounds on G(w): linear rows from the limits (|Δx| ≤ v_max·dt_i,
+        # T·|Δv| ≤ a_max·T·(dt_i + dt_{i−1})/2), distance rows ≥ 0.
+        v_rows = np.concatenate([self.v_max * dt for dt in self.dts])
+        mid = 0.5 * (self.dts + np.concatenate([[T], self.dts[:-1]]))
+        a_rows = np.concatenate([self.a_max * (T * h) for h in mid])
         self.lbg_const = np.concatenate(
-            [
-                np.tile(-self.v_step, N),
-                np.tile(-self.a_step, N),
-                np.zeros(self.n_rows_sph + self.n_rows_pla),
-            ]
+            [-v_rows, -a_rows, np.zeros(self.n_rows_sph + self.n_rows_pla)]
         )
         self.ubg_const = np.concatenate(
-            [
-                np.tile(self.v_step, N),
-                np.tile(self.a_step, N),
-                np.full(self.n_rows_sph + self.n_rows_pla, _INF),
-            ]
+            [v_rows, a_rows, np.full(self.n_rows_sph + self.n_rows_pla, _INF)]
         )
         # Row masks: which sphere / plane slot each distance row belongs to.
         self._sph_slot = np.tile(np.arange(K), (N + L) * m)
@@ -301,6 +324,20 @@ class NmpcProblem:
             [np.repeat(np.arange(N), m * K), np.full(L * m * K, N - 1)]
         )
         self._pla_step = np.repeat(np.arange(N), m * P * 2)
+
+    def _sphere_row(self, d2: ca.SX, D: ca.SX) -> ca.SX:
+        """Capsule–sphere row ≥ 0 (≈ d − D, m) from the squared axis distance ``d2``.
+
+        ``"distance"``: ``√(d² + ε²) − D`` — its gradient has length ≈ 1 at any depth, so
+        one linearization asks for the motion a predicted penetration needs.
+        ``"squared"`` (before 2026-12-24): ``(d² − D²)/(2D)`` — equal to first order at
+        d = D, but flat as the predicted centre nears the axis (gradient d/D, value → −D/2):
+        at d = 0.05, D = 0.5 m one QP asked for 2.5 m of motion instead of 0.45 m, the
+        slack took it, and a fast sphere came through (random crossings, docs/benchmarks.md).
+        """
+        if self.params.sphere_row == "squared":
+            return (d2 - D**2) / (2 * D)
+        return ca.sqrt(d2 + SPHERE_ROW_EPS_M**2) - D
 
     # ------------------------------------------------------------------ per step
 
@@ -339,6 +376,9 @@ class NmpcProblem:
         lbg = self.lbg_const.copy()
         off = self.n_rows_lin
         lbg[off : off + self.n_rows_sph][~data.sphere_active[self._sph_slot]] = -_INF
+        if data.sphere_rows_off is not None:  # (N, m, K): the in-horizon rows, same order
+            n_h = self.N * self.m * self.K
+            lbg[off : off + n_h][np.asarray(data.sphere_rows_off).reshape(-1)] = -_INF
         off += self.n_rows_sph
         lbg[off:][~data.plane_active[self._pla_slot]] = -_INF
         return lbg, self.ubg_const

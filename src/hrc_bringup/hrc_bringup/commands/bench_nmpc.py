@@ -69,8 +69,11 @@ def _time_horizon(
     delay: int,
     qp_solver: str = "daqp",
     nmpc_params: dict[str, Any] | None = None,
+    coarse_steps: int | None = None,
 ) -> dict[str, Any]:
     from hrc_avoidance.nmpc import NmpcController, NmpcParams
+
+    coarse = NmpcParams().coarse_steps if coarse_steps is None else coarse_steps
     from hrc_sim.arm import ArmLimits, DelayedArm
 
     t_build = time.perf_counter()
@@ -80,6 +83,7 @@ def _time_horizon(
         delay_steps=delay,
         codegen=codegen,
         qp_solver=qp_solver,
+        coarse_steps=coarse,
         **(nmpc_params or {}),
     )
     ctrl = NmpcController(robot, prm)
@@ -104,8 +108,12 @@ def _time_horizon(
     solve, step_s = solve[:steps], step_s[:steps]
     row = stats(
         solve,
-        f"elfin5.nmpc_solve.N{horizon}" + ("" if qp_solver == "daqp" else f".{qp_solver}"),
+        f"elfin5.nmpc_solve.N{horizon}"
+        + (f"+{coarse}x{prm.coarse_factor}" if coarse else "")
+        + ("" if qp_solver == "daqp" else f".{qp_solver}"),
         horizon=horizon,
+        coarse_steps=coarse,
+        coarse_factor=prm.coarse_factor,
         delay_steps=delay,
         spheres=8,
         planes=1,
@@ -121,7 +129,7 @@ def _time_horizon(
         min_distance_m=float(d_min),
         episodes=episodes,
     )
-    if horizon == 9:
+    if horizon == 9 and coarse == NmpcParams().coarse_steps:  # the default controller
         row.update(goal_median_s=5e-3, goal_p99_s=15e-3)
         row["meets_goal"] = row["median_s"] <= 5e-3 and row["p99_s"] <= 15e-3
     return row
@@ -279,13 +287,16 @@ def run(args: argparse.Namespace) -> int:
     if args.budget_ms is not None:
         nmpc_params["time_budget_s"] = args.budget_ms * 1e-3
     rows = [
-        _time_horizon(N, args.steps, not args.no_codegen, args.delay, args.qp_solver, nmpc_params)
+        _time_horizon(
+            N, args.steps, not args.no_codegen, args.delay, args.qp_solver, nmpc_params, c
+        )
+        for c in args.coarse_steps or [None]
         for N in args.horizons
     ]
     print_table(rows)
     for r in rows:
         print(
-            f"N={r['horizon']:2d}: solve p50 {r['median_s'] * 1e3:.2f} ms, p99 {r['p99_s'] * 1e3:.2f} ms, "
+            f"N={r['horizon']:2d}+{r['coarse_steps']}: solve p50 {r['median_s'] * 1e3:.2f} ms, p99 {r['p99_s'] * 1e3:.2f} ms, "
             f"max {r['max_s'] * 1e3:.2f} ms; whole step p50 {r['step_median_s'] * 1e3:.2f} ms; "
             f"fallbacks {r['fallbacks']}; min distance {r['min_distance_m'] * 1e3:.1f} mm"
         )
@@ -320,6 +331,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=int, default=300, help="timed control steps per horizon")
     p.add_argument("--horizons", type=int, nargs="+", default=[4, 9, 15])
     p.add_argument("--delay", type=int, default=2, help="τ_d in samples (default 2)")
+    p.add_argument(
+        "--coarse-steps",
+        type=int,
+        nargs="+",
+        default=None,
+        help="NmpcParams.coarse_steps to time (default: the default; e.g. 0 4 for a baseline)",
+    )
     p.add_argument("--qp-solver", default="daqp", choices=["daqp", "qpoases"])
     p.add_argument("--no-codegen", action="store_true", help="CasADi VM instead of compiled C")
     p.add_argument("--timing-only", action="store_true", help="skip the sweep and thesis rows")
