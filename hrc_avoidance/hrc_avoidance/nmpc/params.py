@@ -30,8 +30,8 @@ class NmpcParams:
             is linear between their knots; the velocity and acceleration rows use each
             step's length; at these knots a sphere moving away from the arm has no row.
             0 = the thesis's uniform horizon. 4 (× 3T: 0.7 s) with the distance rows:
-            random crossings 95.0 → 96.7 % (seeds 41–43), 95.0 → 96.0 % (held out), solve
-            p50 1.4 → 3.0 ms (nmpc/README.md).
+            random crossings 95.0 → 97.3 % (seeds 41–43), 95.0 → 96.7 % (never used),
+            94.2 → 97.0 % (six more), solve p50 1.4 → 3.0 ms (nmpc/README.md).
         coarse_factor: periods per coarse step (int ≥ 1).
         delay_steps: τ_d, samples between sending a position command and the arm reaching it
             (thesis 3.20: ``θ_a(t+1) = θ_c(t+1−τ_d)``).
