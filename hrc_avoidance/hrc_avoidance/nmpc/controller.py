@@ -381,10 +381,7 @@ class NmpcController:
         segs = np.array([self._segments(x) for x in plan])
         a, b = segs[:, :, 0], segs[:, :, 1]  # (N, m, 3)
         ab = b - a
-        den = np.maximum(np.einsum("nmx,nmx->nm", ab, ab), 1e-12)
-        rel = centers[:, None, :, :] - a[:, :, None, :]  # (N, m, K, 3)
-        t = np.clip(np.einsum("nmkx,nmx->nmk", rel, ab) / den[:, :, None], 0.0, 1.0)
-        p = a[:, :, None, :] + t[..., None] * ab[:, :, None, :]
+        p = a[:, :, None, :] + _axis_parameter(a, ab, centers)[..., None] * ab[:, :, None, :]
         return np.einsum("nmkx,kx->nmk", centers[:, None] - p, vel) > 0.0
 
     def _sphere_pads(
@@ -405,10 +402,7 @@ class NmpcController:
         segs = np.array([self._segments(x) for x in (x0, *plan)])
         a, b = segs[1:, :, 0], segs[1:, :, 1]  # (N, m, 3)
         va, vb = (a - segs[:-1, :, 0]) / dts, (b - segs[:-1, :, 1]) / dts
-        ab = b - a
-        den = np.maximum(np.einsum("nmx,nmx->nm", ab, ab), 1e-12)
-        rel = centers[:, None, :, :] - a[:, :, None, :]  # (N, m, K, 3)
-        t = np.clip(np.einsum("nmkx,nmx->nmk", rel, ab) / den[:, :, None], 0.0, 1.0)
+        t = _axis_parameter(a, b - a, centers)
         vel = (1.0 - t)[..., None] * va[:, :, None, :] + t[..., None] * vb[:, :, None, :]
         arm = np.linalg.norm(vel, axis=-1)
         return self.pad(arm, speeds[None, None, :], np.asarray(t_pred)[:, None, None])
@@ -666,3 +660,13 @@ class NmpcController:
         seg = self._segments(q)
         sep = separation((seg, self.chain.capsule_radii), obstacles, t)
         return sep.distance, self.chain.capsule_names[sep.capsule] if sep.capsule >= 0 else ""
+
+
+def _axis_parameter(a: FloatArray, ab: FloatArray, centers: FloatArray) -> FloatArray:
+    """(N, m, K) parameter in [0, 1] of the point on each capsule axis nearest each centre.
+
+    ``a``, ``ab``: (N, m, 3) axis starts and directions per step; ``centers``: (N, K, 3).
+    """
+    den = np.maximum(np.einsum("nmx,nmx->nm", ab, ab), 1e-12)
+    rel = centers[:, None, :, :] - a[:, :, None, :]  # (N, m, K, 3)
+    return np.clip(np.einsum("nmkx,nmx->nmk", rel, ab) / den[:, :, None], 0.0, 1.0)
