@@ -408,20 +408,14 @@ class NmpcController:
         return self.pad(arm, speeds[None, None, :], np.asarray(t_pred)[:, None, None])
 
     def _closest_approach(
-        self,
-        q: FloatArray,
-        c: FloatArray,
-        v: FloatArray,
-        r: FloatArray,
-        within_s: float | None = None,
+        self, q: FloatArray, c: FloatArray, v: FloatArray, r: FloatArray
     ) -> FloatArray:
-        """(k,) time in [0, within_s] of each sphere's nearest approach to the arm.
+        """(k,) time in [0, tail_lookahead_s] of each sphere's nearest approach to the arm.
 
         Each straight path (from ``c`` at velocity ``v``) is sampled every 0.05 s against the
-        capsules at ``q``; ``within_s`` defaults to ``tail_lookahead_s``.
+        capsules at ``q``.
         """
-        within = self.params.tail_lookahead_s if within_s is None else within_s
-        taus = np.arange(0.0, within + 1e-9, 0.05)
+        taus = np.arange(0.0, self.params.tail_lookahead_s + 1e-9, 0.05)
         pts = c[:, None, :] + taus[None, :, None] * v[:, None, :]  # (k, S, 3)
         d = self._surface_distances(q, pts.reshape(-1, 3), np.repeat(r, len(taus)))
         return taus[np.argmin(d.min(axis=0).reshape(len(c), len(taus)), axis=1)]

@@ -37,8 +37,8 @@ Constraints (4.56, all smooth)::
 ``d²`` is the squared axis-to-centre distance with the segment parameter clamped by
 fmin/fmax (C¹); ε = 5 mm keeps C4 smooth on the axis (``sphere_row="squared"`` gives the
 earlier ``(d² − D²)/(2D)``, whose slope d/D vanishes exactly where a sphere is predicted
-deep inside an arm: see ``NmpcProblem._sphere_row``). ``pad_ijl`` is the speed-dependent separation of
-:mod:`hrc_avoidance.separation` (ISO/TS 15066's protective distance as model),
+deep inside an arm: see ``NmpcProblem._sphere_row``). ``pad_ijl`` is the speed-dependent
+separation of :mod:`hrc_avoidance.separation` (ISO/TS 15066's protective distance as model),
 ``d_s + t_u·‖v_arm‖ + (t_u + ε·t_i)·‖ĉ_l‖``, a *parameter* of the QP computed by the
 controller from the plan the QP is linearized at (the shifted previous plan): ``‖v_arm‖`` is
 the speed of capsule j's critical point toward sphere l between steps i−1 and i of that
@@ -143,6 +143,8 @@ class ProblemData:
             (m); None = the constant ``sphere_margin_m`` everywhere.
         tail_centers: (L, K, 3) sphere centres at the tail times after the horizon
             (``NmpcParams.tail_points``); None = far away (tail rows inactive).
+        sphere_rows_off: (N, m, K) True = that step's capsule–sphere row is disabled (the
+            controller's receding rule at the coarse knots); None = all active slots on.
     """
 
     x_prev: FloatArray
