@@ -89,11 +89,18 @@ def test_replay_plays_every_topic_at_the_recorded_rate_restamped_and_is_recorded
         n.destroy_node()
     assert replay.done and replay.published == N + 1
     assert [pointcloud2_to_arrays(m)[0][0, 0, 0] for _, m in got] == list(range(N))  # fmt: skip
-    # the rate from the stamps (restamped at publish, in the replay's own thread): the listener's
-    # receive times bunch up whenever this test's executor stalls, the replay's do not
+    # The schedule, not the machine's timing (that is `hrc bench graph`'s): frame i is due at
+    # t0 + i·period (the recorded spacing) and is stamped when it is published, never before
+    # it is due and at most the replay's own reported lateness after. Two fresh-clone CI runs
+    # stalled here: once the test's executor (a depth-5 queue lost frames 0-4), once the
+    # replay thread itself (frames 0-9 went out together, late, in order).
     rx = np.array([t for t, _ in got])
     stamps = np.array([stamp_to_sec(m.header.stamp) for _, m in got])
-    assert np.median(np.diff(stamps)) == pytest.approx(PERIOD_NS * 1e-9, abs=0.006)
+    due = replay.pass_start_ns * 1e-9 + np.arange(N) * PERIOD_NS * 1e-9
+    late = np.asarray(replay.lateness_ns, float) * 1e-9
+    assert len(late) == N + 1 and np.all(late >= 0.0)
+    assert np.all(stamps - due >= -1e-6)  # never early
+    assert np.all(stamps - due <= late.max() + 1e-6)  # late by what the replay reports
     assert np.all(np.abs(stamps - rx) < 1.0)  # restamped to the publish time, not 100 s ago
     assert np.all(stamps <= rx + 0.005)  # and stamped before it was received
     assert counts[TOPIC] == N

@@ -99,6 +99,14 @@ class BagReplay(Node):
         self._starter = self.create_timer(0.001, self._start)
         self.get_logger().info(f"replaying {self.p['bag']}: {', '.join(wanted)}")
 
+    @property
+    def pass_start_ns(self) -> int:
+        """Wall time (ns) at which the current pass's first message was due.
+
+        A message at bag time t is due at ``pass_start_ns + (t − first t) / rate``.
+        """
+        return self._t0_wall
+
     def close(self) -> dict[str, float]:
         """Stop the replay thread; log and return how late messages went out (publish − due, s)."""
         self._stop.set()
