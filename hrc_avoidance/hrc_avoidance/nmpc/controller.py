@@ -316,37 +316,41 @@ class NmpcController:
             centers[:, : len(idx)] = c[None] + (times - state.t)[:, None, None] * v[None]
             radii[: len(idx)] = obstacles.radii[idx]
             active[: len(idx)] = True
+        if obstacles.n_spheres:  # the plan the QP is linearized at
+            w0 = self._warm_start(x_prev) if w0 is None else w0
+            plan = w0[: N * self.n].reshape(N, self.n)
         L = self.params.tail_points
         tail = np.full((L, K, 3), DUMMY_DISTANCE_M)
         if obstacles.n_spheres and L:
             t_tail = times[-1] + self.params.tail_s * np.arange(1, L + 1) / L - state.t
             tail[:, : len(idx)] = c[None] + t_tail[:, None, None] * v[None]
             if self.params.tail_lookahead_s > self.params.tail_s:
-                w0 = self._warm_start(x_prev) if w0 is None else w0
-                x_n = w0[(N - 1) * self.n : N * self.n]
                 tau = self._closest_approach(
-                    x_n, c + (times[-1] - state.t) * v, v, radii[: len(idx)]
+                    plan[-1], c + (times[-1] - state.t) * v, v, radii[: len(idx)]
                 )
                 t_last = times[-1] - state.t + np.maximum(tau, self.params.tail_s)
                 tail[-1, : len(idx)] = c + t_last[:, None] * v
-        pads = None
-        if obstacles.n_spheres and not self.pad.is_constant:
-            w0 = self._warm_start(x_prev) if w0 is None else w0
-            plan = w0[: N * self.n].reshape(N, self.n)
-            speeds = np.zeros(K)
-            speeds[: len(idx)] = np.linalg.norm(v, axis=1)
-            pads = self._sphere_pads(x_prev[1], plan, centers, speeds, times - obstacles.stamp)
-        rows_off = None
-        if obstacles.n_spheres and N > self.params.horizon:
-            # coarse knots keep rows only for spheres that come nearer: against a receding
-            # sphere's far-ahead position the padded row (≈ 0.9 m at 3 m/s, 0.77 s ahead)
-            # pulls the arm back toward it (head-on 3000 mm/s: −35 mm; off: +47 mm)
-            w0 = self._warm_start(x_prev) if w0 is None else w0
-            plan = w0[: N * self.n].reshape(N, self.n)
-            vel = np.zeros((K, 3))
-            vel[: len(idx)] = v
-            rows_off = self._receding(plan, centers, vel)
-            rows_off[: self.params.horizon] = False
+        pads, rows_off = None, None
+        want_pads = not self.pad.is_constant
+        coarse = N > self.params.horizon
+        if obstacles.n_spheres and (want_pads or coarse):
+            # capsules at x_0 and every plan step, and each sphere's nearest point on them
+            segs = np.array([self._segments(x) for x in (x_prev[1], *plan)])  # (N+1, m, 2, 3)
+            a, b = segs[1:, :, 0], segs[1:, :, 1]
+            t_axis = _axis_parameter(a, b - a, centers)
+            if want_pads:
+                speeds = np.zeros(K)
+                speeds[: len(idx)] = np.linalg.norm(v, axis=1)
+                pads = self._sphere_pads(segs, t_axis, speeds, times - obstacles.stamp)
+            if coarse:
+                # coarse knots keep rows only for spheres that come nearer: against a
+                # receding sphere's far-ahead position the padded row (≈ 0.9 m at 3 m/s,
+                # 0.77 s ahead) pulls the arm back toward it (head-on 3000 mm/s: −35 mm;
+                # off: +47 mm)
+                vel = np.zeros((K, 3))
+                vel[: len(idx)] = v
+                rows_off = self._receding(segs[1:], t_axis, centers, vel)
+                rows_off[: self.params.horizon] = False
         normals = np.tile([0.0, 0.0, 1.0], (P, 1))
         offsets = np.full(P, DUMMY_DISTANCE_M)
         pl_active = np.zeros(P, dtype=bool)
@@ -368,41 +372,36 @@ class NmpcController:
         )
 
     def _receding(
-        self, plan: FloatArray, centers: FloatArray, vel: FloatArray
+        self, segs: FloatArray, t_axis: FloatArray, centers: FloatArray, vel: FloatArray
     ) -> NDArray[np.bool_]:
         """(N, m, K) True where sphere k moves away from capsule j's nearest point at step i.
 
-        The sphere's own velocity · the offset from that point (on the plan the QP is
-        linearized at) to the centre > 0. The sphere's, not the relative velocity: an arm
-        fleeing faster than a sphere that chases it keeps that sphere's rows (random
-        crossings, 1200 files: 97.0 % collision-free with this test, 96.6 % with the relative
-        velocity).
+        ``segs`` (N, m, 2, 3): the capsules at the plan steps; ``t_axis`` (N, m, K): the
+        nearest point's axis parameter. The sphere's own velocity · the offset from that
+        point (on the plan the QP is linearized at) to the centre > 0. The sphere's, not the
+        relative velocity: an arm fleeing faster than a sphere that chases it keeps that
+        sphere's rows (random crossings, 1200 files: 97.0 % collision-free with this test,
+        96.6 % with the relative velocity).
         """
-        segs = np.array([self._segments(x) for x in plan])
-        a, b = segs[:, :, 0], segs[:, :, 1]  # (N, m, 3)
-        ab = b - a
-        p = a[:, :, None, :] + _axis_parameter(a, ab, centers)[..., None] * ab[:, :, None, :]
+        a, ab = segs[:, :, 0], segs[:, :, 1] - segs[:, :, 0]  # (N, m, 3)
+        p = a[:, :, None, :] + t_axis[..., None] * ab[:, :, None, :]
         return np.einsum("nmkx,kx->nmk", centers[:, None] - p, vel) > 0.0
 
     def _sphere_pads(
-        self,
-        x0: FloatArray,
-        plan: FloatArray,
-        centers: FloatArray,
-        speeds: FloatArray,
-        t_pred: FloatArray,
+        self, segs: FloatArray, t_axis: FloatArray, speeds: FloatArray, t_pred: FloatArray
     ) -> FloatArray:
         """(N, m, K) pads ``d_s + t_u·‖ṗ_ijk‖ + (t_u + ε·t_i)·‖ĉ_k‖`` (problem.py, C4).
 
-        ``ṗ_ijk`` is the velocity of capsule j's point nearest sphere k between plan steps
-        i−1 and i (x_0 before the first): ``(1−t)·ȧ + t·ḃ`` with the segment parameter t
-        of that point, the end-point velocities by finite difference over one period.
+        ``segs`` (N+1, m, 2, 3): the capsules at x_0 and the plan steps; ``t_axis``
+        (N, m, K): the axis parameter of capsule j's point nearest sphere k at step i.
+        ``ṗ_ijk`` is that point's velocity between plan steps i−1 and i (x_0 before the
+        first): ``(1−t)·ȧ + t·ḃ``, the end-point velocities by finite difference over each
+        step's length.
         """
         dts = self.problem.dts[:, None, None]  # each step's length (s)
-        segs = np.array([self._segments(x) for x in (x0, *plan)])
         a, b = segs[1:, :, 0], segs[1:, :, 1]  # (N, m, 3)
         va, vb = (a - segs[:-1, :, 0]) / dts, (b - segs[:-1, :, 1]) / dts
-        t = _axis_parameter(a, b - a, centers)
+        t = t_axis
         vel = (1.0 - t)[..., None] * va[:, :, None, :] + t[..., None] * vb[:, :, None, :]
         arm = np.linalg.norm(vel, axis=-1)
         return self.pad(arm, speeds[None, None, :], np.asarray(t_pred)[:, None, None])
@@ -446,7 +445,7 @@ class NmpcController:
         Without a plan (after reset: at rest, i.e. hold; after a CLIKFR fallback step) the
         extension starts from the fixed states at their current velocity.
         """
-        S, at = int(self.problem.offsets[-1]), self.problem.offsets - 1
+        S, at = self.problem.samples, self.problem.offsets - 1
         plan = list(self._plan)
         last, prev = (plan[-1], plan[-2]) if len(plan) >= 2 else (x_prev[1], x_prev[0])
         while len(plan) < S:
@@ -490,7 +489,7 @@ class NmpcController:
         braking beats both in front of an obstacle that does not move.
         """
         N, at, fine = self.problem.N, self.problem.offsets - 1, self.params.horizon
-        S = int(self.problem.offsets[-1])
+        S = self.problem.samples
         candidates: list[tuple[str, FloatArray, Mode, FloatArray]] = []  # kind, sent, mode, w
         if len(self._plan) and self._plan_solved and self._fine_left > 0:
             w = self._warm_start(x_prev)
@@ -600,7 +599,7 @@ class NmpcController:
         T = self.period
         x0, v = x_prev[1].copy(), (x_prev[1] - x_prev[0]) / T
         plan = []
-        for _ in range(int(self.problem.offsets[-1])):
+        for _ in range(self.problem.samples):
             v = np.sign(v) * np.maximum(np.abs(v) - self.a_max * T, 0.0)
             x0 = np.clip(x0 + v * T, self.lower, self.upper)
             plan.append(x0.copy())

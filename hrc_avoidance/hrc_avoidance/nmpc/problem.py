@@ -193,6 +193,7 @@ class NmpcProblem:
         self.steps = np.asarray(params.step_samples, dtype=np.int64)
         self.N = len(self.steps)
         self.offsets = np.cumsum(self.steps)  # sample of each step after x_0 (1 … S)
+        self.samples = int(self.offsets[-1])  # S: samples the plan spans
         self.dts = self.steps * params.period_s
         self.m, self.K, self.P = chain.m, params.max_spheres, params.max_planes
         self.lower = np.asarray(lower, dtype=float)
