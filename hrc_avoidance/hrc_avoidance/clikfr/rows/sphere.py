@@ -162,13 +162,13 @@ class SphereRows(Rows):
         A[:R] = np.einsum("ri,rin->rn", n, Jp)
         n_cdot = np.einsum("ri,ri->r", n, vel)
         d_base = np.maximum(self.center_distance_m, r_cap + r_sph + self.clearance_m)
-        d_s = d_base
+        speed = np.linalg.norm(vel, axis=1)  # sphere speed per row
         pad = np.zeros(R)
         if self.pad is not None:
             arm_speed = np.linalg.norm(np.einsum("rin,n->ri", Jp, ctx.dq_prev), axis=1)
-            pad = self.pad(arm_speed, np.linalg.norm(vel, axis=1), self.prediction_time_s)
-        if self.ahead:  # the miss distance kept grows with the speeds (protective distance)
-            d_s = d_s + pad
+            pad = self.pad(arm_speed, speed, self.prediction_time_s)
+        # looked ahead, the miss distance kept grows with the speeds (protective distance)
+        d_s = d_base + pad if self.ahead else d_base
         rate = self.gain * (d_s - delta)
         if self.velocity_term is ObstacleVelocityTerm.CORRECT:
             rate = rate + n_cdot
@@ -193,7 +193,7 @@ class SphereRows(Rows):
             w[:R][~looked] = 0.0
         self.surface_distance[:R] = now_dist
         if self.ahead:  # far ahead: the centre looked ahead moves by more than the row's d_s
-            self.far[:R] = looked & (np.linalg.norm(vel, axis=1) * tau >= d_base)
+            self.far[:R] = looked & (speed * tau >= d_base)
             self.far[R:] = False
 
     def _tau(self, ctx: StepContext, k: int, pts: FloatArray, v: FloatArray) -> FloatArray:
