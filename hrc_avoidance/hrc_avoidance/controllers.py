@@ -53,8 +53,28 @@ def _clikfr_plain(robot: Any, params: Mapping[str, Any], period: float, delay: i
     )
 
 
+def _guarded(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Any:
+    """Plain CLIKFR, or CLIKFR behaviours under a PredictiveGuard when ``guard`` enables it."""
+    from hrc_avoidance.guard import GuardParams, PredictiveGuard
+
+    rest = dict(params)
+    raw = rest.pop("guard", None)
+    gp = GuardParams.from_mapping(raw)
+    # The Smith predictor's filter is state a rollout would advance: with measured feedback
+    # the guard is off unless asked for (then PredictiveGuard refuses it).
+    if not gp.enabled or (raw is None and rest.get("measured_feedback") is True):
+        return _clikfr_plain(robot, rest, period, delay)
+    return PredictiveGuard(
+        lambda over: _clikfr_plain(robot, {**rest, **over}, period, delay),
+        robot,
+        gp,
+        joint_limits=params.get("joint_limits"),
+        delay_samples=delay,
+    )
+
+
 def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
-    return _with_recovery(lambda p: _clikfr_plain(robot, p, period, delay), robot, params)
+    return _with_recovery(lambda p: _guarded(robot, p, period, delay), robot, params)
 
 
 def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
@@ -78,10 +98,33 @@ def _none(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> C
     )
 
 
-def _nmpc(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
-    from hrc_avoidance.nmpc import make_nmpc  # type: ignore[import-not-found]
+def _nmpc_guarded(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Any:
+    """The NMPC, under a PredictiveGuard with CLIKFR behaviours when ``guard`` enables it."""
+    from hrc_avoidance.guard import GuardParams, PredictiveGuard
+    from hrc_avoidance.nmpc import make_nmpc
 
-    return _with_recovery(lambda p: make_nmpc(robot, p, period, delay), robot, params)
+    rest = dict(params)
+    raw = rest.pop("guard", None)
+    gp = GuardParams.from_mapping(raw if raw is not None else NMPC_GUARD_DEFAULT)
+    if not gp.enabled or (raw is None and rest.get("measured_feedback") is True):
+        return make_nmpc(robot, rest, period, delay)
+    lim = params.get("joint_limits")
+    return PredictiveGuard(
+        lambda over: _clikfr_plain(robot, {"joint_limits": lim, **over}, period, delay),
+        robot,
+        gp,
+        joint_limits=lim,
+        delay_samples=delay,
+        primary=make_nmpc(robot, rest, period, delay),
+    )
+
+
+#: Whether the NMPC runs under the guard when its parameters do not say.
+NMPC_GUARD_DEFAULT = True
+
+
+def _nmpc(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
+    return _with_recovery(lambda p: _nmpc_guarded(robot, p, period, delay), robot, params)
 
 
 register_controller("clikfr", _clikfr)

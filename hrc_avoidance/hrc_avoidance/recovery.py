@@ -181,6 +181,8 @@ class GoalRecovery:
         )
 
     def __getattr__(self, item: str) -> Any:
+        if item == "inner" or item.startswith("__"):  # not yet set (copy, pickle)
+            raise AttributeError(item)
         return getattr(self.inner, item)
 
     def reset(self, state: ArmState) -> None:

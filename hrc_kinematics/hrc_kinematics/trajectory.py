@@ -76,6 +76,26 @@ def lspb(
     return pos.reshape(shape), vel.reshape(shape), acc.reshape(shape)
 
 
+def _lspb_unit(duration: float, t: float, blend_fraction: float) -> tuple[float, float]:
+    """Position and speed of ``lspb(0, 1, duration, t)`` for one time, in Python floats.
+
+    The same formulas as :func:`lspb` without arrays: ~1 µs instead of ~35 µs a call (the
+    predictive guard samples a warped reference ~45 times per rollout).
+    """
+    if not t > 0.0:
+        return 0.0, 0.0
+    if not t < duration:
+        return 1.0, 0.0
+    tb = blend_fraction * duration
+    V = 1.0 / (duration - tb)
+    A = V / tb
+    if t < tb:
+        return 0.5 * A * t**2, A * t
+    if t > duration - tb:
+        return 1.0 - 0.5 * A * (duration - t) ** 2, A * (duration - t)
+    return V * (t - 0.5 * tb), V
+
+
 def pose_error(T_des: ArrayLike, T: ArrayLike) -> FloatArray:
     """(6,) pose error ``[p_des − p; log(R_des Rᵀ)]`` in the base frame (rotation vector, rad).
 
@@ -137,8 +157,7 @@ class LinePoseReference:
 
     def sample(self, t: float) -> PoseSample:
         """Pose and twist at time ``t`` (clamped to [0, duration])."""
-        s, ds, _ = lspb(0.0, 1.0, self._duration, float(t), self._blend)
-        s, ds = float(s), float(ds)
+        s, ds = _lspb_unit(self._duration, float(t), self._blend)
         T = np.eye(4)
         T[:3, 3] = self._T0[:3, 3] + s * self._dp
         T[:3, :3] = self._T0[:3, :3] @ so3_exp(s * self._w)

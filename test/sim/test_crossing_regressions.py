@@ -26,9 +26,9 @@ def test_the_set_is_there():
 #: Known failures, visible (strict: a pass is reported). None since the looked-ahead sphere
 #: rows (CLIKFRParams.lookahead_s): s1_009, CLIKFR's saturated dodge of a 1.19 m/s head-size
 #: sphere (−6 mm with the elbow capsule's rows), now steps out of the sphere's path.
-CLIKFR_XFAIL: dict[str, str] = {
-    "crossing_s42_010": "a 1.58 m/s sphere after a 0.47 m/s one: CLIKFR −113 mm (NMPC +103 mm)",
-}
+#: None since the predictive guard (hrc_avoidance.guard): s42_010, a 1.58 m/s sphere after a
+#: 0.47 m/s one, CLIKFR −113 mm without it.
+CLIKFR_XFAIL: dict[str, str] = {}
 
 
 @pytest.mark.parametrize(
@@ -54,12 +54,13 @@ def test_nmpc_clears_and_reaches(path):
 # the NMPC clears it without the tail's nearest-approach point as well
 @pytest.mark.parametrize("name", ["crossing_s41_063"])
 def test_nmpc_without_the_tail_lookahead_is_hit(name):
-    """The tail's nearest-approach point is what clears this (the test can fail)."""
+    """The tail's nearest-approach point is what clears this (the test can fail; the NMPC
+    alone, without the predictive guard)."""
     import dataclasses
 
     scn = load_scenario(DATA / f"{name}.yaml")
     off = dataclasses.replace(
-        scn, controllers={**scn.controllers, "nmpc": {"tail_lookahead_s": 0}}
+        scn, controllers={**scn.controllers, "nmpc": {"tail_lookahead_s": 0, "guard": False}}
     )
     assert between_samples_min_distance(run_scenario(off, "nmpc"), substeps=4) < 0.0
 
@@ -69,7 +70,7 @@ def test_nmpc_with_the_squared_rows_on_the_uniform_horizon_is_hit():
     import dataclasses
 
     scn = load_scenario(DATA / "crossing_s41_078.yaml")
-    old = {"sphere_row": "squared", "coarse_steps": 0}
+    old = {"sphere_row": "squared", "coarse_steps": 0, "guard": False}
     off = dataclasses.replace(scn, controllers={**scn.controllers, "nmpc": old})
     assert between_samples_min_distance(run_scenario(off, "nmpc"), substeps=4) < 0.0
 

@@ -28,8 +28,12 @@ def scn():
 
 @pytest.mark.parametrize("controller", ["clikfr", "nmpc"])
 def test_both_controllers_are_hit_here(scn, robot, controller):
-    """What makes the case worth a test: a collision a controller could have avoided."""
-    run = run_scenario(scn, controller, robot=robot)
+    """What makes the case worth a test: a collision a controller could have avoided.
+
+    Without the predictive guard (hrc_avoidance.guard), which clears it for both.
+    """
+    plain = dataclasses.replace(scn, controllers={**scn.controllers, controller: {"guard": False}})
+    run = run_scenario(plain, controller, robot=robot)
     assert between_samples_min_distance(run, substeps=4) < 0.0
 
 

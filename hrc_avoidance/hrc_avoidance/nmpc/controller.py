@@ -164,6 +164,26 @@ class NmpcController:
             self.clikfr.reset(state)
         self._ready = True
 
+    def override(self, u: FloatArray) -> None:
+        """The command of this step was not sent: ``u`` was (a supervisor's choice).
+
+        The commands in flight are corrected and the rest of the plan is no longer one the
+        arm can follow (not a shifted-plan fallback; still the next warm start).
+
+        Raises:
+            InvalidNmpcParameter: wrong shape, non-finite, or with a measured offset (its
+                filter has recorded the NMPC's own command).
+        """
+        u = np.array(u, dtype=float).reshape(-1)
+        if u.shape != (self.n,) or not np.all(np.isfinite(u)):
+            raise InvalidNmpcParameter("override", u, f"must be ({self.n},) and finite")
+        if self.measured_offset is not None:
+            raise InvalidNmpcParameter("override", u, "not with measured_feedback")
+        if self.params.delay_steps > 0 and self._sent:
+            self._sent[-1] = u.copy()
+        self._plan_solved = False
+        self._fine_left = 0
+
     def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
         """One period: returns the command that the arm reaches τ_d + 1 samples later."""
         t_start = time.perf_counter()
@@ -523,7 +543,10 @@ class NmpcController:
         """
         # The NMPC hands CLIKFR its own (offset-corrected) prediction by ``sync``: CLIKFR's
         # own measured feedback would compare the readings with synced, never-sent commands.
+        # No predictive guard either: the fallback is itself one candidate scored over the
+        # horizon, and a guard would roll out 45 steps inside each of its N steps.
         params = {
+            "guard": False,
             **(self.params.clikfr_params or {}),
             "joint_limits": limits,
             "measured_feedback": False,

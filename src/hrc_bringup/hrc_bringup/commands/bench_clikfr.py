@@ -92,6 +92,37 @@ def _bench(args: argparse.Namespace) -> int:
     ratio = rows[2]["median_s"] / rows[0]["median_s"]
     for r in rows:
         r["numpy_over_fused_median"] = ratio
+    # The controller as shipped, "clikfr" = the predictive guard (hrc_avoidance.guard) over
+    # CLIKFR: one step from a reset (~1 rollout of 45 CLIKFR steps) with a sphere near but
+    # moving away (only the plain behaviour is rolled out), and with spheres on the arm
+    # (every behaviour and the brake). Beyond gate_m of the arm it is the fused step above.
+    from hrc_avoidance.controllers import make_controller
+
+    back = -np.array([0.6, 0.79, 0.0]) / np.hypot(0.6, 0.79)  # behind the start, receding
+    away = HumanModel(centers=[tool + 0.35 * back], radii=[0.05], velocities=[0.3 * back])
+    onto = HumanModel(centers=[tool, tool + np.array([0.0, 0.0, 0.15])], radii=[0.06, 0.06],
+                      velocities=[[0.0, 0.0, -0.2], [0.0, 0.0, -0.2]])  # fmt: skip
+    for label, model in (("one_rollout", away), ("all_behaviours", onto)):
+        g = make_controller("clikfr", robot, {"recovery": False}, period=1 / 30, delay_samples=2)
+        g.reset(state)
+        g.step(state, model, ref)
+        per_step = int(g.rollouts)
+
+        def gstep(g: object = g, model: HumanModel = model) -> None:
+            g.reset(state)  # type: ignore[attr-defined]
+            g.step(state, model, ref)  # type: ignore[attr-defined]
+
+        row = time_calls(
+            gstep,
+            max(100, args.n // 20),
+            f"clikfr_guarded_step_elfin5_{label}",
+            warmup=10,
+            rollouts_per_step=per_step,
+            rollout_steps=int(g._steps),  # type: ignore[attr-defined]
+            budget_s=1 / 30,
+        )
+        row["over_fused_median"] = row["median_s"] / rows[0]["median_s"]
+        rows.append(row)
     print_table(rows)
     r = rows[0]
     print(
@@ -99,6 +130,12 @@ def _bench(args: argparse.Namespace) -> int:
         f"median: {'met' if r['median_s'] <= 50e-6 else 'NOT met'}; numpy reference "
         f"{ratio:.1f}× slower; thesis MATLAB 26 ms/step"
     )
+    for g in rows[3:]:
+        print(
+            f"guarded step, {g['rollouts_per_step']} rollout(s) of {g['rollout_steps']} steps: "
+            f"{g['median_s'] * 1e3:.2f} ms median, {g['p99_s'] * 1e3:.2f} ms p99 "
+            f"({g['over_fused_median']:.0f}× the fused step; period 33.3 ms)"
+        )
     write_report(rows, args.json, bench="clikfr")
     return 0
 

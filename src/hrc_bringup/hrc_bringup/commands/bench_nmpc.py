@@ -135,6 +135,36 @@ def _time_horizon(
     return row
 
 
+def _time_guarded(steps: int, delay: int) -> dict[str, Any]:
+    """The whole step of ``nmpc`` as shipped (under the predictive guard), same world.
+
+    The solve above plus the guard's plan check and rollouts.
+    """
+    from hrc_avoidance.controllers import make_controller
+    from hrc_sim.arm import ArmLimits, DelayedArm
+
+    robot, ref, q0, obstacles = _timing_world(0)
+    ctrl = make_controller("nmpc", robot, {"recovery": False}, period=1 / 30, delay_samples=delay)
+    step_s: list[float] = []
+    rollouts, episodes = 0, 0
+    while len(step_s) < steps:
+        robot, ref, q0, obstacles = _timing_world(episodes)
+        arm = DelayedArm(q0, ArmLimits.from_robot(robot), period=ctrl.period, delay=delay)
+        ctrl.reset(arm.state)
+        for _ in range(round(2.7 / ctrl.period)):
+            st = arm.state
+            t0 = time.perf_counter()
+            cmd = ctrl.step(st, obstacles(st.t), ref)
+            step_s.append(time.perf_counter() - t0)
+            arm.step(cmd.q)
+        rollouts += int(getattr(ctrl, "rollouts", 0))
+        episodes += 1
+    row = stats(step_s[:steps], "elfin5.nmpc_guarded_step", spheres=8, planes=1,
+                delay_steps=delay, episodes=episodes, rollouts_per_step=rollouts / len(step_s),  # alternatives
+                guard_picks=dict(getattr(ctrl, "picks", {})))  # fmt: skip
+    return row
+
+
 def _run(
     scenario: Any, controller: str, nmpc_params: dict[str, Any] | None = None
 ) -> dict[str, Any]:
@@ -293,8 +323,12 @@ def run(args: argparse.Namespace) -> int:
         for c in args.coarse_steps or [None]
         for N in args.horizons
     ]
+    rows.append(_time_guarded(args.steps, args.delay))
     print_table(rows)
-    for r in rows:
+    g = rows[-1]
+    print(f"nmpc as shipped (under the predictive guard): whole step p50 {g['median_s'] * 1e3:.2f} "
+          f"ms, p99 {g['p99_s'] * 1e3:.2f} ms, {g['rollouts_per_step']:.2f} alternative rollouts per step")  # fmt: skip
+    for r in rows[:-1]:
         print(
             f"N={r['horizon']:2d}+{r['coarse_steps']}: solve p50 {r['median_s'] * 1e3:.2f} ms, p99 {r['p99_s'] * 1e3:.2f} ms, "
             f"max {r['max_s'] * 1e3:.2f} ms; whole step p50 {r['step_median_s'] * 1e3:.2f} ms; "

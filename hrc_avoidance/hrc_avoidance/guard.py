@@ -1,0 +1,418 @@
+"""Predictive guard: choose among a few closed-loop behaviours by rolling each out.
+
+Deviation from the thesis (CLIKFR decides from the geometry of one instant). CLIKFR's rows
+are local: the dodge direction is the row normals' now, and on random crossings it can run
+the arm into a sphere's later path or fold the elbow into its limit where the sphere then
+finds it (``crossing_s14142_006``: a 0.5 m/s head-size sphere; CLIKFR turns joint 1 +67°
+away from the goal, joint 3 parks at its 150° limit and the sphere hits it 3.4 s in, −89 mm;
+the NMPC, which sees 0.7 s ahead, ducks toward the goal at +94 mm).
+
+:class:`PredictiveGuard` wraps CLIKFR instances that differ only in parameters (the
+``behaviours``) and a time warp of the reference (``rate`` 1 = on time, 0 = the task
+paused, −1 = back along it). While a sphere can reach the arm within the horizon it
+predicts, each period, where the current behaviour takes the arm over ``horizon_s``:
+every behaviour is a closed-loop policy, stepped on the constant-velocity obstacle
+prediction from the command memory (the same prediction CLIKFR itself uses; the arm is
+taken to follow its commands, as the delay model does). Each rollout is scored by its
+smallest surface distance (spheres and planes, every sphere of the model) at the times the
+commands land. The behaviour in use is kept while its score is at least ``safe_m``;
+otherwise the best-scoring one is taken (a braking plan is always a candidate), and it is
+left again only for one better by ``hysteresis_m``, or for the default once that one is
+safe. Its first command is what is sent, so a command is still one CLIKFR step (with its
+limits) or one braking step.
+
+With a ``primary`` controller (the NMPC: ``nmpc`` with ``guard: true``) the primary is
+stepped every period and is the preferred behaviour; it is not rolled out but scored by its
+own plan (``Command.info["plan"]``, 0.7 s) continued by the plain CLIKFR behaviour to the end
+of the horizon, and when another behaviour's command is sent it is told so
+(``NmpcController.override``), so its next step starts from what the arm was sent.
+
+Cost: a rollout is ``horizon_s/T`` CLIKFR steps plus a separation per step; with no sphere
+within ``gate_m`` of the arm over the horizon (three samples of the prediction) nothing is
+rolled out and the step is the plain CLIKFR step. A rollout that falls below the best margin
+found so far is cut short (it cannot be picked).
+
+The prediction is the one every controller here uses: spheres on straight lines at their
+estimated velocity. 1.5 s of it is long for a person; the guard only changes what is sent
+when that prediction says the plain behaviour comes within ``safe_m``, and every command is
+still a CLIKFR step inside the limits or a braking step, checked by the loop's shield.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from hrc_kinematics._kernels import capsule_sphere_kernel
+from hrc_kinematics.limits import braking_speed
+from hrc_kinematics.obstacles import HumanModel
+from hrc_kinematics.separation import separation
+from hrc_kinematics.trajectory import PoseSample
+from numpy.typing import NDArray
+
+from hrc_avoidance._params import known_kwargs
+from hrc_avoidance.errors import InvalidParameter
+from hrc_avoidance.interface import ArmState, Command, Mode, Reference
+
+__all__ = ["Behaviour", "GuardParams", "PredictiveGuard", "WarpedReference"]
+
+FloatArray = NDArray[np.float64]
+
+PRIMARY = -2  # candidate index of the primary controller (``primary``), if any
+BRAKE = -1
+
+
+@dataclass(frozen=True)
+class Behaviour:
+    """One candidate: CLIKFR parameter overrides and the reference's time rate."""
+
+    name: str
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+    rate: float = 1.0
+
+
+#: The candidates, in order of preference (the first is the plain controller).
+DEFAULT_BEHAVIOURS: tuple[Behaviour, ...] = (
+    Behaviour("track"),
+    Behaviour("pause", rate=0.0),
+    Behaviour("present", {"lookahead_s": 0.0}),
+    Behaviour("back", rate=-1.0),
+)
+
+
+@dataclass(frozen=True)
+class GuardParams:
+    """When and how far :class:`PredictiveGuard` looks (SI units)."""
+
+    enabled: bool = True
+    horizon_s: float = 1.5
+    safe_m: float = 0.02
+    plane_safe_m: float = 0.005
+    hysteresis_m: float = 0.01
+    gate_m: float = 0.5
+    brake: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.enabled, bool) or not isinstance(self.brake, bool):
+            raise InvalidParameter("guard", self, "enabled and brake must be true or false")
+        for name in ("horizon_s", "safe_m", "plane_safe_m", "hysteresis_m", "gate_m"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise InvalidParameter(f"guard.{name}", v, "must be a finite number")
+            if v < 0 or (name == "horizon_s" and v <= 0):
+                raise InvalidParameter(f"guard.{name}", v, "must be ≥ 0 (horizon > 0)")
+            object.__setattr__(self, name, float(v))
+
+    @classmethod
+    def from_mapping(cls, raw: Mapping[str, Any] | bool | None) -> GuardParams:
+        """``None`` → defaults, ``true``/``false`` → enabled or not, or a mapping."""
+        if raw is None:
+            return cls()
+        if isinstance(raw, bool):
+            return cls(enabled=raw)
+        return cls(**known_kwargs(cls, dict(raw), "guard"))
+
+
+class WarpedReference:
+    """``inner`` on a warped clock: ``τ(t) = t − delay + (rate − 1)(t − t_anchor)``.
+
+    The twist is scaled by ``rate`` (a paused task has zero reference velocity).
+    """
+
+    def __init__(self, inner: Reference, t_anchor: float, delay: float, rate: float) -> None:
+        self.inner, self.t_anchor, self.delay, self.rate = inner, t_anchor, delay, rate
+
+    @property
+    def duration(self) -> float:
+        """End time on the caller's clock (as if the rate stayed 1 from the anchor)."""
+        return float(self.inner.duration) + self.delay
+
+    @property
+    def goal(self) -> FloatArray:
+        """Final tool pose."""
+        return np.asarray(self.inner.goal)
+
+    def sample(self, t: float) -> PoseSample:
+        """Pose at the warped time, twist × rate (zero past either end)."""
+        tau = t - self.delay + (self.rate - 1.0) * (t - self.t_anchor)
+        s = self.inner.sample(tau)
+        if tau <= 0.0 or tau >= float(self.inner.duration):
+            return PoseSample(pose=s.pose, twist=np.zeros(6))
+        return PoseSample(pose=s.pose, twist=self.rate * np.asarray(s.twist))
+
+
+class PredictiveGuard:
+    """CLIKFR behaviours built by ``make`` (and a ``primary``, if any); see the module doc."""
+
+    def __init__(
+        self,
+        make: Callable[[Mapping[str, Any]], Any],
+        robot: Any,
+        params: GuardParams,
+        *,
+        joint_limits: Any,
+        delay_samples: int,
+        behaviours: Sequence[Behaviour] = DEFAULT_BEHAVIOURS,
+        primary: Any = None,
+    ) -> None:
+        self.guard_params = params
+        self.primary = primary  # e.g. the NMPC: scored by its own plan, never rolled out
+        self.behaviours = tuple(behaviours)
+        self.inners = [make(b.overrides) for b in self.behaviours]
+        for c in self.inners:
+            if not callable(getattr(c, "sync", None)) or getattr(c, "measured_offset", None):
+                raise InvalidParameter(
+                    "guard",
+                    True,
+                    "needs CLIKFR without measured_feedback (a rollout would advance its filter)",
+                )
+        if primary is not None and not callable(getattr(primary, "override", None)):
+            raise InvalidParameter("guard", True, "the primary controller has no override()")
+        self.inner = self.inners[0] if primary is None else primary
+        self._default = 0 if primary is None else PRIMARY
+        self.name, self.period = self.inner.name, self.inner.period
+        self.robot = robot
+        self.delay = int(delay_samples)
+        lim = joint_limits if joint_limits is not None else robot.limits
+        self._lo = np.array(lim.lower, dtype=float)
+        self._hi = np.array(lim.upper, dtype=float)
+        self._amax = np.array(lim.acceleration, dtype=float)
+        self._steps = max(1, round(params.horizon_s / self.period))
+        self._radii = np.ascontiguousarray(
+            robot.state(0.5 * (self._lo + self._hi)).capsule_radii, dtype=np.float64
+        )
+        self.switches = 0
+        self.rollouts = 0
+        self.picks: dict[str, int] = {}
+        self._reset_memory(np.zeros(len(self._lo)))
+
+    def __getattr__(self, item: str) -> Any:
+        if item == "inner" or item.startswith("__"):  # not yet set (copy, pickle)
+            raise AttributeError(item)
+        return getattr(self.inner, item)
+
+    def _reset_memory(self, q: FloatArray) -> None:
+        self._q, self._dq = np.array(q, dtype=float), np.zeros_like(q, dtype=float)
+        self._using = self._default  # index into behaviours; -1 braking, -2 the primary
+        self._delay_s = 0.0  # how far the warped reference runs behind the task
+        self._task: Any = None
+
+    def reset(self, state: ArmState) -> None:
+        """Reset every inner controller and the guard's memory."""
+        for c in self.inners:
+            c.reset(state)
+        if self.primary is not None:
+            self.primary.reset(state)
+        self._reset_memory(np.asarray(state.q, dtype=float))
+        self.switches = self.rollouts = 0
+        self.picks = {}
+
+    def sync(self, q_cmd: FloatArray, dq_cmd: FloatArray) -> None:
+        """Set the command memory the next step starts from (as ``CLIKFR.sync``)."""
+        self.inner.sync(q_cmd, dq_cmd)  # validates
+        self._q = np.array(q_cmd, dtype=float).reshape(-1)
+        self._dq = np.array(dq_cmd, dtype=float).reshape(-1)
+
+    # ------------------------------------------------------------------ stepping
+
+    def step(self, state: ArmState, obstacles: HumanModel, reference: Reference) -> Command:
+        """One period: the behaviour in use, or a better one when its rollout is unsafe."""
+        if reference is not self._task:  # a new task or recovery plan: on time again
+            self._task, self._delay_s, self._using = reference, 0.0, self._default
+        d = self._default
+        primary = None
+        if self.primary is not None:  # stepped every period: it keeps its own memory
+            primary = self._step(PRIMARY, state, obstacles, reference, 0, None)
+        if not self.guard_params.enabled or not self._near(state.t, obstacles):
+            # nothing can reach the arm within the horizon: the plain behaviour, on the
+            # task's clock as far as it has been held back
+            if primary is not None:
+                return self._commit(PRIMARY, primary)
+            return self._commit(0, self._step(0, state, obstacles, reference, 0, None))
+        scores: dict[int, tuple[float, Command]] = {}
+        cands = list(range(len(self.behaviours))) + ([BRAKE] if self.guard_params.brake else [])
+        if primary is not None:
+            cands = [PRIMARY, *cands]
+        order = [d] + [i for i in [self._using, *cands] if i != d]
+        order = list(dict.fromkeys(order))
+        safe = 0.0  # scores are margins over safe_m / plane_safe_m
+        best = -math.inf
+        for i in order:
+            # a rollout that falls below the best so far cannot be picked: cut short
+            bound = best if i not in (d, self._using) else -math.inf
+            if i == PRIMARY:
+                assert primary is not None
+                scores[i] = (self._plan_margin(primary, state, obstacles, reference), primary)
+            else:
+                scores[i] = self._rollout(i, state, obstacles, reference, bound)
+            best = max(best, scores[i][0])
+            if i == d and scores[i][0] >= safe:
+                break  # the plain behaviour is safe: back to it
+            if i == self._using and scores[i][0] >= safe and d in scores:
+                break
+        if scores[d][0] >= safe:
+            pick = d
+        elif self._using in scores and scores[self._using][0] >= safe:
+            pick = self._using
+        else:
+            pick = max(scores, key=lambda i: scores[i][0])
+            cur = scores.get(self._using)
+            if cur is not None and cur[0] + self.guard_params.hysteresis_m >= scores[pick][0]:
+                pick = self._using
+        if pick != self._using:
+            self.switches += 1
+        self.picks[self._name(pick)] = self.picks.get(self._name(pick), 0) + 1
+        cmd = scores[pick][1]
+        cmd.info["guard"] = self._name(pick)
+        cmd.info["guard_score_m"] = scores[pick][0]
+        return self._commit(pick, cmd)
+
+    def _name(self, i: int) -> str:
+        if i == PRIMARY:
+            return str(self.primary.name)
+        return "brake" if i == BRAKE else self.behaviours[i].name
+
+    def _rate(self, i: int) -> float:
+        return {PRIMARY: 1.0, BRAKE: 0.0}.get(i, self.behaviours[i].rate if i >= 0 else 1.0)
+
+    def _commit(self, i: int, cmd: Command) -> Command:
+        self._delay_s += (1.0 - self._rate(i)) * self.period
+        if self.primary is not None and i != PRIMARY:
+            self.primary.override(np.asarray(cmd.q, dtype=float))  # what was sent instead
+        self._using = i
+        self._q, self._dq = np.array(cmd.q, dtype=float), np.array(cmd.dq, dtype=float)
+        return cmd
+
+    def _near(self, t: float, obstacles: HumanModel) -> bool:
+        """A sphere within ``gate_m`` of the arm now, half-way or at the horizon's end."""
+        if obstacles.n_spheres == 0 and not obstacles.planes:
+            return False
+        seg = np.asarray(self.robot.capsule_segments(self._q))
+        H = self._steps * self.period
+        for dt in (0.0, 0.5 * H, H):
+            if (
+                separation((seg, self._radii), obstacles, t + dt).distance
+                < self.guard_params.gate_m
+            ):
+                return True
+        return False
+
+    def _reference(self, i: int, reference: Reference, t_anchor: float) -> Reference:
+        rate = self._rate(i)
+        if rate == 1.0 and self._delay_s == 0.0:
+            return reference
+        return WarpedReference(reference, t_anchor, self._delay_s, rate)
+
+    def _step(
+        self,
+        i: int,
+        state: ArmState,
+        obstacles: HumanModel,
+        reference: Reference,
+        j: int,
+        ref: Reference | None,
+        memory: tuple[FloatArray, FloatArray] | None = None,
+    ) -> Command:
+        q, dq = memory if memory is not None else (self._q, self._dq)
+        t = state.t + j * self.period
+        if i == BRAKE:
+            return self._brake_step(q, dq)
+        if i == PRIMARY:
+            ref = self._reference(i, reference, state.t + self.delay * self.period)
+            return self.primary.step(state, obstacles, ref)  # type: ignore[no-any-return]
+        c = self.inners[i]
+        c.sync(q, dq)
+        if ref is None:
+            ref = self._reference(i, reference, state.t + self.delay * self.period)
+        return c.step(ArmState(state.q, state.dq, t), obstacles, ref)  # type: ignore[no-any-return]
+
+    def _brake_step(self, q: FloatArray, dq: FloatArray) -> Command:
+        T = self.period
+        v = np.sign(dq) * np.maximum(np.abs(dq) - self._amax * T, 0.0)
+        room = np.where(v > 0, self._hi - q, q - self._lo)
+        v = np.sign(v) * np.minimum(np.abs(v), braking_speed(np.maximum(room, 0.0), self._amax, T))
+        u = np.clip(q + v * T, self._lo, self._hi)
+        return Command(q=u, dq=(u - q) / T, mode=Mode.STOPPING)
+
+    def _margin(self, seg: FloatArray, obstacles: HumanModel, t: float) -> float:
+        """Smallest distance over ``safe_m`` (spheres at ``t``) or ``plane_safe_m`` (planes).
+
+        The compiled capsule–sphere kernel and the planes' endpoint distances directly:
+        the numbers of ``capsule_separations`` at a third of its cost (its wrappers).
+        """
+        out = math.inf
+        if obstacles.n_spheres:
+            a = np.ascontiguousarray(seg[:, 0])
+            b = np.ascontiguousarray(seg[:, 1])
+            c = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
+            r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
+            d = capsule_sphere_kernel(a, b, self._radii, c, r)[0]
+            out = float(d.min()) - self.guard_params.safe_m
+        for plane in obstacles.planes:  # a segment is nearest a plane at an endpoint
+            sd = (seg @ plane.normal + plane.offset).min(axis=1) - self._radii
+            out = min(out, float(sd.min()) - self.guard_params.plane_safe_m)
+        return out
+
+    def _plan_margin(
+        self, cmd: Command, state: ArmState, obstacles: HumanModel, reference: Reference
+    ) -> float:
+        """Margin of the primary's own plan, continued by plain CLIKFR to the horizon's end.
+
+        ``info["plan"]``: the arm positions from this command on (the NMPC's 0.7 s).
+        """
+        plan = np.asarray(cmd.info.get("plan", np.zeros((0, len(self._lo)))), dtype=float)
+        if plan.ndim != 2 or len(plan) == 0:
+            plan = np.asarray(cmd.q, dtype=float)[None]
+        T = self.period
+        worst = math.inf
+        for j, q in enumerate(plan[: self._steps]):
+            seg = np.asarray(self.robot.capsule_segments(q))
+            worst = min(worst, self._margin(seg, obstacles, state.t + (j + self.delay + 1) * T))
+        if len(plan) < self._steps:
+            prev = plan[-2] if len(plan) > 1 else self._q
+            mem = (plan[-1], (plan[-1] - prev) / T)
+            ref = self._reference(0, reference, state.t + self.delay * T)
+            for j in range(len(plan), self._steps):
+                c = self._step(0, state, obstacles, reference, j, ref, mem)
+                q = np.asarray(c.q, dtype=float)
+                mem = (q, np.asarray(c.dq, dtype=float))
+                seg = np.asarray(self.robot.capsule_segments(q))
+                worst = min(
+                    worst, self._margin(seg, obstacles, state.t + (j + self.delay + 1) * T)
+                )
+        return worst
+
+    def _rollout(
+        self,
+        i: int,
+        state: ArmState,
+        obstacles: HumanModel,
+        reference: Reference,
+        bound: float = -math.inf,
+    ) -> tuple[float, Command]:
+        """(smallest predicted margin, first command) of behaviour ``i``.
+
+        Stops as soon as the margin is below ``bound`` (then it is only an upper bound).
+        """
+        self.rollouts += 1
+        T = self.period
+        ref = None if i == BRAKE else self._reference(i, reference, state.t + self.delay * T)
+        mem = (self._q, self._dq)
+        first: Command | None = None
+        worst = math.inf
+        for j in range(self._steps):
+            cmd = self._step(i, state, obstacles, reference, j, ref, mem)
+            if first is None:
+                first = cmd
+            q = np.asarray(cmd.q, dtype=float)
+            mem = (q, np.asarray(cmd.dq, dtype=float))
+            seg = np.asarray(self.robot.capsule_segments(q))
+            t_land = state.t + (j + self.delay + 1) * T
+            worst = min(worst, self._margin(seg, obstacles, t_land))
+            if worst < bound:
+                break
+        assert first is not None
+        return worst, first

@@ -1,0 +1,175 @@
+"""PredictiveGuard: plain CLIKFR while nothing is near, a safer behaviour when its rollout
+is unsafe, commands inside the limits, and the parameters validated."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hrc_avoidance.controllers import make_controller
+from hrc_avoidance.errors import InvalidParameter
+from hrc_avoidance.guard import GuardParams, PredictiveGuard, WarpedReference
+from hrc_avoidance.interface import ArmState, Mode
+from hrc_kinematics.obstacles import HumanModel
+from hrc_kinematics.trajectory import LinePoseReference
+from hrc_sim.runner import arm_limits, between_samples_min_distance, run_scenario
+from hrc_sim.scenarios import load_scenario
+
+from hrc_kinematics import load_robot
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "crossings"
+
+
+@pytest.fixture(scope="module")
+def elfin():
+    return load_robot("elfin5")
+
+
+def _with(scn, **clikfr):
+    return dataclasses.replace(scn, controllers={**scn.controllers, "clikfr": clikfr})
+
+
+def test_params_are_validated():
+    assert GuardParams.from_mapping(None).enabled
+    assert not GuardParams.from_mapping(False).enabled
+    assert GuardParams.from_mapping({"horizon_s": 1}).horizon_s == 1.0
+    for bad in ({"horizon_s": 0}, {"safe_m": -0.01}, {"gate_m": float("nan")}, {"brake": 1}):
+        with pytest.raises(InvalidParameter):
+            GuardParams.from_mapping(bad)
+    with pytest.raises(InvalidParameter):
+        GuardParams.from_mapping({"horizon": 1.0})  # unknown key
+    with pytest.raises(InvalidParameter):
+        make_controller("clikfr", load_robot("elfin5"), {"guard": {"horizon_s": -1}})
+
+
+def test_warped_reference_pauses_and_delays(elfin):
+    q0 = np.radians([0, -20, 80, 0, 60, 0])
+    T0 = elfin.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.2, 0.1, 0.0]
+    ref = LinePoseReference(T0, T1, 2.0)
+    late = WarpedReference(ref, t_anchor=0.5, delay=0.3, rate=1.0)
+    for t in (0.4, 1.0, 1.7):
+        assert np.allclose(late.sample(t).pose, ref.sample(t - 0.3).pose)
+        assert np.allclose(late.sample(t).twist, ref.sample(t - 0.3).twist)
+    paused = WarpedReference(ref, t_anchor=1.0, delay=0.2, rate=0.0)
+    for t in (1.0, 1.5, 3.0):
+        assert np.allclose(paused.sample(t).pose, ref.sample(0.8).pose)
+        assert np.allclose(paused.sample(t).twist, 0.0)
+    back = WarpedReference(ref, t_anchor=1.0, delay=0.0, rate=-1.0)
+    assert np.allclose(back.sample(1.25).pose, ref.sample(0.75).pose)
+    assert np.allclose(back.sample(1.25).twist, -ref.sample(0.75).twist)
+    assert late.duration == pytest.approx(2.3)
+
+
+def test_nothing_near_is_plain_clikfr(elfin):
+    """With every sphere beyond the gate the guarded controller sends CLIKFR's commands."""
+    scn = load_scenario(DATA / "crossing_s61803_068.yaml")
+    far = HumanModel(centers=[[3.0, 3.0, 3.0]], radii=[0.1], velocities=[[0.0, 0.0, 0.0]])
+    lim = arm_limits(elfin, scn)
+    guarded = make_controller("clikfr", elfin, {"joint_limits": lim, "recovery": False},
+                              period=scn.period_s, delay_samples=2)  # fmt: skip
+    plain = make_controller("clikfr", elfin, {"joint_limits": lim, "recovery": False,
+                            "guard": False}, period=scn.period_s, delay_samples=2)  # fmt: skip
+    assert isinstance(guarded, PredictiveGuard)
+    q0 = np.asarray(scn.start_q, dtype=float)
+    T0 = elfin.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.15, -0.1, 0.05]
+    ref = LinePoseReference(T0, T1, 1.5)
+    st = ArmState(q0, np.zeros(6), 0.0)
+    guarded.reset(st)
+    plain.reset(st)
+    for k in range(60):
+        st = ArmState(q0, np.zeros(6), k * scn.period_s)
+        a, b = guarded.step(st, far, ref), plain.step(st, far, ref)
+        assert np.array_equal(a.q, b.q) and np.array_equal(a.dq, b.dq)
+    assert guarded.rollouts == 0
+
+
+@pytest.mark.parametrize("name", ["crossing_s61803_068", "crossing_s17320_058"])
+def test_the_guard_is_what_clears_these(name):
+    """Plain CLIKFR is hit here; the guard switches behaviour and clears (the test can fail)."""
+    scn = load_scenario(DATA / f"{name}.yaml")
+    plain = run_scenario(_with(scn, guard=False), "clikfr")
+    assert between_samples_min_distance(plain, substeps=4) < 0.0
+    run = run_scenario(scn, "clikfr")
+    assert between_samples_min_distance(run, substeps=4) >= 0.0
+    assert run.metrics.reached and run.metrics.limit_violations == 0
+
+
+def test_switches_are_counted_and_the_brake_stays_in_the_limits(elfin):
+    scn = load_scenario(DATA / "crossing_s61803_068.yaml")
+    params = {"joint_limits": arm_limits(elfin, scn), "recovery": False}
+    ctrl = make_controller("clikfr", elfin, params, period=scn.period_s, delay_samples=2)
+    run_scenario(scn, ctrl, robot=elfin)
+    assert ctrl.rollouts > 0 and ctrl.switches > 0
+    assert set(ctrl.picks) - {"track"}, ctrl.picks
+    # one braking step from a moving command: slower by at most a_max·T, inside the limits
+    lim = params["joint_limits"]
+    q = np.array(lim.upper) - 0.5  # v²/(2a) = 0.06 rad: room to brake at a_max
+    dq = np.array(lim.velocity) * 0.5
+    cmd = ctrl._brake_step(q, dq)
+    assert cmd.mode is Mode.STOPPING
+    assert np.all(cmd.q <= np.array(lim.upper)) and np.all(cmd.q >= np.array(lim.lower))
+    assert np.all(np.abs(cmd.dq) <= np.abs(dq) + 1e-12)
+    assert np.all(np.abs(cmd.dq - dq) <= np.array(lim.acceleration) * scn.period_s + 1e-9)
+
+
+def test_measured_feedback_leaves_the_guard_off_unless_asked(elfin):
+    """The Smith predictor's filter cannot be rolled out: guard off by default, an error if asked."""
+    ctrl = make_controller("clikfr", elfin, {"measured_feedback": True, "recovery": False})
+    assert not isinstance(ctrl, PredictiveGuard)
+    with pytest.raises(InvalidParameter, match="measured_feedback"):
+        make_controller("clikfr", elfin, {"measured_feedback": True, "guard": True})
+
+
+def test_sync_sets_the_memory_and_the_nmpc_fallback_is_unguarded(elfin):
+    """sync() moves the guard's start like CLIKFR's; the NMPC's fallback CLIKFR has no guard."""
+    from hrc_avoidance.clikfr import CLIKFR
+
+    nmpc = make_controller("nmpc", elfin, {})
+    assert isinstance(nmpc.clikfr.inner, CLIKFR)  # GoalRecovery(CLIKFR), as before the guard
+    q0 = np.radians([-90.0, -47.0, 55.0, 0.0, 78.0, 0.0])
+    ref = LinePoseReference(elfin.fk(q0), elfin.fk(q0 + 0.05), 1.0)
+    far = HumanModel(centers=[[3.0, 3.0, 3.0]], radii=[0.1])
+    g = make_controller("clikfr", elfin, {"recovery": False})
+    p = make_controller("clikfr", elfin, {"recovery": False, "guard": False})
+    st = ArmState(q0, np.zeros(6), 0.2)
+    for c in (g, p):
+        c.reset(st)
+        c.sync(q0 + 0.01, np.full(6, 0.05))
+    a, b = g.step(st, far, ref), p.step(st, far, ref)
+    assert np.array_equal(a.q, b.q)
+    with pytest.raises(InvalidParameter):
+        g.sync(np.zeros(5), np.zeros(5))
+
+
+ESCAPE = Path(__file__).resolve().parents[1] / "data" / "escape" / "crossing_s41_001.yaml"
+
+
+def test_the_nmpc_under_the_guard_clears_the_escape_case():
+    """NMPC −131 mm here (the escape found swings joint 2 by 105°); with the guard's CLIKFR
+    behaviours beside its plan it clears and reaches (test/sim/test_escape.py: hit without)."""
+    scn = load_scenario(ESCAPE)
+    run = run_scenario(
+        dataclasses.replace(scn, controllers={**scn.controllers, "nmpc": {"guard": True}}), "nmpc"
+    )
+    assert between_samples_min_distance(run, substeps=4) >= 0.0
+    assert run.metrics.reached and run.metrics.limit_violations == 0
+
+
+def test_nmpc_override_replaces_the_command_in_flight(elfin):
+    from hrc_avoidance.nmpc import make_nmpc
+
+    n = make_nmpc(elfin, {}, 1 / 30, 2)
+    q0 = np.radians([-90.0, -47.0, 55.0, 0.0, 78.0, 0.0])
+    st = ArmState(q0, np.zeros(6), 0.0)
+    n.reset(st)
+    ref = LinePoseReference(elfin.fk(q0), elfin.fk(q0 + 0.05), 1.0)
+    n.step(st, HumanModel(centers=[[3.0, 3.0, 3.0]], radii=[0.1]), ref)
+    u = q0 + 0.001
+    n.override(u)
+    assert np.array_equal(n._sent[-1], u) and not n._plan_solved
+    with pytest.raises(InvalidParameter):
+        n.override(np.zeros(5))
