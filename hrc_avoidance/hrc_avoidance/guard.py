@@ -192,7 +192,9 @@ class PredictiveGuard:
     def __getattr__(self, item: str) -> Any:
         if item == "inner" or item.startswith("__"):  # not yet set (copy, pickle)
             raise AttributeError(item)
-        return getattr(self.inner, item)
+        if item == "sync" and self.primary is None:
+            return self._sync
+        return getattr(self.inner, item)  # with a primary: its sync, if it has one
 
     def _reset_memory(self, q: FloatArray) -> None:
         self._q, self._dq = np.array(q, dtype=float), np.zeros_like(q, dtype=float)
@@ -210,8 +212,11 @@ class PredictiveGuard:
         self.switches = self.rollouts = 0
         self.picks = {}
 
-    def sync(self, q_cmd: FloatArray, dq_cmd: FloatArray) -> None:
-        """Set the command memory the next step starts from (as ``CLIKFR.sync``)."""
+    def _sync(self, q_cmd: FloatArray, dq_cmd: FloatArray) -> None:
+        """``sync``: set the command memory the next step starts from (as ``CLIKFR.sync``).
+
+        Offered only without a primary (the NMPC has no sync: the loop resets it instead).
+        """
         self.inner.sync(q_cmd, dq_cmd)  # validates
         self._q = np.array(q_cmd, dtype=float).reshape(-1)
         self._dq = np.array(dq_cmd, dtype=float).reshape(-1)

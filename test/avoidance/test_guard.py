@@ -173,3 +173,16 @@ def test_nmpc_override_replaces_the_command_in_flight(elfin):
     assert np.array_equal(n._sent[-1], u) and not n._plan_solved
     with pytest.raises(InvalidParameter):
         n.override(np.zeros(5))
+
+
+def test_the_loop_can_resync_either_guarded_controller(elfin):
+    """AvoidanceLoop resyncs with sync() when offered, else resets: clikfr offers it, the
+    guarded NMPC (whose NMPC has none) does not, so the loop resets it after the shield."""
+    assert callable(getattr(make_controller("clikfr", elfin, {}), "sync", None))
+    assert getattr(make_controller("nmpc", elfin, {}), "sync", None) is None
+
+
+def test_the_guarded_nmpc_runs_through_shield_interventions():
+    """The loop resets the guarded NMPC after each intervention (it offers no sync)."""
+    run = run_scenario(load_scenario(DATA / "crossing_s42_010.yaml"), "nmpc", shield="tracked")
+    assert run.metrics.shield_interventions > 0 and run.metrics.limit_violations == 0
