@@ -15,21 +15,23 @@ every behaviour is a closed-loop policy, stepped on the constant-velocity obstac
 prediction from the command memory (the same prediction CLIKFR itself uses; the arm is
 taken to follow its commands, as the delay model does). Each rollout is scored by its
 smallest surface distance (spheres and planes, every sphere of the model) at the times the
-commands land. The behaviour in use is kept while its score is at least ``safe_m``;
+commands land, as a margin: the distance less ``safe_m`` (spheres) or ``plane_safe_m``
+(planes). The behaviour in use is kept while its margin is ≥ 0;
 otherwise the best-scoring one is taken (a braking plan is always a candidate), and it is
 left again only for one better by ``hysteresis_m``, or for the default once that one is
 safe. Its first command is what is sent, so a command is still one CLIKFR step (with its
 limits) or one braking step.
 
-With a ``primary`` controller (the NMPC: ``nmpc`` with ``guard: true``) the primary is
+With a ``primary`` controller (the NMPC: ``nmpc``; ``guard: false`` for the NMPC alone) the primary is
 stepped every period and is the preferred behaviour; it is not rolled out but scored by its
 own plan (``Command.info["plan"]``, 0.7 s) continued by the plain CLIKFR behaviour to the end
 of the horizon, and when another behaviour's command is sent it is told so
 (``NmpcController.override``), so its next step starts from what the arm was sent.
 
-Cost: a rollout is ``horizon_s/T`` CLIKFR steps plus a separation per step; with no sphere
-within ``gate_m`` of the arm over the horizon (three samples of the prediction) nothing is
-rolled out and the step is the plain CLIKFR step. A rollout that falls below the best margin
+Cost: a rollout is ``horizon_s/T`` CLIKFR steps plus a separation per step; when no
+sphere's predicted path over the horizon (a capsule from where it is to where it will be)
+and no plane comes within ``gate_m`` of the arm, nothing is rolled out and the step is the
+plain CLIKFR step. A rollout that falls below the best margin
 found so far is cut short (it cannot be picked).
 
 The prediction is the one every controller here uses: spheres on straight lines at their
@@ -46,10 +48,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from hrc_kinematics._kernels import capsule_sphere_kernel
+from hrc_kinematics._kernels import capsule_capsule_kernel, capsule_sphere_kernel
 from hrc_kinematics.limits import braking_speed
 from hrc_kinematics.obstacles import HumanModel
-from hrc_kinematics.separation import separation
 from hrc_kinematics.trajectory import PoseSample
 from numpy.typing import NDArray
 
@@ -292,16 +293,29 @@ class PredictiveGuard:
         return cmd
 
     def _near(self, t: float, obstacles: HumanModel) -> bool:
-        """A sphere within ``gate_m`` of the arm now, half-way or at the horizon's end."""
+        """A sphere's predicted path over the horizon, or a plane, within ``gate_m`` of the arm.
+
+        The path from now to the horizon's end is a capsule of the sphere's radius (a fast
+        sphere can cross the arm between any few sampled instants), against the arm's
+        capsules at the last command.
+        """
         if obstacles.n_spheres == 0 and not obstacles.planes:
             return False
         seg = np.asarray(self.robot.capsule_segments(self._q))
-        H = self._steps * self.period
-        for dt in (0.0, 0.5 * H, H):
-            if (
-                separation((seg, self._radii), obstacles, t + dt).distance
-                < self.guard_params.gate_m
-            ):
+        gate = self.guard_params.gate_m
+        if obstacles.n_spheres:
+            a = np.ascontiguousarray(seg[:, 0])
+            b = np.ascontiguousarray(seg[:, 1])
+            c0 = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
+            c1 = np.ascontiguousarray(
+                obstacles.predicted_centers(t + self._steps * self.period), dtype=np.float64
+            )
+            r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
+            if float(capsule_capsule_kernel(a, b, self._radii, c0, c1, r)[0].min()) < gate:
+                return True
+        for plane in obstacles.planes:
+            sd = (seg @ plane.normal + plane.offset).min(axis=1) - self._radii
+            if float(sd.min()) < gate:
                 return True
         return False
 

@@ -186,3 +186,20 @@ def test_the_guarded_nmpc_runs_through_shield_interventions():
     """The loop resets the guarded NMPC after each intervention (it offers no sync)."""
     run = run_scenario(load_scenario(DATA / "crossing_s42_010.yaml"), "nmpc", shield="tracked")
     assert run.metrics.shield_interventions > 0 and run.metrics.limit_violations == 0
+
+
+def test_the_gate_sees_a_fast_sphere_crossing_between_samples(elfin):
+    """The gate tests each sphere's whole predicted path: a 1.6 m/s sphere 1.2 m to one side
+    now and 1.2 m to the other side at the horizon's end crosses the arm in between."""
+    g = make_controller("clikfr", elfin, {"recovery": False})
+    q0 = np.radians([-90.0, -47.0, 55.0, 0.0, 78.0, 0.0])
+    g.reset(ArmState(q0, np.zeros(6), 0.0))
+    tool = elfin.fk(q0)[:3, 3]
+    H = g._steps * g.period  # 1.5 s: the sphere covers 2.4 m
+    side = np.array([0.0, -1.0, 0.0])  # away from the base (the tool is at y = −0.69 m)
+    crossing = HumanModel(
+        centers=[tool + 1.2 * side], radii=[0.05], velocities=[-(2.4 / H) * side]
+    )
+    leaving = HumanModel(centers=[tool + 1.2 * side], radii=[0.05], velocities=[(2.4 / H) * side])
+    assert g._near(0.0, crossing)
+    assert not g._near(0.0, leaving)
