@@ -98,7 +98,9 @@ class GuardParams:
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool) or not isinstance(self.brake, bool):
-            raise InvalidParameter("guard", self, "enabled and brake must be true or false")
+            raise InvalidParameter(
+                "guard.enabled/brake", (self.enabled, self.brake), "must be true or false"
+            )
         for name in ("horizon_s", "safe_m", "plane_safe_m", "hysteresis_m", "gate_m"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
