@@ -74,10 +74,9 @@ def _time_horizon(
     from hrc_avoidance.nmpc import NmpcController, NmpcParams
 
     coarse = NmpcParams().coarse_steps if coarse_steps is None else coarse_steps
-    from hrc_sim.arm import ArmLimits, DelayedArm
 
     t_build = time.perf_counter()
-    robot, ref, q0, obstacles = _timing_world(0)
+    robot = _timing_world(0)[0]
     prm = NmpcParams(
         horizon=horizon,
         delay_steps=delay,
@@ -90,19 +89,12 @@ def _time_horizon(
     build_s = time.perf_counter() - t_build
     solve, step_s, fb_s, d_min, fallbacks, episodes = [], [], [], np.inf, 0, 0
     while len(solve) < steps:
-        robot, ref, q0, obstacles = _timing_world(episodes)
-        arm = DelayedArm(q0, ArmLimits.from_robot(robot), period=ctrl.period, delay=delay)
-        ctrl.reset(arm.state)
-        for _ in range(round(2.7 / ctrl.period)):
-            st = arm.state
-            t0 = time.perf_counter()
-            cmd = ctrl.step(st, obstacles(st.t), ref)
-            step_s.append(time.perf_counter() - t0)
+        for cmd, dt in _episode(ctrl, episodes, delay):
+            step_s.append(dt)
             solve.append(cmd.solve_time_s)
             if cmd.info["fallback"]:
                 fb_s.append(cmd.info["fallback_time_s"])
             d_min = min(d_min, cmd.min_distance)
-            arm.step(cmd.q)
         fallbacks += ctrl.fallbacks
         episodes += 1
     solve, step_s = solve[:steps], step_s[:steps]
@@ -141,28 +133,39 @@ def _time_guarded(steps: int, delay: int) -> dict[str, Any]:
     The solve above plus the guard's plan check and rollouts.
     """
     from hrc_avoidance.controllers import make_controller
-    from hrc_sim.arm import ArmLimits, DelayedArm
 
-    robot, ref, q0, obstacles = _timing_world(0)
+    robot = _timing_world(0)[0]
     ctrl = make_controller("nmpc", robot, {"recovery": False}, period=1 / 30, delay_samples=delay)
     step_s: list[float] = []
+    picks: dict[str, int] = {}
     rollouts, episodes = 0, 0
     while len(step_s) < steps:
-        robot, ref, q0, obstacles = _timing_world(episodes)
-        arm = DelayedArm(q0, ArmLimits.from_robot(robot), period=ctrl.period, delay=delay)
-        ctrl.reset(arm.state)
-        for _ in range(round(2.7 / ctrl.period)):
-            st = arm.state
-            t0 = time.perf_counter()
-            cmd = ctrl.step(st, obstacles(st.t), ref)
-            step_s.append(time.perf_counter() - t0)
-            arm.step(cmd.q)
-        rollouts += int(getattr(ctrl, "rollouts", 0))
+        step_s += [dt for _, dt in _episode(ctrl, episodes, delay)]
+        rollouts += int(getattr(ctrl, "rollouts", 0))  # alternatives; reset per episode
+        for name, k in getattr(ctrl, "picks", {}).items():
+            picks[name] = picks.get(name, 0) + k
         episodes += 1
     row = stats(step_s[:steps], "elfin5.nmpc_guarded_step", spheres=8, planes=1,
-                delay_steps=delay, episodes=episodes, rollouts_per_step=rollouts / len(step_s),  # alternatives
-                guard_picks=dict(getattr(ctrl, "picks", {})))  # fmt: skip
+                delay_steps=delay, episodes=episodes, rollouts_per_step=rollouts / len(step_s),
+                guard_picks=picks)  # fmt: skip
     return row
+
+
+def _episode(ctrl: Any, k: int, delay: int) -> list[tuple[Any, float]]:
+    """(command, step time) of one 2.7 s run of ``ctrl`` in timing world ``k``, from a reset."""
+    from hrc_sim.arm import ArmLimits, DelayedArm
+
+    robot, ref, q0, obstacles = _timing_world(k)
+    arm = DelayedArm(q0, ArmLimits.from_robot(robot), period=ctrl.period, delay=delay)
+    ctrl.reset(arm.state)
+    out = []
+    for _ in range(round(2.7 / ctrl.period)):
+        st = arm.state
+        t0 = time.perf_counter()
+        cmd = ctrl.step(st, obstacles(st.t), ref)
+        out.append((cmd, time.perf_counter() - t0))
+        arm.step(cmd.q)
+    return out
 
 
 def _run(
