@@ -53,16 +53,28 @@ def _clikfr_plain(robot: Any, params: Mapping[str, Any], period: float, delay: i
     )
 
 
+def _pop_guard(rest: dict[str, Any], default: bool = True) -> Any:
+    """Pop ``guard`` from ``rest``: its GuardParams, or None when the guard is off.
+
+    The Smith predictor's filter is state a rollout would advance: with measured feedback
+    the guard is off unless asked for (then PredictiveGuard refuses it).
+    """
+    from hrc_avoidance.guard import GuardParams
+
+    raw = rest.pop("guard", None)
+    gp = GuardParams.from_mapping(raw if raw is not None else default)
+    if not gp.enabled or (raw is None and rest.get("measured_feedback") is True):
+        return None
+    return gp
+
+
 def _guarded(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Any:
     """Plain CLIKFR, or CLIKFR behaviours under a PredictiveGuard when ``guard`` enables it."""
-    from hrc_avoidance.guard import GuardParams, PredictiveGuard
+    from hrc_avoidance.guard import PredictiveGuard
 
     rest = dict(params)
-    raw = rest.pop("guard", None)
-    gp = GuardParams.from_mapping(raw)
-    # The Smith predictor's filter is state a rollout would advance: with measured feedback
-    # the guard is off unless asked for (then PredictiveGuard refuses it).
-    if not gp.enabled or (raw is None and rest.get("measured_feedback") is True):
+    gp = _pop_guard(rest)
+    if gp is None:
         return _clikfr_plain(robot, rest, period, delay)
     return PredictiveGuard(
         lambda over: _clikfr_plain(robot, {**rest, **over}, period, delay),
@@ -100,13 +112,12 @@ def _none(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> C
 
 def _nmpc_guarded(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Any:
     """The NMPC, under a PredictiveGuard with CLIKFR behaviours when ``guard`` enables it."""
-    from hrc_avoidance.guard import GuardParams, PredictiveGuard
+    from hrc_avoidance.guard import PredictiveGuard
     from hrc_avoidance.nmpc import make_nmpc
 
     rest = dict(params)
-    raw = rest.pop("guard", None)
-    gp = GuardParams.from_mapping(raw if raw is not None else NMPC_GUARD_DEFAULT)
-    if not gp.enabled or (raw is None and rest.get("measured_feedback") is True):
+    gp = _pop_guard(rest, NMPC_GUARD_DEFAULT)
+    if gp is None:
         return make_nmpc(robot, rest, period, delay)
     lim = params.get("joint_limits")
     return PredictiveGuard(

@@ -23,7 +23,7 @@ import numpy as np
 from hrc_kinematics.obstacles import HumanModel
 from numpy.typing import NDArray
 
-from hrc_avoidance.errors import InvalidParameter
+from hrc_avoidance._params import check_numbers
 
 __all__ = ["DropReason", "GateParams", "check_joint_state", "check_model", "check_model_size"]
 
@@ -73,12 +73,9 @@ class GateParams:
     joint_jump_margin: float = 0.05
 
     def __post_init__(self) -> None:
-        for name in self.__dataclass_fields__:
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InvalidParameter(name, v, "must be a finite number")
-            if v < 0 or (v == 0 and name not in ("future_skew", "joint_jump_margin")):
-                raise InvalidParameter(name, v, "must be > 0")
+        zero_ok = ("future_skew", "joint_jump_margin")
+        fields = tuple(self.__dataclass_fields__)
+        check_numbers(self, fields, positive=[n for n in fields if n not in zero_ok], coerce=False)
 
 
 def fresh(stamp: float, now: float, max_age: float, skew: float, ahead: float = 0.0) -> bool:

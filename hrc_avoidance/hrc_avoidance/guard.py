@@ -54,7 +54,7 @@ from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import PoseSample
 from numpy.typing import NDArray
 
-from hrc_avoidance._params import known_kwargs
+from hrc_avoidance._params import check_numbers, switchable
 from hrc_avoidance.errors import InvalidParameter
 from hrc_avoidance.interface import ArmState, Command, Mode, Reference
 
@@ -101,22 +101,17 @@ class GuardParams:
             raise InvalidParameter(
                 "guard.enabled/brake", (self.enabled, self.brake), "must be true or false"
             )
-        for name in ("horizon_s", "safe_m", "plane_safe_m", "hysteresis_m", "gate_m"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InvalidParameter(f"guard.{name}", v, "must be a finite number")
-            if v < 0 or (name == "horizon_s" and v <= 0):
-                raise InvalidParameter(f"guard.{name}", v, "must be ≥ 0 (horizon > 0)")
-            object.__setattr__(self, name, float(v))
+        check_numbers(
+            self,
+            ("horizon_s", "safe_m", "plane_safe_m", "hysteresis_m", "gate_m"),
+            prefix="guard.",
+            positive=("horizon_s",),
+        )
 
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any] | bool | None) -> GuardParams:
         """``None`` → defaults, ``true``/``false`` → enabled or not, or a mapping."""
-        if raw is None:
-            return cls()
-        if isinstance(raw, bool):
-            return cls(enabled=raw)
-        return cls(**known_kwargs(cls, dict(raw), "guard"))
+        return switchable(cls, raw, "guard")  # type: ignore[no-any-return]
 
 
 class WarpedReference:
@@ -145,6 +140,11 @@ class WarpedReference:
         if tau <= 0.0 or tau >= float(self.inner.duration):
             return PoseSample(pose=s.pose, twist=np.zeros(6))
         return PoseSample(pose=s.pose, twist=self.rate * np.asarray(s.twist))
+
+
+def _axes(seg: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Contiguous (m, 3) end points of the capsule axes, as the compiled kernels take them."""
+    return np.ascontiguousarray(seg[:, 0]), np.ascontiguousarray(seg[:, 1])
 
 
 class PredictiveGuard:
@@ -255,7 +255,10 @@ class PredictiveGuard:
                 assert primary is not None
                 scores[i] = (self._plan_margin(primary, state, obstacles, reference), primary)
             else:
-                scores[i] = self._rollout(i, state, obstacles, reference, bound)
+                self.rollouts += 1
+                margin, first = self._rollout(i, state, obstacles, reference, bound)
+                assert first is not None
+                scores[i] = (margin, first)
             best = max(best, scores[i][0])
             if i == d and scores[i][0] >= safe:
                 break  # the plain behaviour is safe: back to it
@@ -306,8 +309,7 @@ class PredictiveGuard:
         seg = np.asarray(self.robot.capsule_segments(self._q))
         gate = self.guard_params.gate_m
         if obstacles.n_spheres:
-            a = np.ascontiguousarray(seg[:, 0])
-            b = np.ascontiguousarray(seg[:, 1])
+            a, b = _axes(seg)
             c0 = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
             c1 = np.ascontiguousarray(
                 obstacles.predicted_centers(t + self._steps * self.period), dtype=np.float64
@@ -315,11 +317,7 @@ class PredictiveGuard:
             r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
             if float(capsule_capsule_kernel(a, b, self._radii, c0, c1, r)[0].min()) < gate:
                 return True
-        for plane in obstacles.planes:
-            sd = (seg @ plane.normal + plane.offset).min(axis=1) - self._radii
-            if float(sd.min()) < gate:
-                return True
-        return False
+        return any(self._plane_gap(seg, plane) < gate for plane in obstacles.planes)
 
     def _reference(self, i: int, reference: Reference, t_anchor: float) -> Reference:
         rate = self._rate(i)
@@ -366,16 +364,18 @@ class PredictiveGuard:
         """
         out = math.inf
         if obstacles.n_spheres:
-            a = np.ascontiguousarray(seg[:, 0])
-            b = np.ascontiguousarray(seg[:, 1])
+            a, b = _axes(seg)
             c = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
             r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
             d = capsule_sphere_kernel(a, b, self._radii, c, r)[0]
             out = float(d.min()) - self.guard_params.safe_m
-        for plane in obstacles.planes:  # a segment is nearest a plane at an endpoint
-            sd = (seg @ plane.normal + plane.offset).min(axis=1) - self._radii
-            out = min(out, float(sd.min()) - self.guard_params.plane_safe_m)
+        for plane in obstacles.planes:
+            out = min(out, self._plane_gap(seg, plane) - self.guard_params.plane_safe_m)
         return out
+
+    def _plane_gap(self, seg: FloatArray, plane: Any) -> float:
+        """Smallest capsule surface distance to ``plane`` (a segment is nearest at an end)."""
+        return float(((seg @ plane.normal + plane.offset).min(axis=1) - self._radii).min())
 
     def _plan_margin(
         self, cmd: Command, state: ArmState, obstacles: HumanModel, reference: Reference
@@ -395,15 +395,8 @@ class PredictiveGuard:
         if len(plan) < self._steps:
             prev = plan[-2] if len(plan) > 1 else self._q
             mem = (plan[-1], (plan[-1] - prev) / T)
-            ref = self._reference(0, reference, state.t + self.delay * T)
-            for j in range(len(plan), self._steps):
-                c = self._step(0, state, obstacles, reference, j, ref, mem)
-                q = np.asarray(c.q, dtype=float)
-                mem = (q, np.asarray(c.dq, dtype=float))
-                seg = np.asarray(self.robot.capsule_segments(q))
-                worst = min(
-                    worst, self._margin(seg, obstacles, state.t + (j + self.delay + 1) * T)
-                )
+            tail, _ = self._rollout(0, state, obstacles, reference, start=len(plan), memory=mem)
+            worst = min(worst, tail)
         return worst
 
     def _rollout(
@@ -413,18 +406,21 @@ class PredictiveGuard:
         obstacles: HumanModel,
         reference: Reference,
         bound: float = -math.inf,
-    ) -> tuple[float, Command]:
+        *,
+        start: int = 0,
+        memory: tuple[FloatArray, FloatArray] | None = None,
+    ) -> tuple[float, Command | None]:
         """(smallest predicted margin, first command) of behaviour ``i``.
 
-        Stops as soon as the margin is below ``bound`` (then it is only an upper bound).
+        Steps ``start`` … horizon from ``memory`` (default: the last command sent); stops
+        as soon as the margin is below ``bound`` (then it is only an upper bound).
         """
-        self.rollouts += 1
         T = self.period
         ref = None if i == BRAKE else self._reference(i, reference, state.t + self.delay * T)
-        mem = (self._q, self._dq)
+        mem = memory if memory is not None else (self._q, self._dq)
         first: Command | None = None
         worst = math.inf
-        for j in range(self._steps):
+        for j in range(start, self._steps):
             cmd = self._step(i, state, obstacles, reference, j, ref, mem)
             if first is None:
                 first = cmd
@@ -435,5 +431,4 @@ class PredictiveGuard:
             worst = min(worst, self._margin(seg, obstacles, t_land))
             if worst < bound:
                 break
-        assert first is not None
         return worst, first

@@ -42,7 +42,7 @@ from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import LinePoseReference, PoseSample, lspb, pose_error
 from numpy.typing import NDArray
 
-from hrc_avoidance._params import known_kwargs
+from hrc_avoidance._params import check_numbers, switchable
 from hrc_avoidance.errors import InvalidParameter
 from hrc_avoidance.interface import ArmState, Command, Controller, Reference
 
@@ -71,34 +71,29 @@ class RecoveryParams:
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
             raise InvalidParameter("recovery.enabled", self.enabled, "must be true or false")
-        for name in (
-            "after_s",
-            "stall_s",
-            "clear_m",
-            "lookahead_s",
-            "interval_s",
-            "margin_rad",
-            "speed_fraction",
-            "max_speed_m_s",
-            "min_duration_s",
-            "tolerance_m",
-            "tolerance_rad",
-        ):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InvalidParameter(f"recovery.{name}", v, "must be a finite number")
-            if v < 0 or (name in ("speed_fraction", "max_speed_m_s") and v == 0):
-                raise InvalidParameter(f"recovery.{name}", v, "out of range")
-            object.__setattr__(self, name, float(v))
+        check_numbers(
+            self,
+            (
+                "after_s",
+                "stall_s",
+                "clear_m",
+                "lookahead_s",
+                "interval_s",
+                "margin_rad",
+                "speed_fraction",
+                "max_speed_m_s",
+                "min_duration_s",
+                "tolerance_m",
+                "tolerance_rad",
+            ),
+            prefix="recovery.",
+            positive=("speed_fraction", "max_speed_m_s"),
+        )
 
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any] | bool | None) -> RecoveryParams:
         """From a ``recovery:`` mapping (or true/false); unknown keys are errors."""
-        if raw is None:
-            return cls()
-        if isinstance(raw, bool):
-            return cls(enabled=raw)
-        return cls(**known_kwargs(cls, dict(raw), "recovery"))
+        return switchable(cls, raw, "recovery")  # type: ignore[no-any-return]
 
 
 class ShiftedReference:

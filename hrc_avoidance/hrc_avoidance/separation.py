@@ -28,13 +28,12 @@ signs.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hrc_avoidance.errors import InvalidParameter
+from hrc_avoidance._params import check_numbers
 
 __all__ = ["SeparationPad"]
 
@@ -56,13 +55,7 @@ class SeparationPad:
     velocity_error: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("margin_m", "time_s", "velocity_error"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InvalidParameter(name, v, "must be a finite number")
-            if v < 0:
-                raise InvalidParameter(name, v, "must be ≥ 0")
-            object.__setattr__(self, name, float(v))
+        check_numbers(self, ("margin_m", "time_s", "velocity_error"))
 
     @property
     def is_constant(self) -> bool:

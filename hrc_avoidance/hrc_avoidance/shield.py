@@ -35,6 +35,7 @@ from hrc_kinematics.limits import JointLimits, clamp_command
 from hrc_kinematics.obstacles import HumanModel
 from numpy.typing import NDArray
 
+from hrc_avoidance._params import check_numbers
 from hrc_avoidance._shield_kernel import (
     PROPOSAL_CONTROLLER,
     REPEL_SHARES,
@@ -131,18 +132,10 @@ class ShieldParams:
             raise InvalidParameter(
                 "shield", self.mode, f"must be one of {[m.value for m in ShieldMode]}"
             ) from None
-        for name in self.__dataclass_fields__:
-            if name == "mode":
-                continue
-            if name == "evade":
-                if not isinstance(self.evade, bool):
-                    raise InvalidParameter("evade", self.evade, "must be true or false")
-                continue
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InvalidParameter(name, v, "must be a finite number")
-            if v < 0:
-                raise InvalidParameter(name, v, "must be ≥ 0")
+        if not isinstance(self.evade, bool):
+            raise InvalidParameter("evade", self.evade, "must be true or false")
+        numbers = [n for n in self.__dataclass_fields__ if n not in ("mode", "evade")]
+        check_numbers(self, numbers, coerce=False)
 
 
 @dataclass(frozen=True)

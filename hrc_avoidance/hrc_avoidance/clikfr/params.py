@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from hrc_avoidance._params import known_kwargs
+from hrc_avoidance._params import check_numbers, known_kwargs
 from hrc_avoidance.errors import InvalidParameter
 
 __all__ = ["THESIS_PRESET", "CLIKFRParams", "ObstacleVelocityTerm", "RowForm"]
@@ -206,15 +205,7 @@ class CLIKFRParams:
             "plane_alpha",
             "joint_gain",
         )
-        for name in nonneg + positive:
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InvalidParameter(name, v, "must be a finite number")
-            if v < 0 or (name in positive and v == 0):
-                raise InvalidParameter(
-                    name, v, "must be > 0" if name in positive else "must be ≥ 0"
-                )
-            object.__setattr__(self, name, float(v))
+        check_numbers(self, nonneg + positive, positive=positive)
         try:
             object.__setattr__(
                 self, "obstacle_velocity", ObstacleVelocityTerm(self.obstacle_velocity)
