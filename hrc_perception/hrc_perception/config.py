@@ -99,8 +99,17 @@ class PerceptionConfig:
         min_plane_inliers: fewer inlier voxels → no torso plane.
         min_plane_extent_m: the inliers must span this much in both in-plane directions.
         max_plane_tilt_deg: the torso normal must be within this angle of horizontal.
-        plane_tolerance_m: d_pst of Algorithm 3.2; the published plane is shifted this far toward
-            the robot so that the points not given to spheres are behind it.
+        plane_tolerance_m: d_pst of Algorithm 3.2 (thesis 80 mm): points up to this far in front
+            of the fitted torso plane are left to the plane, which is published this far plus
+            ``sphere_margin_m`` toward the robot, so every point not given to a sphere is at
+            least the spheres' margin behind it (published at d_pst, points 20–30 mm in front
+            were < 10 mm behind). 45 mm (was 30): with the forearms on the table the sloping
+            upper arms tilt the fitted plane ~8° from the torso front, whose top then lies
+            30–40 mm in front of it; those few voxels got 3–12-voxel spheres that re-tiled
+            every frame and read as 0.1–0.9 m/s on a standing person (sphere speed p90 0.132
+            / 0.054 m/s at the worst of 12 cases, seeds 13 / 7; with 45 mm 0.039 / 0.041, 84
+            of 84 cases over seven seeds ≤ 0.05). Everything behind the published plane is kept
+            out of reach by the plane row, so a larger value only costs workspace.
         sphere_radius_m: R_s of Algorithm 3.2 (neighbourhood radius of the mean shift).
         sphere_min_voxels: N_min of Algorithm 3.2.
         limb_radius_m: assumed radius of the limb behind the visible surface; sphere centres
@@ -177,7 +186,7 @@ class PerceptionConfig:
     min_plane_inliers: int = 120
     min_plane_extent_m: float = 0.25
     max_plane_tilt_deg: float = 45.0
-    plane_tolerance_m: float = 0.03
+    plane_tolerance_m: float = 0.045
     sphere_radius_m: float = 0.06
     sphere_min_voxels: int = 3
     limb_radius_m: float = 0.045

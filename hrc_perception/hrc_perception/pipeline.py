@@ -516,10 +516,11 @@ def perceive_frame(
     sphere_sets: list[tuple[FloatArray, FloatArray, FloatArray, int]] = []
     oversize: list[int] = []
     t_plane = 0.0
-    # Published planes sit plane_tolerance_m toward the robot of the fitted ones.
-    prior_h = np.array(
-        [[*pl.normal, pl.offset + cfg.plane_tolerance_m] for pl in plane_priors]
-    ).reshape(-1, 4)
+    # Published planes sit plane_tolerance_m + sphere_margin_m toward the robot of the fitted
+    # ones: the points left to the plane (within plane_tolerance_m in front of the fitted one)
+    # are then at least the spheres' margin behind it, as a sphere's points are inside it.
+    shift = cfg.plane_tolerance_m + cfg.sphere_margin_m
+    prior_h = np.array([[*pl.normal, pl.offset + shift] for pl in plane_priors]).reshape(-1, 4)
     for g, parent in cands:
         if len(people) >= cfg.max_people:
             break
@@ -539,7 +540,7 @@ def perceive_frame(
         if torso:
             assert fit is not None
             n, d = orient_toward(fit.normal, fit.offset, robot)
-            planes.append(Plane(n, d - cfg.plane_tolerance_m, int(fit.inliers.sum())))
+            planes.append(Plane(n, d - shift, int(fit.inliers.sum())))
             plane_inl[g[fit.inliers]] = True
             s = P @ n + d
             front = s > cfg.plane_tolerance_m

@@ -48,8 +48,12 @@ def test_five_people_are_found_and_no_sphere_lands_off_a_person(
 
 
 def test_merged_people_the_split_cannot_separate_are_still_reported(five_people, person_boxes):
-    # One peak per 3 m: the split never cuts, so white + grey stay one over-size cluster.
-    cfg = load_config("five_people").replace(pixel_stride=1, split_min_separation_m=3.0)
+    # One peak per 3 m: the split never cuts, so white + grey stay one over-size cluster. The
+    # 30 mm plane tolerance of before leaves more points in front of the planes: 50 spheres,
+    # more than one person's cap (40), which is what this checks (45 mm: 33).
+    cfg = load_config("five_people").replace(
+        pixel_stride=1, split_min_separation_m=3.0, plane_tolerance_m=0.03
+    )
     res = perceive_frame(five_people, cfg)
     d, lo, hi = res.debug, *person_boxes
     assert len(d.oversize) == 1 and len(res.model.planes) == 4

@@ -57,7 +57,8 @@ def test_an_unorganized_realsense_cloud_is_decoded_as_a_view_and_finds_the_perso
                 if P.shape[0] < 50:
                     continue
                 d = np.linalg.norm(P[:, None] - m.centers[None], axis=2)
-                assert (d <= m.radii).any(axis=1).mean() >= 0.95, (t, cap.name)
+                behind = m.planes[0].signed_distance(P) <= -cfg.sphere_margin_m
+                assert ((d <= m.radii).any(axis=1) | behind).mean() >= 0.95, (t, cap.name)
 
 
 def test_a_non_dense_unorganized_cloud_drops_its_invalid_points():
