@@ -287,7 +287,10 @@ class PredictiveGuard:
         return "brake" if i == BRAKE else self.behaviours[i].name
 
     def _rate(self, i: int) -> float:
-        return {PRIMARY: 1.0, BRAKE: 0.0}.get(i, self.behaviours[i].rate if i >= 0 else 1.0)
+        """The reference's time rate under candidate ``i`` (braking holds the task)."""
+        if i == BRAKE:
+            return 0.0
+        return 1.0 if i == PRIMARY else self.behaviours[i].rate
 
     def _commit(self, i: int, cmd: Command) -> Command:
         self._delay_s += (1.0 - self._rate(i)) * self.period
