@@ -28,7 +28,9 @@ own plan (``Command.info["plan"]``, 0.7 s) continued by the plain CLIKFR behavio
 of the horizon, and when another behaviour's command is sent it is told so
 (``NmpcController.override``), so its next step starts from what the arm was sent.
 
-Cost: a rollout is ``horizon_s/T`` CLIKFR steps plus a separation per step; when no
+Cost: a rollout is ``horizon_s/T`` CLIKFR steps plus a separation per step, in one compiled
+call (:mod:`hrc_avoidance._guard_kernel`; a Python loop of the same steps for a reference
+that is not a line, or CLIKFR on its numpy backend); when no
 sphere's predicted path over the horizon (a capsule from where it is to where it will be)
 and no plane comes within ``gate_m`` of the arm, nothing is rolled out and the step is the
 plain CLIKFR step. A rollout that falls below the best margin
@@ -48,12 +50,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from hrc_kinematics._kernels import capsule_capsule_kernel, capsule_sphere_kernel
-from hrc_kinematics.limits import braking_speed
+from hrc_kinematics._kernels import capsule_capsule_kernel, min_distances_kernel
 from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import PoseSample
 from numpy.typing import NDArray
 
+from hrc_avoidance._guard_kernel import brake_into, brake_rollout_kernel, clikfr_rollout_kernel
 from hrc_avoidance._params import check_numbers, switchable
 from hrc_avoidance.errors import InvalidParameter
 from hrc_avoidance.interface import ArmState, Command, Mode, Reference
@@ -187,6 +189,16 @@ class PredictiveGuard:
         self._radii = np.ascontiguousarray(
             robot.state(0.5 * (self._lo + self._hi)).capsule_radii, dtype=np.float64
         )
+        # the arm's capsules for the compiled rollouts (None: a robot without packed arrays)
+        packed = ("_mats", "_axes", "_cap_frames", "_cap_offsets")
+        self._arm = (
+            tuple(np.ascontiguousarray(getattr(robot, a)) for a in packed)
+            if all(hasattr(robot, a) for a in packed)
+            else None
+        )
+        self._planes_src: Any = None
+        self._planes = np.zeros((0, 4))
+        self.compiled = True  # False: every rollout in Python (tests compare the two)
         self.switches = 0
         self.rollouts = 0
         self.picks: dict[str, int] = {}
@@ -320,7 +332,13 @@ class PredictiveGuard:
             r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
             if float(capsule_capsule_kernel(a, b, self._radii, c0, c1, r)[0].min()) < gate:
                 return True
-        return any(self._plane_gap(seg, plane) < gate for plane in obstacles.planes)
+        if not obstacles.planes:
+            return False
+        _, dp = min_distances_kernel(
+            np.ascontiguousarray(seg), self._radii, np.zeros((0, 3)), np.zeros(0),
+            self._plane_array(obstacles),
+        )  # fmt: skip
+        return bool(dp < gate)
 
     def _reference(self, i: int, reference: Reference, t_anchor: float) -> Reference:
         rate = self._rate(i)
@@ -352,33 +370,32 @@ class PredictiveGuard:
         return c.step(ArmState(state.q, state.dq, t), obstacles, ref)  # type: ignore[no-any-return]
 
     def _brake_step(self, q: FloatArray, dq: FloatArray) -> Command:
-        T = self.period
-        v = np.sign(dq) * np.maximum(np.abs(dq) - self._amax * T, 0.0)
-        room = np.where(v > 0, self._hi - q, q - self._lo)
-        v = np.sign(v) * np.minimum(np.abs(v), braking_speed(np.maximum(room, 0.0), self._amax, T))
-        u = np.clip(q + v * T, self._lo, self._hi)
-        return Command(q=u, dq=(u - q) / T, mode=Mode.STOPPING)
+        u, v = np.empty_like(self._lo), np.empty_like(self._lo)
+        brake_into(np.ascontiguousarray(q, dtype=np.float64),
+                   np.ascontiguousarray(dq, dtype=np.float64),
+                   self._lo, self._hi, self._amax, self.period, u, v)  # fmt: skip
+        return Command(q=u, dq=v, mode=Mode.STOPPING)
+
+    def _plane_array(self, obstacles: HumanModel) -> FloatArray:
+        """(P, 4) normals and offsets of the model's planes (cached per model)."""
+        if obstacles.planes is not self._planes_src:
+            self._planes_src = obstacles.planes
+            self._planes = np.ascontiguousarray(
+                [[*p.normal, p.offset] for p in obstacles.planes], dtype=np.float64
+            ).reshape(-1, 4)
+        return self._planes
 
     def _margin(self, seg: FloatArray, obstacles: HumanModel, t: float) -> float:
         """Smallest distance over ``safe_m`` (spheres at ``t``) or ``plane_safe_m`` (planes).
 
-        The compiled capsule–sphere kernel and the planes' endpoint distances directly:
-        the numbers of ``capsule_separations`` at a third of its cost (its wrappers).
+        The compiled distances the rollout kernels use (``min_distances_kernel``).
         """
-        out = math.inf
-        if obstacles.n_spheres:
-            a, b = _axes(seg)
-            c = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
-            r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
-            d = capsule_sphere_kernel(a, b, self._radii, c, r)[0]
-            out = float(d.min()) - self.guard_params.safe_m
-        for plane in obstacles.planes:
-            out = min(out, self._plane_gap(seg, plane) - self.guard_params.plane_safe_m)
-        return out
-
-    def _plane_gap(self, seg: FloatArray, plane: Any) -> float:
-        """Smallest capsule surface distance to ``plane`` (a segment is nearest at an end)."""
-        return float(((seg @ plane.normal + plane.offset).min(axis=1) - self._radii).min())
+        c = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
+        r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
+        ds, dp = min_distances_kernel(
+            np.ascontiguousarray(seg), self._radii, c, r, self._plane_array(obstacles)
+        )
+        return min(ds - self.guard_params.safe_m, dp - self.guard_params.plane_safe_m)
 
     def _plan_margin(
         self, cmd: Command, state: ArmState, obstacles: HumanModel, reference: Reference
@@ -416,8 +433,79 @@ class PredictiveGuard:
         """(smallest predicted margin, first command) of behaviour ``i``.
 
         Steps ``start`` … horizon from ``memory`` (default: the last command sent); stops
-        as soon as the margin is below ``bound`` (then it is only an upper bound).
+        as soon as the margin is below ``bound`` (then it is only an upper bound). One
+        compiled call when it can (:mod:`hrc_avoidance._guard_kernel`), else
+        :meth:`_rollout_python`, the same steps.
         """
+        if self.compiled and self._arm is not None and start < self._steps:
+            got = self._rollout_compiled(i, state, obstacles, reference, bound, start, memory)
+            if got is not None:
+                return got
+        return self._rollout_python(i, state, obstacles, reference, bound, start, memory)
+
+    def _rollout_compiled(
+        self,
+        i: int,
+        state: ArmState,
+        obstacles: HumanModel,
+        reference: Reference,
+        bound: float,
+        start: int,
+        memory: tuple[FloatArray, FloatArray] | None,
+    ) -> tuple[float, Command | None] | None:
+        """:meth:`_rollout` in one compiled call; None when CLIKFR cannot run compiled."""
+        q0, dq0 = memory if memory is not None else (self._q, self._dq)
+        q0 = np.ascontiguousarray(q0, dtype=np.float64)
+        dq0 = np.ascontiguousarray(dq0, dtype=np.float64)
+        mats, axes, s_frames, s_offsets = self._arm  # type: ignore[misc]
+        T = self.period
+        n_steps = self._steps - start
+        traj = np.empty((n_steps, 2, len(q0)))
+        if obstacles.n_spheres:
+            c = np.ascontiguousarray(obstacles.centers, dtype=np.float64)
+            r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
+            v = np.ascontiguousarray(obstacles.velocities, dtype=np.float64)
+        else:
+            c, r, v = np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+        planes = self._plane_array(obstacles)
+        gp = self.guard_params
+        if i == BRAKE:
+            worst, _ = brake_rollout_kernel(
+                q0, dq0, float(state.t), start, self._steps, self.delay, T, self._lo,
+                self._hi, self._amax, mats, axes, s_frames, s_offsets, self._radii, c, r, v,
+                float(obstacles.stamp), planes, gp.safe_m, gp.plane_safe_m, float(bound), traj,
+            )  # fmt: skip
+            return float(worst), Command(q=traj[0, 0].copy(), dq=traj[0, 1].copy(),
+                                         mode=Mode.STOPPING)  # fmt: skip
+        inner = self.inners[i]
+        if getattr(inner, "delay_samples", None) != self.delay:
+            return None
+        compiled_step = getattr(inner, "compiled_step", None)
+        args = compiled_step(obstacles, reference) if compiled_step is not None else None
+        if args is None:
+            return None
+        rate = self._rate(i)
+        on = not (rate == 1.0 and self._delay_s == 0.0)  # else the task's own clock
+        warp = np.array([state.t + self.delay * T, self._delay_s, rate, 1.0 if on else 0.0])
+        info0 = np.zeros_like(args[-1])
+        worst, _ = clikfr_rollout_kernel(
+            q0, dq0, float(state.t), start, self._steps, self.delay, warp,
+            float(obstacles.stamp), *args, s_frames, s_offsets, self._radii, planes, gp.safe_m,
+            gp.plane_safe_m, float(bound), traj, info0,
+        )  # fmt: skip
+        return float(worst), inner.command(traj[0, 0], traj[0, 1], info0)
+
+    def _rollout_python(
+        self,
+        i: int,
+        state: ArmState,
+        obstacles: HumanModel,
+        reference: Reference,
+        bound: float = -math.inf,
+        start: int = 0,
+        memory: tuple[FloatArray, FloatArray] | None = None,
+    ) -> tuple[float, Command | None]:
+        """:meth:`_rollout` one controller step at a time."""
         T = self.period
         ref = None if i == BRAKE else self._reference(i, reference, state.t + self.delay * T)
         mem = memory if memory is not None else (self._q, self._dq)

@@ -188,6 +188,51 @@ def _perpendicular(ux, uy, uz):  # pragma: no cover - compiled
     return wx / nw, wy / nw, wz / nw
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _axis_closest(ax, ay, az, ux, uy, uz, uu, cx, cy, cz):  # pragma: no cover - compiled
+    """Axis parameter t, axis point p and ‖p − c‖ for centre c (thesis 4.16–4.18)."""
+    t = 0.0
+    if uu > _EPS * _EPS:
+        t = ((cx - ax) * ux + (cy - ay) * uy + (cz - az) * uz) / uu  # l_par (4.17)
+        t = min(max(t, 0.0), 1.0)  # clamp (4.18)
+    px = ax + t * ux
+    py = ay + t * uy
+    pz = az + t * uz
+    dx = px - cx
+    dy = py - cy
+    dz = pz - cz
+    return t, px, py, pz, dx, dy, dz, math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True, nogil=True)
+def min_distances_kernel(segs, r_cap, centers, radii, planes):  # pragma: no cover - compiled
+    """(smallest capsule–sphere, smallest capsule–plane) surface distance (inf: none).
+
+    ``segs`` (m, 2, 3) capsule axes, ``planes`` (P, 4) unit normal and offset (signed
+    distance n·x + d). The sphere distances are :func:`capsule_sphere_kernel`'s, bit for bit;
+    a capsule is nearest a plane at one of its axis ends.
+    """
+    ds = np.inf
+    for i in range(segs.shape[0]):
+        ax, ay, az = segs[i, 0, 0], segs[i, 0, 1], segs[i, 0, 2]
+        ux = segs[i, 1, 0] - ax
+        uy = segs[i, 1, 1] - ay
+        uz = segs[i, 1, 2] - az
+        uu = ux * ux + uy * uy + uz * uz
+        for j in range(centers.shape[0]):
+            dd = _axis_closest(ax, ay, az, ux, uy, uz, uu,
+                               centers[j, 0], centers[j, 1], centers[j, 2])[7]  # fmt: skip
+            ds = min(ds, dd - r_cap[i] - radii[j])
+    dp = np.inf
+    for p in range(planes.shape[0]):
+        nx, ny, nz, off = planes[p, 0], planes[p, 1], planes[p, 2], planes[p, 3]
+        for i in range(segs.shape[0]):
+            s_a = segs[i, 0, 0] * nx + segs[i, 0, 1] * ny + segs[i, 0, 2] * nz + off
+            s_b = segs[i, 1, 0] * nx + segs[i, 1, 1] * ny + segs[i, 1, 2] * nz + off
+            dp = min(dp, min(s_a, s_b) - r_cap[i])
+    return ds, dp
+
+
 @njit(cache=True, nogil=True)
 def capsule_sphere_kernel(a, b, r_cap, centers, radii):  # pragma: no cover - compiled
     """Capsule–sphere signed surface distances and closest points (thesis 4.16–4.19)."""
@@ -205,20 +250,10 @@ def capsule_sphere_kernel(a, b, r_cap, centers, radii):  # pragma: no cover - co
         uz = b[i, 2] - a[i, 2]
         uu = ux * ux + uy * uy + uz * uz
         for j in range(k):
-            wx = centers[j, 0] - a[i, 0]
-            wy = centers[j, 1] - a[i, 1]
-            wz = centers[j, 2] - a[i, 2]
-            t = 0.0
-            if uu > _EPS * _EPS:
-                t = (wx * ux + wy * uy + wz * uz) / uu  # l_par (4.17)
-                t = min(max(t, 0.0), 1.0)  # clamp (4.18)
-            px = a[i, 0] + t * ux
-            py = a[i, 1] + t * uy
-            pz = a[i, 2] + t * uz
-            dx = px - centers[j, 0]
-            dy = py - centers[j, 1]
-            dz = pz - centers[j, 2]
-            dd = math.sqrt(dx * dx + dy * dy + dz * dz)
+            t, px, py, pz, dx, dy, dz, dd = _axis_closest(
+                a[i, 0], a[i, 1], a[i, 2], ux, uy, uz, uu, centers[j, 0], centers[j, 1],
+                centers[j, 2],
+            )  # fmt: skip
             if dd > _EPS:
                 nx, ny, nz = dx / dd, dy / dd, dz / dd
             else:  # centre on the axis: any direction normal to the axis

@@ -279,7 +279,7 @@ def test_fused_kernel_equals_the_numpy_reference_at_random_states(elfin, seed):
     T1[:3, 3] += rng.uniform(-0.3, 0.3, 3)
     T1[:3, :3] = T1[:3, :3] @ elfin.fk(rng.uniform(-0.3, 0.3, 6))[:3, :3]
     ref = _WobbleReference(T0) if seed % 5 == 4 else LinePoseReference(T0, T1, 2.0)
-    k = int(rng.integers(0, 9))
+    k = int(rng.integers(0, 13))  # > max_spheres = 8: the nearest get rows
     human = HumanModel(
         centers=T0[:3, 3] + rng.uniform(-0.3, 0.3, (k, 3)),
         radii=np.full(k, 0.05),
@@ -322,6 +322,45 @@ def test_fused_kernel_equals_the_numpy_reference_at_random_states(elfin, seed):
         assert a.info["active_rows"] == b.info["active_rows"]
     for x, y in zip(fast_rows, slow_rows, strict=True):
         np.testing.assert_allclose(x, y, atol=1e-9)
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_spheres_beyond_max_spheres_are_not_ignored(elfin, backend):
+    # Perception sends 10-35 spheres; the rows hold max_spheres (16). The ones that get rows
+    # are the nearest (less speed x horizon), not the first 16: a sphere on the tool listed
+    # 17th behind 16 far ones still moves the arm, as it does when listed first.
+    q = np.radians([-90.0, -47.0, 55.0, 0.0, 78.0, 0.0])
+    T0 = elfin.fk(q)
+    tool = T0[:3, 3]
+    far = tool + np.array([0.0, 0.0, 1.5]) + np.random.default_rng(0).uniform(-0.2, 0.2, (16, 3))
+    near = tool + np.array([0.0, 0.0, 0.10])
+    ref = LinePoseReference(T0, T0, 3.0)
+    cmds = []
+    for centers in (np.vstack([near, far]), np.vstack([far, near])):
+        human = HumanModel(centers=centers, radii=np.full(17, 0.05), velocities=np.zeros((17, 3)))
+        c = CLIKFR(elfin, CLIKFRParams(), period=1 / 30, delay_samples=2, backend=backend)
+        state = ArmState(q=q, dq=np.zeros(6), t=0.0)
+        c.reset(state)
+        cmds.append(c.step(state, human, ref))
+    first, last = cmds
+    assert first.min_distance < 0.0 and np.abs(first.dq).max() > 0.1
+    np.testing.assert_allclose(last.dq, first.dq, atol=1e-12)
+    assert last.min_distance == pytest.approx(first.min_distance, abs=1e-12)
+
+
+def test_a_fast_far_sphere_ranks_with_a_slow_near_one():
+    from hrc_avoidance.clikfr._step_kernel import nearest_spheres_kernel
+
+    segs = np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]]])
+    centers = np.array([[0.30, 0.0, 0.2], [0.60, 0.0, 0.2], [0.35, 0.0, 0.2]])
+    still = np.zeros((3, 3))
+    fast = still.copy()
+    fast[1] = [-1.0, 0.0, 0.0]  # 0.6 m away at 1 m/s toward the capsule
+    args = (np.array([0.05]), centers)
+    radii = np.full(3, 0.05)
+    assert list(nearest_spheres_kernel(segs, *args, still, radii, 0.0, 0.5, 2)) == [0, 2]
+    assert list(nearest_spheres_kernel(segs, *args, fast, radii, 0.0, 0.5, 2)) == [0, 1]
+    assert list(nearest_spheres_kernel(segs, *args, still, radii, 0.0, 0.5, 5)) == [0, 1, 2]
 
 
 def test_zero_damping_runs_the_numpy_path(planar):

@@ -10,7 +10,7 @@ from hrc_avoidance.controllers import make_controller
 from hrc_avoidance.errors import InvalidParameter
 from hrc_avoidance.guard import GuardParams, PredictiveGuard, WarpedReference
 from hrc_avoidance.interface import ArmState, Mode
-from hrc_kinematics.obstacles import HumanModel
+from hrc_kinematics.obstacles import HumanModel, Plane
 from hrc_kinematics.trajectory import LinePoseReference
 from hrc_sim.runner import arm_limits, between_samples_min_distance, run_scenario
 from hrc_sim.scenarios import load_scenario
@@ -203,3 +203,43 @@ def test_the_gate_sees_a_fast_sphere_crossing_between_samples(elfin):
     leaving = HumanModel(centers=[tool + 1.2 * side], radii=[0.05], velocities=[(2.4 / H) * side])
     assert g._near(0.0, crossing)
     assert not g._near(0.0, leaving)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_rollouts_equal_the_python_loop(elfin, seed):
+    """Every behaviour's rollout in one compiled call = the same steps one at a time:
+    more spheres than CLIKFR's rows (the nearest get rows), a plane, a held-back task."""
+    rng = np.random.default_rng(100 + seed)
+    lim = elfin.limits
+    g = make_controller("clikfr", elfin, {"recovery": False}, period=1 / 30, delay_samples=2)
+    assert isinstance(g, PredictiveGuard) and g.compiled
+    q = rng.uniform(lim.lower * 0.8, lim.upper * 0.8)
+    T0 = elfin.fk(q)
+    T1 = T0.copy()
+    T1[:3, 3] += rng.uniform(-0.3, 0.3, 3)
+    ref = LinePoseReference(T0, T1, 2.0)
+    k = int(rng.integers(1, 30))
+    tool = T0[:3, 3]
+    human = HumanModel(
+        centers=tool + rng.uniform(-0.4, 0.4, (k, 3)),
+        radii=rng.uniform(0.03, 0.12, k),
+        velocities=rng.uniform(-0.5, 0.5, (k, 3)),
+        planes=(Plane(np.array([0.0, 1.0, 0.0]), 0.6),) if seed % 2 else (),
+        stamp=0.02,
+    )
+    st = ArmState(q, np.zeros(6), 0.1)
+    g.reset(st)
+    g._task, g._delay_s = ref, 0.1 * seed  # as if held back by earlier pauses
+    g._dq = rng.uniform(-0.3, 0.3, 6)
+    for i in [*range(len(g.behaviours)), -1]:
+        for bound in (-np.inf, 0.05):
+            a = g._rollout_compiled(i, st, human, ref, bound, 0, None)
+            b = g._rollout_python(i, st, human, ref, bound, 0, None)
+            assert a is not None and b[1] is not None
+            assert a[0] == pytest.approx(b[0], abs=1e-9), (i, bound)
+            np.testing.assert_allclose(a[1].q, b[1].q, atol=1e-12)
+            np.testing.assert_allclose(a[1].dq, b[1].dq, atol=1e-10)
+            assert a[1].mode is b[1].mode
+            if i >= 0:
+                assert a[1].min_distance == pytest.approx(b[1].min_distance, abs=1e-12)
+                assert a[1].info["active_rows"] == b[1].info["active_rows"]

@@ -36,6 +36,7 @@ __all__ = [
     "F_SIZE",
     "INFO_SIZE",
     "I_SIZE",
+    "nearest_spheres_kernel",
     "reference_sample_kernel",
     "step_kernel",
 ]
@@ -77,7 +78,9 @@ F_SHIFT_R = 34  # ΔR (9, row-major)
 F_LOOKAHEAD = 43  # > 0: a second sphere block against each path's closest point, ≤ this ahead (s)
 F_DROPPED_W_AHEAD = 44  # orientation weight when only far looked-ahead rows make the switch
 F_FB_SPEED_NEAR = 45  # cap on ‖K_p e_p‖ while obstacle rows are active (0 = none)
-F_SIZE = 46
+F_RANK_H = 46  # more spheres than k_max: rank by surface distance − speed × this (s)
+F_REF_RATE = 47  # mode 1: the sampled twist × this (a time-warped reference; 1 = on time)
+F_SIZE = 48
 #: A looked-ahead sphere closer than this to the critical point (aimed at it): the row's normal
 #: is ċ × capsule axis (out of the path, across the link), not the ill-defined p − c.
 AHEAD_EPS = 1e-6
@@ -247,6 +250,33 @@ def _axis_point(segs, j, cx, cy, cz):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def nearest_spheres_kernel(segs, cap_radii, centers, vel, radii, dtp, h, k):  # pragma: no cover
+    """Indices (ascending) of the ``k`` spheres that get rows when there are more than ``k``.
+
+    Ranked by the smallest capsule surface distance of the centre predicted ``dtp`` ahead,
+    less the sphere's speed × ``h`` (a fast sphere farther away ranks with a slow near one);
+    ties by index. With ``k`` ≥ the sphere count: all of them, in order.
+    """
+    n_s = centers.shape[0]
+    if n_s <= k:
+        return np.arange(n_s)
+    key = np.empty(n_s)
+    for i in range(n_s):
+        cx = centers[i, 0] + vel[i, 0] * dtp
+        cy = centers[i, 1] + vel[i, 1] * dtp
+        cz = centers[i, 2] + vel[i, 2] * dtp
+        best = np.inf
+        for j in range(cap_radii.shape[0]):
+            px, py, pz = _axis_point(segs, j, cx, cy, cz)
+            d = math.sqrt((px - cx) ** 2 + (py - cy) ** 2 + (pz - cz) ** 2) - cap_radii[j]
+            best = min(best, d)
+        speed = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
+        key[i] = best - radii[i] - speed * h
+    idx = np.argsort(key, kind="mergesort")[:k]
+    return np.sort(idx)
+
+
+@njit(cache=True, nogil=True)
 def _sphere_row(
     axes_w,
     origins_w,
@@ -386,9 +416,11 @@ def step_kernel(
     k = min(k_max, centers.shape[0])
     dtp = fp[F_DT_PRED]
     look = fp[F_LOOKAHEAD]
+    sel = nearest_spheres_kernel(segs, cap_radii, centers, vel, radii, dtp, fp[F_RANK_H], k_max)
     sw = 0.0  # present sphere and plane activations
     sw_ahead = 0.0  # looked-ahead sphere activations
-    for i in range(k):
+    for s_ in range(k):  # row slot s_ holds sphere i
+        i = sel[s_]
         cx = centers[i, 0] + vel[i, 0] * dtp
         cy = centers[i, 1] + vel[i, 1] * dtp
         cz = centers[i, 2] + vel[i, 2] * dtp
@@ -401,14 +433,14 @@ def step_kernel(
                 tau = ((px - cx) * vx + (py - cy) * vy + (pz - cz) * vz) / vv
                 tau = min(max(tau, 0.0), look)
             # the present row; beside a looked-ahead row it only guards the distance now
-            r = 6 + i * m + j
+            r = 6 + s_ * m + j
             delta, sig = _sphere_row(
                 axes_w, origins_w, segs, cap_radii, cap_links, j, cx, cy, cz, px, py, pz,
                 vx, vy, vz, radii[i], dq_prev, fp, ip[I_VEL_TERM], tau <= 0.0, False,
                 A, b, w, act, r,
             )  # fmt: skip
             if tau > 0.0:
-                r2 = 6 + k_max * m + i * m + j
+                r2 = 6 + k_max * m + s_ * m + j
                 hx, hy, hz = cx + vx * tau, cy + vy * tau, cz + vz * tau  # centre looked ahead
                 qx, qy, qz = _axis_point(segs, j, hx, hy, hz)
                 _, sig2 = _sphere_row(
@@ -424,7 +456,7 @@ def step_kernel(
                 else:
                     sw += sig2
             sw += sig
-            dist[i * m + j] = delta - cap_radii[j] - radii[i]
+            dist[s_ * m + j] = delta - cap_radii[j] - radii[i]
     # Planes × capsules (PlaneRows): row 6 + k_max·m + p·m + j.
     base = 6 + k_max * m * (2 if look > 0.0 else 1)
     n_pl = min(p_max, planes.shape[0], ip[I_N_PLANES])
@@ -479,6 +511,8 @@ def step_kernel(
     twist = np.empty(6)
     if ip[I_REF_MODE] == 1:
         reference_sample_kernel(refp, fp[F_T_REF], pose, twist)
+        for i in range(6):
+            twist[i] *= fp[F_REF_RATE]
     else:
         for i in range(4):
             for j in range(4):

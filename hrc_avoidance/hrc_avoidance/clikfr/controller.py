@@ -188,6 +188,9 @@ class CLIKFR:
         if backend not in ("numba", "numpy"):
             raise InvalidParameter("backend", backend, "must be 'numba' or 'numpy'")
         self._t0 = 0.0
+        # More spheres than max_spheres: the nearest get rows, by surface distance less
+        # speed × this (a fast one farther away ranks with a slow near one).
+        self._rank_horizon_s = max(p.activation_horizon_s, p.lookahead_s)
         self.fused = backend == "numba" and self._fused_setup(robot)
         self.backend = "numba" if self.fused else "numpy"
 
@@ -230,10 +233,25 @@ class CLIKFR:
     ) -> StepContext:
         st = self.robot.state(q)
         seg = st.capsule_segments[self._caps]
+        radii, vel = obstacles.radii, obstacles.velocities
         if obstacles.n_spheres:
             centers = obstacles.predicted_centers(t_eval)
         else:
             centers = obstacles.centers
+        if obstacles.n_spheres > self.sphere_rows.k:  # the k nearest get rows (as the kernel)
+            from hrc_avoidance.clikfr._step_kernel import nearest_spheres_kernel
+
+            sel = nearest_spheres_kernel(
+                np.ascontiguousarray(seg),
+                np.ascontiguousarray(st.capsule_radii[self._caps], dtype=np.float64),
+                np.ascontiguousarray(obstacles.centers, dtype=np.float64),
+                np.ascontiguousarray(vel, dtype=np.float64),
+                np.ascontiguousarray(radii, dtype=np.float64),
+                float(t_eval - obstacles.stamp),
+                self._rank_horizon_s,
+                self.sphere_rows.k,
+            )
+            centers, radii, vel = centers[sel], radii[sel], vel[sel]
         ref = reference.sample(t_eval)
         return StepContext(
             q=q,
@@ -243,8 +261,8 @@ class CLIKFR:
             cap_radii=st.capsule_radii[self._caps],
             cap_links=self._cap_links,
             centers=centers,
-            sphere_radii=obstacles.radii,
-            sphere_vel=obstacles.velocities,
+            sphere_radii=radii,
+            sphere_vel=vel,
             planes=obstacles.planes,
             dq_prev=dq_prev,
             lower=self._lower,
@@ -306,6 +324,8 @@ class CLIKFR:
         fp[sk.F_PAD_EPS] = p.pad_velocity_error
         fp[sk.F_PAD_TPRED] = (self.delay_samples + 1) * self.period
         fp[sk.F_LOOKAHEAD] = p.lookahead_s
+        fp[sk.F_RANK_H] = self._rank_horizon_s
+        fp[sk.F_REF_RATE] = 1.0
         self._fp = fp
         ip = np.zeros(sk.I_SIZE, dtype=np.int64)
         ip[sk.I_VEL_TERM] = ("correct", "thesis", "ignore").index(p.obstacle_velocity.value)
@@ -324,30 +344,30 @@ class CLIKFR:
         self._planes_src: tuple[Any, ...] | None = None
         self._refp = np.zeros(24)
         self._ref_src: Reference | None = None
+        self._line_src: Reference | None = None  # compiled_step's reference and its refp
+        self._line_refp: np.ndarray | None = None
         self._no_spheres = (np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)))
         return True
 
-    def _use_reference(self, reference: Reference) -> None:
-        """Compile a line reference into ``refp`` (mode 1) if it samples like one, else mode 0.
+    def _line_params(self, reference: Reference) -> np.ndarray | None:
+        """``refp`` of a line reference (mode 1) if it samples like one, else None.
 
         A reference with ``start``, ``goal`` and ``duration`` (LinePoseReference) is packed
-        once and checked against its own ``sample`` at five times; any mismatch (another
-        timing law) means ``sample`` is called every step instead.
+        and checked against its own ``sample`` at five times; any mismatch (another timing
+        law) means None (its ``sample`` must be called every step instead).
         """
         from hrc_kinematics.trajectory import DEFAULT_BLEND_FRACTION
         from hrc_kinematics.transforms import so3_log
 
         sk = self._sk
-        self._ref_src = reference
-        self._ip[sk.I_REF_MODE] = 0
         try:
             T0 = np.asarray(reference.start, dtype=float)  # type: ignore[attr-defined]
             T1 = np.asarray(reference.goal, dtype=float)
             dur = float(reference.duration)
         except (AttributeError, TypeError, ValueError):
-            return
+            return None
         if T0.shape != (4, 4) or T1.shape != (4, 4) or not dur > 0:
-            return
+            return None
         refp = np.zeros(24)
         refp[:16] = T0.ravel()
         refp[16:19] = T1[:3, 3] - T0[:3, 3]
@@ -359,9 +379,78 @@ class CLIKFR:
             sk.reference_sample_kernel(refp, t, pose, twist)
             smp = reference.sample(t)
             if not (np.allclose(pose, smp.pose, atol=1e-12) and np.allclose(twist, smp.twist)):
-                return
-        self._refp[:] = refp
-        self._ip[sk.I_REF_MODE] = 1
+                return None
+        return refp
+
+    def _use_reference(self, reference: Reference) -> None:
+        """Compile a line reference into ``refp`` (mode 1), else mode 0 (sampled each step)."""
+        sk = self._sk
+        self._ref_src = reference
+        refp = self._line_params(reference)
+        self._ip[sk.I_REF_MODE] = 0 if refp is None else 1
+        if refp is not None:
+            self._refp[:] = refp
+
+    def _pack_model(self, obstacles: HumanModel) -> tuple[np.ndarray, ...]:
+        """The model's spheres (centres, radii, velocities) and planes into the kernel's inputs."""
+        sk = self._sk
+        planes = obstacles.planes
+        if planes is not self._planes_src:
+            self._planes_src = planes
+            n_pl = min(len(planes), self._p_max)
+            for i in range(n_pl):
+                self._planes_buf[i, :3] = planes[i].normal
+                self._planes_buf[i, 3] = planes[i].offset
+            self._ip[sk.I_N_PLANES] = n_pl
+        if obstacles.n_spheres:
+            return obstacles.centers, obstacles.radii, obstacles.velocities
+        return self._no_spheres
+
+    def compiled_step(self, obstacles: HumanModel, reference: Reference) -> tuple[Any, ...] | None:
+        """``step_kernel``'s arguments ``lim`` … ``info`` for this model and line reference.
+
+        For a caller that runs CLIKFR steps in its own compiled loop (the guard's rollouts,
+        :mod:`hrc_avoidance._guard_kernel`), which sets the per-step entries of ``fp``
+        (``F_T_REF``, ``F_REF_RATE``, ``F_DT_PRED``) on its copy. None unless the compiled
+        step runs, with delay compensation and without measured feedback, and ``reference``
+        samples as a line. The arrays are this controller's buffers: valid until its next
+        step.
+        """
+        p = self.params
+        if not self.fused or self.measured_offset is not None or not p.delay_compensation:
+            return None
+        if reference is not self._line_src:
+            self._line_src, self._line_refp = reference, self._line_params(reference)
+        if self._line_refp is None:
+            return None
+        c, r, v = self._pack_model(obstacles)
+        ip = self._ip.copy()
+        ip[self._sk.I_REF_MODE] = 1
+        return (
+            self._lim, *self._rob, c, r, v, self._planes_buf, self._line_refp, self._fp, ip,
+            self._k_max, self._p_max, self.A, self.b, self.w, self.act, self.one_sided,
+            self._dist, self._active, self._fixed, self._out, self._info,
+        )  # fmt: skip
+
+    def command(self, q: np.ndarray, dq: np.ndarray, info: np.ndarray) -> Command:
+        """The :class:`Command` of a compiled step's output (q, q̇ and its ``info``)."""
+        sk = self._sk
+        drop = info[sk.INFO_DROP] > 0.5
+        cap = int(info[sk.INFO_MIN_CAPSULE])
+        return Command(
+            q=np.array(q, dtype=float),
+            dq=np.array(dq, dtype=float),
+            mode=Mode.POSITION_ONLY if drop else Mode.FULL_POSE,
+            min_distance=float(info[sk.INFO_MIN_DIST]),
+            closest_link=self._cap_names[cap] if cap >= 0 else "",
+            active=(),
+            solve_time_s=time.perf_counter() - self._t0,
+            info={
+                "weight_sum": float(info[sk.INFO_WEIGHT_SUM]),
+                "passes": int(info[sk.INFO_PASSES]),
+                "active_rows": int(info[sk.INFO_ACTIVE]),
+            },
+        )
 
     def _step_fused(
         self,
@@ -387,19 +476,9 @@ class CLIKFR:
             smp = reference.sample(t_eval)
             self._refp[:16] = smp.pose.ravel()
             self._refp[16:22] = smp.twist
-        planes = obstacles.planes
-        if planes is not self._planes_src:
-            self._planes_src = planes
-            n_pl = min(len(planes), self._p_max)
-            for i in range(n_pl):
-                self._planes_buf[i, :3] = planes[i].normal
-                self._planes_buf[i, 3] = planes[i].offset
-            ip[sk.I_N_PLANES] = n_pl
+        c, r, v = self._pack_model(obstacles)
         if obstacles.n_spheres:
-            c, r, v = obstacles.centers, obstacles.radii, obstacles.velocities
             fp[sk.F_DT_PRED] = t_eval - obstacles.stamp
-        else:
-            c, r, v = self._no_spheres
         out, info = self._out, self._info
         sk.step_kernel(
             q_e,
@@ -428,22 +507,7 @@ class CLIKFR:
         )
         self._q_cmd = out[0].copy()
         self._dq_cmd = out[1].copy()
-        drop = info[sk.INFO_DROP] > 0.5
-        cap = int(info[sk.INFO_MIN_CAPSULE])
-        return Command(
-            q=self._q_cmd.copy(),
-            dq=self._dq_cmd.copy(),
-            mode=Mode.POSITION_ONLY if drop else Mode.FULL_POSE,
-            min_distance=float(info[sk.INFO_MIN_DIST]),
-            closest_link=self._cap_names[cap] if cap >= 0 else "",
-            active=(),
-            solve_time_s=time.perf_counter() - self._t0,
-            info={
-                "weight_sum": float(info[sk.INFO_WEIGHT_SUM]),
-                "passes": int(info[sk.INFO_PASSES]),
-                "active_rows": int(info[sk.INFO_ACTIVE]),
-            },
-        )
+        return self.command(out[0], out[1], info)
 
     # Public API.
 

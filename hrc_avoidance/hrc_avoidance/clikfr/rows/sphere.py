@@ -130,7 +130,10 @@ class SphereRows(Rows):
     def fill(
         self, ctx: StepContext, A: FloatArray, b: FloatArray, w: FloatArray, act: FloatArray
     ) -> None:
-        """Rows for the first ``k`` spheres of ``ctx`` × every capsule (the rest inactive)."""
+        """Rows for the first ``k`` spheres of ``ctx`` × every capsule (the rest inactive).
+
+        With more than ``k`` spheres CLIKFR passes the ``k`` nearest (``nearest_spheres_kernel``).
+        """
         A[:] = 0.0
         b[:] = 0.0
         w[:] = 0.0

@@ -1,4 +1,4 @@
-"""``hrc bench clikfr``: CLIKFR step time on elfin5 with 8 spheres + a plane + joint rows."""
+"""``hrc bench clikfr``: CLIKFR step time on elfin5 (8 spheres + a plane + joint rows) and the guard's."""
 
 from __future__ import annotations
 
@@ -102,8 +102,24 @@ def _bench(args: argparse.Namespace) -> int:
     away = HumanModel(centers=[tool + 0.35 * back], radii=[0.05], velocities=[0.3 * back])
     onto = HumanModel(centers=[tool, tool + np.array([0.0, 0.0, 0.15])], radii=[0.06, 0.06],
                       velocities=[[0.0, 0.0, -0.2], [0.0, 0.0, -0.2]])  # fmt: skip
-    for label, model in (("one_rollout", away), ("all_behaviours", onto)):
+    # A person as perception models one (~35 spheres, more than CLIKFR's 16 rows) around
+    # the arm's tool and moving onto it: every behaviour rolled out, the worst tick.
+    k = 35
+    crowd = HumanModel(
+        centers=tool + rng.uniform([-0.3, -0.3, -0.1], [0.3, 0.3, 0.4], (k, 3)),
+        radii=rng.uniform(0.03, 0.1, k),
+        velocities=np.tile([0.0, 0.0, -0.3], (k, 1)) + rng.uniform(-0.05, 0.05, (k, 3)),
+        planes=(Plane(np.array([0.0, 1.0, 0.0]), 0.9),),
+    )
+    cases = (
+        ("one_rollout", away, True),
+        ("all_behaviours", onto, True),
+        ("all_behaviours_35_spheres", crowd, True),
+        ("all_behaviours_35_spheres_python_rollouts", crowd, False),
+    )
+    for label, model, compiled in cases:
         g = make_controller("clikfr", robot, {"recovery": False}, period=1 / 30, delay_samples=2)
+        g.compiled = compiled  # type: ignore[attr-defined]
         g.reset(state)
         g.step(state, model, ref)
         per_step = int(g.rollouts)
@@ -119,10 +135,13 @@ def _bench(args: argparse.Namespace) -> int:
             warmup=10,
             rollouts_per_step=per_step,
             rollout_steps=int(g._steps),  # type: ignore[attr-defined]
+            spheres=model.n_spheres,
+            compiled_rollouts=compiled,
             budget_s=1 / 30,
         )
         row["over_fused_median"] = row["median_s"] / rows[0]["median_s"]
         rows.append(row)
+    rows[-1]["python_over_compiled_median"] = rows[-1]["median_s"] / rows[-2]["median_s"]
     print_table(rows)
     r = rows[0]
     print(
@@ -131,11 +150,14 @@ def _bench(args: argparse.Namespace) -> int:
         f"{ratio:.1f}× slower; thesis MATLAB 26 ms/step"
     )
     for g in rows[3:]:
+        how = "compiled" if g["compiled_rollouts"] else "Python"
         print(
-            f"guarded step, {g['rollouts_per_step']} rollout(s) of {g['rollout_steps']} steps: "
-            f"{g['median_s'] * 1e3:.2f} ms median, {g['p99_s'] * 1e3:.2f} ms p99 "
-            f"({g['over_fused_median']:.0f}× the fused step; period 33.3 ms)"
+            f"guarded step, {g['spheres']} spheres, {g['rollouts_per_step']} {how} rollout(s) "
+            f"of {g['rollout_steps']} steps: {g['median_s'] * 1e3:.2f} ms median, "
+            f"{g['p99_s'] * 1e3:.2f} ms p99 ({g['over_fused_median']:.0f}× the fused step; "
+            "period 33.3 ms)"
         )
+    print(f"Python rollouts / compiled: {rows[-1]['python_over_compiled_median']:.1f}× (median)")
     write_report(rows, args.json, bench="clikfr")
     return 0
 
