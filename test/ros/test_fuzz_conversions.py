@@ -11,12 +11,17 @@ import math
 import numpy as np
 import pytest
 from hrc_perception.ros.conversions import cloud_from_msg
-from hrc_ros.conversions import human_model_from_msg, joint_state_to_arrays
+from hrc_ros.conversions import (
+    human_model_from_msg,
+    joint_state_to_arrays,
+    pointcloud2_from_cdr,
+    pointcloud2_to_arrays,
+)
 from hrc_ros.errors import MessageError
 from hrc_ros.stamps import cdr_header_stamp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState, PointCloud2, PointField
 from shape_msgs.msg import Plane as PlaneMsg
 
@@ -58,7 +63,7 @@ def clouds(draw) -> PointCloud2:
         data = draw(st.binary(min_size=n_bytes, max_size=n_bytes))
     msg = PointCloud2(height=h, width=w, fields=fields, is_bigendian=draw(st.booleans()),
                       point_step=step, row_step=row, data=data, is_dense=draw(st.booleans()))  # fmt: skip
-    msg.header.frame_id = draw(st.sampled_from(["cam", ""]))
+    msg.header.frame_id = draw(st.sampled_from(["cam", "", "c", "camera_depth_optical_frame"]))
     msg.header.stamp.sec = draw(st.integers(-(2**31), 2**31 - 1))
     msg.header.stamp.nanosec = draw(st.integers(0, 2**32 - 1))
     return msg
@@ -91,6 +96,39 @@ def test_fuzzed_raw_bytes_give_a_finite_stamp_or_a_message_error(msg, cut):
         except MessageError:
             continue
         assert math.isfinite(t)
+
+
+@FUZZ
+@given(clouds(), st.integers(0, 200))
+def test_a_cloud_read_in_place_is_the_deserialized_message(msg, cut):
+    """pointcloud2_from_cdr (the perception node's decode, no copy of the points) gives the
+    fields deserialize_message gives and the same arrays or the same error; cut or
+    corrupted bytes are a MessageError, never another exception."""
+    data = serialize_message(msg)
+    ref, got = deserialize_message(data, PointCloud2), pointcloud2_from_cdr(data)
+    assert got.header.frame_id == ref.header.frame_id
+    assert (got.header.stamp.sec, got.header.stamp.nanosec) == (
+        ref.header.stamp.sec, ref.header.stamp.nanosec)  # fmt: skip
+    for k in ("height", "width", "is_bigendian", "point_step", "row_step", "is_dense"):
+        assert getattr(got, k) == getattr(ref, k), k
+    assert list(got.fields) == list(ref.fields)
+    assert bytes(got.data) == bytes(ref.data)
+    out = []
+    for m in (ref, got):
+        try:
+            out.append(pointcloud2_to_arrays(m))
+        except MessageError as exc:
+            out.append(str(exc))
+    if isinstance(out[0], str):
+        assert out[1] == out[0]
+    else:
+        for a, b in zip(out[0], out[1], strict=True):
+            assert (a is None and b is None) or np.array_equal(a, b, equal_nan=True)
+    for raw in (data[:cut], data[: len(data) - cut], bytes(reversed(data[:cut]))):
+        try:
+            pointcloud2_from_cdr(raw)
+        except MessageError:
+            pass
 
 
 # JointState ----------------------------------------------------------------------------------

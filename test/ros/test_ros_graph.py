@@ -217,16 +217,19 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     # one with two): in at most 3 % of the periods (exact one-per-period: test_ros_schedule).
     irregular = timing["servo_periods_without_command"] + timing["servo_periods_with_2_commands"]
     assert irregular <= 0.03 * timing["servo_periods"], timing
-    # 30 Hz ± 10 % for 95 % of the intervals: the servo keep-out may move a command a few ms
-    # (p1 was 27.4 ms in one run on the loaded machine, still one command per servo period).
+    # The intervals: with the sim's servo ticks known the step runs as soon as its model is
+    # in, inside the servo period its command belongs to (PhaseLock.early_step), so they
+    # carry the models' arrival jitter (±5-10 ms) while each servo period still gets one
+    # command (above). Until 2026-12-24 (steps at the phase-locked time only) this asserted
+    # ± 10 % for 95 % of them.
     iv = np.diff(t[t > t[0] + 1.0])
-    assert 0.9 * T <= np.percentile(iv, 2.5) and np.percentile(iv, 97.5) <= 1.1 * T
-    assert 0.8 * T <= timing["interval_p1_s"] and timing["interval_p99_s"] <= 1.2 * T
-    # Phase-locked: each model waits for its step about the learned lag (the arrival jitter's
-    # largest residual + margin, ≤ T/2, plus the servo keep-out's few ms), with little spread;
-    # unlocked, the waits would spread evenly over 0-33 ms (interquartile range T/2). The median
-    # alone (< 15 ms until 2026-12-23) failed once in CI at 17.2 ms: a loaded machine learns a
-    # large lag, which is the lock working.
+    assert 0.6 * T <= np.percentile(iv, 1) and np.percentile(iv, 99) <= 1.4 * T
+    # Phase-locked: each model waits for its step at most about the learned lag (the arrival
+    # jitter's largest residual + margin, ≤ T/2, plus the servo keep-out's few ms), mostly
+    # not at all (stepped on arrival), with little spread; unlocked, the waits would spread
+    # evenly over 0-33 ms (interquartile range T/2). The median alone (< 15 ms until
+    # 2026-12-23) failed once in CI at 17.2 ms: a loaded machine learns a large lag, which
+    # is the lock working.
     waits = np.array([st.model_age - st.model_latency for st in first_uses(run).values()])
     q25, q50, q75 = np.percentile(waits, [25, 50, 75])
     print(f"tick wait p25/p50/p75 {q25 * 1e3:.1f}/{q50 * 1e3:.1f}/{q75 * 1e3:.1f} ms")

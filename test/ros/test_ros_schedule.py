@@ -17,7 +17,8 @@ def _simulate(lock: PhaseLock, arrivals, t_end: float, *, t0: float = 0.0, servo
     """Step times of the node's loop: model callbacks, joint-state callbacks and the timer.
 
     The timer fires up to 0.5 ms late (executor latency); the command goes out ``publish_s``
-    after the step; a servo tick's joint state arrives 0.5 ms after the tick.
+    after the step; a servo tick's joint state arrives 0.5 ms after the tick. A model may
+    bring the step forward (``PhaseLock.early_step``, as the node's model callback does).
     """
     rng = rng or np.random.default_rng(0)
     models, js = list(arrivals), [t + 0.0005 for t in servo]
@@ -32,9 +33,11 @@ def _simulate(lock: PhaseLock, arrivals, t_end: float, *, t0: float = 0.0, servo
         if now == tm:
             lock.on_model(tm)
             i += 1
+            due = min(due, lock.early_step(tm))  # the node's _on_model
         elif now == ts:
             lock.on_servo(ts)
             j += 1
+            due = min(due, lock.early_step(ts))  # the node's _on_js
         else:
             steps.append(now)
             due = now + lock.step(now) + rng.uniform(0.0, 0.0005)
@@ -48,7 +51,7 @@ def _camera(rng, n: int = 450, rate_hz: float = 30.0, start: float = 0.3) -> np.
 
 def _lag(steps: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
     """Time from the newest model arrival to each step."""
-    k = np.searchsorted(arrivals, steps) - 1
+    k = np.searchsorted(arrivals, steps, side="right") - 1  # a step at its model: lag 0
     return np.where(k >= 0, steps - arrivals[np.maximum(k, 0)], np.inf)
 
 
@@ -233,3 +236,53 @@ def test_the_lock_rejects_bad_parameters():
         PhaseLock(0.0)
     with pytest.raises(ValueError, match="rate_tolerance"):
         PhaseTracker(T, rate_tolerance=0.0)
+
+
+@pytest.mark.parametrize("offset_ms", [-12.0, -6.0, -2.0, 0.0, 2.0, 6.0, 12.0])
+def test_with_known_servo_ticks_the_step_runs_when_the_model_is_in(offset_ms):
+    """The scheduled step is the deadline: a model that is in sooner is used at once, or once
+    the servo period its command belongs to has begun; every servo period still gets one
+    command, and no model misses its step. Without known servo ticks (early off, or none)
+    the steps are the phase lock's."""
+    waits, bad = {}, {}
+    for early in (False, True):
+        lags, bad[early] = [], 0
+        for seed in range(4):
+            rng = np.random.default_rng(seed)
+            arrivals = _camera(rng)
+            ticks = 0.3 + 0.0165 + offset_ms * 1e-3 + np.arange(-9, 450) * T
+            lock = PhaseLock(T, servo_guard_s=0.003, early=early)
+            steps = _simulate(lock, arrivals, 14.0, t0=rng.uniform(0, T), servo=ticks, rng=rng)
+            per = _per_servo_period(steps, ticks[(ticks > 6.0) & (ticks < 14.0)])
+            bad[early] += int(np.sum(per != 1))
+            lag = _lag(steps, arrivals)[steps > 6.0]
+            assert np.all(lag >= 0.0)
+            lags.append(lag)
+        waits[early] = np.concatenate(lags)
+    # one new command every servo period, as without early steps (both 2 of 960 at +6 ms: a
+    # step whose target the keep-out moved reaches it at ≤ ε·T per period, so a few land
+    # in the zone meanwhile)
+    assert bad[True] <= bad[False] <= (2 if offset_ms == 6.0 else 0)
+    # the wait after the model: ~5.5 ms (jitter quantile + margin) scheduled, or until just
+    # past the servo tick when that falls where the commands would land (0, 2 ms: then
+    # early steps cannot go sooner either); with early steps 0 for a model inside its
+    # command's servo period
+    for q in (50, 99):
+        assert np.percentile(waits[True], q) <= np.percentile(waits[False], q) + 1e-9
+    if abs(offset_ms) >= 6.0:
+        assert np.median(waits[True]) <= np.median(waits[False]) - 0.002
+    if abs(offset_ms) == 12.0:  # the servo tick far from the models: no wait at all
+        assert np.median(waits[True]) < 0.0006
+
+
+def test_early_steps_need_known_servo_ticks():
+    rng = np.random.default_rng(3)
+    arrivals = _camera(rng)
+    plain = _simulate(PhaseLock(T, early=False), arrivals, 6.0, rng=np.random.default_rng(0))
+    for lock, servo in (
+        (PhaseLock(T), ()),  # no joint states
+        (PhaseLock(T), 0.0007 + np.arange(0, 6.0, 1 / 50)),  # Han's driver: 50 Hz
+        (PhaseLock(T, servo_guard_s=0.0), 0.0007 + np.arange(0, 6.0, T)),  # keep-out off
+    ):
+        steps = _simulate(lock, arrivals, 6.0, servo=servo, rng=np.random.default_rng(0))
+        np.testing.assert_allclose(steps, plain)

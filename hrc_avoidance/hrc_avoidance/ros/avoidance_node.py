@@ -10,6 +10,7 @@ read from the CDR bytes before the message is decoded (a 1000-sphere model took 
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from typing import Any
@@ -75,7 +76,8 @@ class AvoidanceNode(Node):
         self.names = list(self.robot.joint_names)
         self.model_latency, self.model_stamp = np.inf, None
         self.sync = PhaseLock(self.T, max_adjust=p["sync_max_adjust"], margin_s=p["sync_margin"],
-                              quantile=p["sync_quantile"], servo_guard_s=p["servo_guard"])  # fmt: skip
+                              quantile=p["sync_quantile"], servo_guard_s=p["servo_guard"],
+                              early=bool(p["sync_early"]))  # fmt: skip
         self.done, self.mode, self.t_goal, self.errors = False, None, np.inf, 0
         self._warned: dict[str, float] = {}
         self.pub_cmd = self.create_publisher(JointState, topics.JOINT_COMMAND, topics.COMMAND_QOS)
@@ -108,7 +110,8 @@ class AvoidanceNode(Node):
             return self._warn("joint state", f"{exc} ({self.loop.drop(DropReason.JOINT_INVALID)})")
         stamp = stamp_to_sec(msg.header.stamp) or now
         if (why := self.loop.joint_state(q, dq, stamp, now)) is not None:
-            self._warn("joint state", f"{why} (stamp {stamp:.3f}, now {now:.3f})")
+            return self._warn("joint state", f"{why} (stamp {stamp:.3f}, now {now:.3f})")
+        self._early(now)  # a servo tick passed: a waiting model's servo period may have begun
 
     def _on_model(self, raw: bytes) -> None:
         now = self._now()
@@ -128,6 +131,16 @@ class AvoidanceNode(Node):
             return self._warn("human model", f"{why} (age {now - model.stamp:.3f} s)")
         self.model_stamp, self.model_latency = msg.header.stamp, now - model.stamp
         self.sync.on_model(now)
+        self._early(now)
+
+    def _early(self, now: float) -> None:
+        """Step now or sooner than scheduled for a model that is in (``PhaseLock.early_step``)."""
+        at = self.sync.early_step(now)  # the scheduled step is the model's deadline
+        if at <= now + 0.0005:
+            self._on_timer()
+        elif math.isfinite(at):
+            self.timer.timer_period_ns = max(round((at - now) * 1e9), 100_000)
+            self.timer.reset()
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:

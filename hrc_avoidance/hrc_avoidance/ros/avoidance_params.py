@@ -54,6 +54,9 @@ PARAMS = (
           in_range(0.5, 1.0), read_only=True),
     Param("servo_guard", 0.003, "Keep each command this far (s) from the arm's servo ticks "
           "(seen as /joint_states at rate_hz; 0: off).", in_range(0.0, 0.008), read_only=True),
+    Param("sync_early", True, "With the servo ticks known (servo_guard > 0, /joint_states "
+          "at rate_hz): step as soon as the model is in, within the servo period the "
+          "scheduled command falls in.", read_only=True),
     Param("exit_after_goal", -1.0, "End the node this many seconds after the final goal is "
           "reached (< 0: never; the demo uses it to end the run).", read_only=True),
 )  # fmt: skip

@@ -26,7 +26,15 @@ So the loop keeps the nominal period T and only nudges its phase, each period wi
   run-to-run noise (p99 19.4 vs 19.0 ms at 160×120). When
   the arm's servo ticks are known (its joint states at the same rate), a command whose
   expected publish time falls within ``servo_guard_s`` of a tick is moved just past it (a few
-  ms later), so that clock jitter cannot flip it between two servo periods.
+  ms later), so that clock jitter cannot flip it between two servo periods. Then the
+  scheduled time is a deadline: a model that is in sooner is stepped on at once, or as
+  soon as that servo period has begun (:meth:`PhaseLock.early_step`), so the command
+  waits for the servo tick, not for the worst-case arrival of the model (``hrc bench
+  graph``, 640×480, 6 + 6 interleaved runs: the wait after the model ≤ 1 ms median in 4 of
+  6 runs against 7.7–14.8 ms, p99 latency 25.6–28.0 ms in 5 of 6 against 30.6–36.5 ms). A
+  phase with the servo tick shortly after the models' arrival still waits for that tick:
+  each servo period's command is already out (the one before), and putting the command
+  before the tick would drop every model later than it (up to ~15 ms, the same as without).
 
 The keep-out needs the servo at 1/T. Han's Robot's driver publishes joint states at its
 controller's 50 Hz, ros2_control setups often at 125-250 Hz: then the servo tracker never
@@ -179,6 +187,11 @@ class PhaseTracker:
             and self._events >= self.min_events
         )
 
+    @property
+    def last_s(self) -> float:
+        """Time of the newest event (−inf before any)."""
+        return self._last
+
     def expected(self, t: float) -> float:
         """The expected event time nearest to ``t`` (meaningful when locked)."""
         return self._phase + round((t - self._phase) / self._period) * self._period
@@ -213,6 +226,8 @@ class PhaseLock:
             growing one can (measured: a lag learned up from 4 ms crossed once in hrc demo).
         hysteresis_s: a command moved past a servo tick stays there until its unmoved
             publish time is this much earlier than the keep-out zone.
+        early: with the servo ticks known, step as soon as the model is in (within the
+            servo period the scheduled command falls in): :meth:`early_step`.
     """
 
     period_s: float
@@ -224,12 +239,15 @@ class PhaseLock:
     rate_tolerance: float = 0.01
     default_jitter_s: float = 0.008
     hysteresis_s: float = 0.004
+    early: bool = True
     models: PhaseTracker = field(init=False, repr=False)
     servo: PhaseTracker = field(init=False, repr=False)
     next_due: float = field(default=math.nan, init=False)
     last_step: float = field(default=math.nan, init=False)
     locked: bool = field(default=False, init=False)
     _pushed: bool = field(default=False, init=False, repr=False)
+    _last_pub: float = field(default=-math.inf, init=False, repr=False)
+    _waiting: float = field(default=math.nan, init=False, repr=False)  # unused model's arrival
     _lag: float = field(default=math.nan, init=False, repr=False)
     _delays: deque[float] = field(default_factory=lambda: deque(maxlen=30), init=False,
                                   repr=False)  # fmt: skip
@@ -258,15 +276,56 @@ class PhaseLock:
     def on_model(self, t: float) -> None:
         """A human model arrived at ``t``."""
         self.models.update(t)
+        self._waiting = t
 
     def on_servo(self, t: float) -> None:
         """A joint state of the arm (one per servo tick) arrived at ``t``."""
         self.servo.update(t)
 
+    def early_step(self, now: float) -> float:
+        """When to step for the newest model (call on a model and on a joint state): ≥ now or inf.
+
+        The scheduled step waits for the model's worst-case arrival (the lag). With the
+        arm's servo ticks known (``servo_guard_s`` > 0 and the servo locked) a model that
+        is in sooner need not wait: the step runs now, or once the servo period the
+        scheduled command would be published in has begun (``servo_guard_s`` after its
+        tick, or once that tick's joint state is in), so each servo tick still gets exactly
+        one new command. inf: keep the
+        schedule (no known servo, the step already ran this servo period, or nothing
+        gained, or the model is not the one the scheduled step waits for). Without known servo ticks (a driver's joint states at 50-1000 Hz) the
+        command intervals stay the phase lock's, as a trajectory controller wants them.
+        """
+        T = self.period_s
+        if not (self.early and self.servo_guard_s > 0 and self.servo.locked(now)):
+            return math.inf
+        if not (math.isfinite(self.next_due) and now < self.next_due):
+            return math.inf
+        # Only for the step that waits for this model: its expected arrival + the lag. A model
+        # later than its own step is not brought to the next one (that step's model may be
+        # on time), else every step could run a period early with the model before it.
+        arrived = self._waiting
+        if not (math.isfinite(arrived) and self.models.locked(now) and math.isfinite(self._lag)):
+            return math.inf  # no model waiting for a step
+        if abs(self.next_due - (self.models.expected(arrived) + self._lag)) >= 0.5 * T:
+            return math.inf
+        delay = statistics.median(self._delays) if self._delays else 0.0
+        pub = self.next_due + delay  # the scheduled command's publish time
+        tick = self.servo.expected(pub)
+        prev = tick if tick <= pub else tick - T  # the servo tick before it
+        # Its servo period has begun once that tick's joint state is in (the servo reads its
+        # command before it reports; a real arm's driver likewise); until then, g past it.
+        seen = self.servo.last_s >= prev - 0.5 * self.servo_guard_s
+        start = now if seen else prev + self.servo_guard_s
+        if self._last_pub >= prev - self.servo_guard_s:
+            return math.inf  # the last command may be this servo period's (a slow step)
+        t = max(now, start)
+        return t if t < self.next_due else math.inf
+
     def published(self, t: float) -> None:
         """The command of the last step was published at ``t``."""
         if math.isfinite(self.last_step) and t >= self.last_step:
             self._delays.append(t - self.last_step)
+        self._last_pub = t
 
     def lag_s(self) -> float:
         """Target time from the model's expected arrival to the step (smoothed per step)."""
@@ -283,6 +342,7 @@ class PhaseLock:
         # up); a tick late by over T/2 (a stalled executor) restarts the grid at ``now``.
         base = now if not now - self.next_due <= 0.5 * T else self.next_due
         self.last_step = now
+        self._waiting = math.nan  # the newest model is used
         nominal = base + T
         target = nominal
         self.locked = self.models.locked(now)

@@ -6,7 +6,12 @@ import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Point, Pose, Vector3
 from hrc_kinematics.obstacles import HumanModel
-from hrc_ros.conversions import arrays_to_pointcloud2, pointcloud2_to_arrays, quat_z_to
+from hrc_ros.conversions import (
+    CdrPointCloud2,
+    arrays_to_pointcloud2,
+    pointcloud2_to_arrays,
+    quat_z_to,
+)
 from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import ColorRGBA, Header
@@ -17,8 +22,8 @@ from hrc_perception.cloud import Cloud
 __all__ = ["cloud_from_msg", "cloud_to_msg", "human_markers"]
 
 
-def cloud_from_msg(msg: PointCloud2) -> Cloud:
-    """PointCloud2 → :class:`hrc_perception.cloud.Cloud` (frame and stamp from the header)."""
+def cloud_from_msg(msg: PointCloud2 | CdrPointCloud2) -> Cloud:
+    """PointCloud2 (or one read in place) → :class:`Cloud` (frame and stamp from the header)."""
     xyz, rgb = pointcloud2_to_arrays(msg)
     return Cloud(xyz=xyz, rgb=rgb, frame=msg.header.frame_id, stamp=stamp_to_sec(msg.header.stamp))
 

@@ -13,13 +13,12 @@ import threading
 import time
 from typing import Any
 
-from hrc_ros.conversions import human_model_to_msg
+from hrc_ros.conversions import CdrPointCloud2, human_model_to_msg, pointcloud2_from_cdr
 from hrc_ros.errors import MessageError, ParameterError
 from hrc_ros.params import Param, declare_params, positive
 from hrc_ros.spin import run_node
 from hrc_ros.stamps import cdr_header_stamp
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
@@ -172,9 +171,17 @@ class PerceptionNode(Node):
                 f"skipped frames older than max_frame_age ({self.stale} so far, this one "
                 f"{(now - stamp) * 1e3:.0f} ms)", throttle_duration_sec=1.0)  # fmt: skip
             return
-        self._on_cloud(deserialize_message(data, PointCloud2), t0, now - stamp)
+        try:
+            # the point bytes stay where the middleware put them (deserialize_message copied
+            # them: 2.2 ms of a 640×480 frame)
+            msg = pointcloud2_from_cdr(data)
+        except MessageError as exc:
+            self.dropped += 1
+            self.get_logger().warning(f"dropped frame: {exc}", throttle_duration_sec=1.0)
+            return
+        self._on_cloud(msg, t0, now - stamp)
 
-    def _on_cloud(self, msg: PointCloud2, t0: float, transport: float) -> None:
+    def _on_cloud(self, msg: CdrPointCloud2, t0: float, transport: float) -> None:
         """One fresh frame; ``transport``: camera stamp → this callback (DDS + executor wait)."""
         want = self.p["camera_frame"]
         if want and msg.header.frame_id != want:

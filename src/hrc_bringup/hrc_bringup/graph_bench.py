@@ -187,7 +187,12 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
     models = np.array([_sec(m.header.stamp) for _, m in rows["/hrc/human_model"]])
     models = models[(models >= t_lo) & (models <= t_hi)]
     cmd_t = np.array(sorted(t for t in cmd_rx.values() if t_lo <= t <= t_hi))
-    servo_t = np.array([t for t, _ in rows["/joint_states"] if t_lo <= t <= t_hi])
+    # The servo's ticks are its joint states' stamps (the sim's clock at the tick), not when
+    # the recorder got them: in the control process the recorder's callbacks queue behind a
+    # step, so a command sent right after a tick could be received before that tick's joint
+    # state and counted in the period before.
+    servo_t = np.array([_sec(m.header.stamp) for t, m in rows["/joint_states"]
+                        if t_lo <= t <= t_hi])  # fmt: skip
     timing = {f"command_{k}": v for k, v in command_timing(cmd_t, servo_t, 1 / 30.0).items()}
     tm: dict[str, list[float]] = {"transport": [], "node_total": []}
     for _, m in rows["/hrc/human_model"]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
@@ -32,6 +33,7 @@ from hrc_ros.errors import (
 from hrc_ros.stamps import sec_to_stamp, stamp_to_sec
 
 __all__ = [
+    "CdrPointCloud2",
     "arrays_to_pointcloud2",
     "forward_position_from_msg",
     "forward_position_to_msg",
@@ -41,6 +43,7 @@ __all__ = [
     "joint_state_to_arrays",
     "joint_trajectory_from_msg",
     "joint_trajectory_to_msg",
+    "pointcloud2_from_cdr",
     "pointcloud2_to_arrays",
     "quat_z_to",
 ]
@@ -52,12 +55,96 @@ _NP_TYPES = {1: "i1", 2: "u1", 3: "i2", 4: "u2", 5: "i4", 6: "u4", 7: "f4", 8: "
 _POINT_STEP = 16  # x, y, z, rgb float32: what we publish (and realsense2_camera's layout)
 
 
-def _field_map(msg: PointCloud2) -> dict[str, PointField]:
+def _field_map(msg: PointCloud2 | CdrPointCloud2) -> dict[str, PointField]:
     return {f.name: f for f in msg.fields}
 
 
+@dataclass(frozen=True)
+class CdrPointCloud2:
+    """A serialized PointCloud2 read in place: its fields, and ``data`` a view of the bytes.
+
+    What :func:`pointcloud2_to_arrays` and ``cloud_from_msg`` read of a PointCloud2
+    (``header.frame_id`` / ``header.stamp``, sizes, ``fields``, ``data``); from
+    :func:`pointcloud2_from_cdr`.
+    """
+
+    header: Header
+    height: int
+    width: int
+    fields: tuple[PointField, ...]
+    is_bigendian: bool
+    point_step: int
+    row_step: int
+    data: memoryview
+    is_dense: bool
+
+
+def pointcloud2_from_cdr(raw: bytes | memoryview) -> CdrPointCloud2:
+    """A CDR-serialized ``sensor_msgs/PointCloud2`` without deserializing its data.
+
+    ``rclpy.serialization.deserialize_message`` copies the point bytes into an
+    ``array.array`` (640×480, 4.9 MB: 2.2 ms on this machine); here ``data`` is a view of
+    ``raw`` (~20 µs whatever the size). XCDR1 as rmw writes it: a 4-byte encapsulation
+    (byte 1: 1 little endian, 0 big), then the fields in order, each aligned to its size
+    from byte 4 (strings and sequences: a uint32 length first; strings count their NUL).
+
+    Raises:
+        PointCloudMessageError: not CDR, truncated, or lengths that run past the end.
+    """
+    buf = memoryview(raw).cast("B") if isinstance(raw, memoryview) else memoryview(raw)
+    n = len(buf)
+    if n < 8 or buf[0] != 0 or buf[1] not in (0, 1):
+        raise PointCloudMessageError(f"not a CDR PointCloud2 ({n} bytes)")
+    order = "<" if buf[1] == 1 else ">"
+    pos = 4
+
+    def take(size: int) -> memoryview:
+        nonlocal pos
+        if pos + size > n:
+            raise PointCloudMessageError(f"CDR PointCloud2 truncated at byte {pos} of {n}")
+        out = buf[pos : pos + size]
+        pos += size
+        return out
+
+    def align(k: int) -> None:
+        nonlocal pos
+        pos = 4 + (pos - 4 + k - 1) // k * k
+
+    def u32() -> int:
+        align(4)
+        return int.from_bytes(take(4), "little" if order == "<" else "big")
+
+    def string() -> str:
+        size = u32()
+        if size == 0:
+            return ""
+        return bytes(take(size)[:-1]).decode("utf-8", "replace")  # drop the NUL
+
+    sec = u32()
+    sec = sec - (1 << 32) if sec >= 1 << 31 else sec  # int32
+    stamp = Time(sec=sec, nanosec=u32())
+    frame_id = string()
+    height, width = u32(), u32()
+    count = u32()
+    if count > 64:
+        raise PointCloudMessageError(f"CDR PointCloud2 with {count} fields")
+    fields = []
+    for _ in range(count):
+        name = string()
+        offset = u32()
+        datatype = take(1)[0]
+        fields.append(PointField(name=name, offset=offset, datatype=datatype, count=u32()))
+    is_bigendian = bool(take(1)[0])
+    point_step, row_step = u32(), u32()
+    size = u32()
+    data = take(size)
+    is_dense = bool(take(1)[0]) if pos < n else False
+    return CdrPointCloud2(Header(frame_id=frame_id, stamp=stamp), height, width, tuple(fields),
+                          is_bigendian, point_step, row_step, data, is_dense)  # fmt: skip
+
+
 def pointcloud2_to_arrays(
-    msg: PointCloud2,
+    msg: PointCloud2 | CdrPointCloud2,
 ) -> tuple[NDArray[np.float32], NDArray[np.uint8] | None]:
     """Decode x, y, z (and packed rgb if present) of a PointCloud2 without a Python loop.
 

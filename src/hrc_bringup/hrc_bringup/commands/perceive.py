@@ -143,18 +143,17 @@ def _bag_clouds(path: Path, topic: str, max_frames: int) -> Any:
     """Clouds of one PointCloud2 topic of a bag (at most ``max_frames``)."""
     from hrc_perception.errors import InvalidCloud
     from hrc_perception.ros.conversions import cloud_from_msg
+    from hrc_ros.conversions import pointcloud2_from_cdr
     from hrc_ros.errors import MessageError
     from hrc_sim.ros.bags import read_bag
     from hrc_sim.ros.errors import BagError
-    from rclpy.serialization import deserialize_message
-    from sensor_msgs.msg import PointCloud2
 
     try:
         for k, m in enumerate(read_bag(path, [topic])):
             if k >= max_frames:
                 break
             try:
-                yield cloud_from_msg(deserialize_message(m.data, PointCloud2))
+                yield cloud_from_msg(pointcloud2_from_cdr(m.data))
             except MessageError as exc:
                 raise InvalidCloud(f"{path}: frame {k}: {exc}") from None
     except BagError as exc:
