@@ -286,3 +286,23 @@ def test_early_steps_need_known_servo_ticks():
     ):
         steps = _simulate(lock, arrivals, 6.0, servo=servo, rng=np.random.default_rng(0))
         np.testing.assert_allclose(steps, plain)
+
+
+def test_a_model_later_than_the_lag_is_still_used_if_its_servo_tick_allows():
+    """One model 9 ms later than any before it: the phase-locked step has gone by, but with
+    early steps the step waits for it while its command still makes its servo tick
+    (PhaseLock.fire_time); without them that frame is dropped."""
+    dropped = {}
+    for early in (False, True):
+        rng = np.random.default_rng(4)
+        arrivals = _camera(rng)
+        arrivals[300] += 0.009  # ~10 s in: 9 ms past the others' ±4 ms
+        ticks = 0.3 + 0.032 + np.arange(-9, 450) * T  # the tick ~22 ms after the models
+        lock = PhaseLock(T, servo_guard_s=0.003, early=early)
+        steps = _simulate(lock, arrivals, 14.0, t0=0.005, servo=ticks, rng=rng)
+        n = arrivals[arrivals < steps[-1]]  # a step at/after each model, before the next
+        used = np.searchsorted(steps, n[:-1]) < np.searchsorted(steps, n[1:])
+        dropped[early] = int(np.sum(~used[200:]))
+        per = _per_servo_period(steps, ticks[(ticks > 6.0) & (ticks < 14.0)])
+        assert np.all(per == 1)
+    assert dropped == {False: 1, True: 0}

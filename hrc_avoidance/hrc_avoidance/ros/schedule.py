@@ -298,7 +298,7 @@ class PhaseLock:
         T = self.period_s
         if not (self.early and self.servo_guard_s > 0 and self.servo.locked(now)):
             return math.inf
-        if not (math.isfinite(self.next_due) and now < self.next_due):
+        if not (math.isfinite(self.next_due) and now < self.fire_time(now)):
             return math.inf
         # Only for the step that waits for this model: its expected arrival + the lag. A model
         # later than its own step is not brought to the next one (that step's model may be
@@ -319,7 +319,7 @@ class PhaseLock:
         if self._last_pub >= prev - self.servo_guard_s:
             return math.inf  # the last command may be this servo period's (a slow step)
         t = max(now, start)
-        return t if t < self.next_due else math.inf
+        return t if t < self.fire_time(now) else math.inf
 
     def published(self, t: float) -> None:
         """The command of the last step was published at ``t``."""
@@ -353,7 +353,29 @@ class PhaseLock:
             target = self._keep_out(target)
         limit = self.max_adjust * T
         self.next_due = nominal + float(np.clip(self.gain * (target - nominal), -limit, limit))
-        return max(self.next_due - now, 0.0)
+        return max(self.fire_time(now) - now, 0.0)
+
+    def fire_time(self, now: float) -> float:
+        """When the next step runs if its model is not in sooner (≥ ``next_due``).
+
+        With early steps (:meth:`early_step`) the phase-locked time matters only for a late
+        model, so the step waits for it as long as its command still goes out before the
+        servo tick it is due for (2 ``servo_guard_s`` before it, with the slowest recent step
+        time), at most T/2: a model later than the phase lock's lag is used, not dropped,
+        unless it would miss that tick too. Otherwise ``next_due``.
+        """
+        T = self.period_s
+        if not (self.early and self.servo_guard_s > 0 and self.servo.locked(now)):
+            return self.next_due
+        if not (self.models.locked(now) and self._delays):
+            return self.next_due
+        pub = self.next_due + statistics.median(self._delays)
+        tick = self.servo.expected(pub)
+        nxt = tick if tick > pub else tick + T  # the tick this command is due for
+        # 2 g before that tick: a command sent later could count as the next period's and
+        # hold back the next model's early step (every step would then come here)
+        latest = nxt - 2.0 * self.servo_guard_s - max(self._delays)
+        return max(self.next_due, min(latest, self.next_due + 0.5 * T))
 
     def _keep_out(self, target: float) -> float:
         """Move ``target`` so its command is published ``servo_guard_s`` past a servo tick."""
