@@ -306,3 +306,46 @@ def test_a_model_later_than_the_lag_is_still_used_if_its_servo_tick_allows():
         per = _per_servo_period(steps, ticks[(ticks > 6.0) & (ticks < 14.0)])
         assert np.all(per == 1)
     assert dropped == {False: 1, True: 0}
+
+
+def test_a_timer_event_queued_before_an_early_step_is_not_a_second_step():
+    rng = np.random.default_rng(5)
+    arrivals = _camera(rng)
+    ticks = 0.3 + 0.0165 + 0.012 + np.arange(-9, 450) * T
+    lock = PhaseLock(T, servo_guard_s=0.003)
+    steps = _simulate(lock, arrivals, 6.0, t0=0.004, servo=ticks, rng=rng)
+    last = steps[-1]
+    assert lock.last_step == last and lock._lag > 0
+    assert lock.stale_timer(last + 0.001)  # the executor's already queued timer event
+    assert not lock.stale_timer(lock.fire_time(last + 0.001))  # the step's own time
+    assert not lock.stale_timer(last + 0.6 * T)
+
+
+def test_with_late_models_early_steps_drop_fewer_and_keep_one_command_per_servo_period():
+    """3 % of the models 3-20 ms late (a loaded machine), every 5.5 ms of servo phase: early
+    steps (and a late model waiting for its servo tick) drop fewer frames than the plain
+    lock and move no more commands across servo ticks. (Until the wait was capped at T/4 a
+    wait near T/2 plus the timer's lateness looked like a stalled executor and restarted
+    the grid: 22 bad servo periods against 2 at 0.5 % late models.)"""
+    totals = {}
+    for early in (False, True):
+        dropped = bad = 0
+        for off_ms in np.arange(0.0, 33.0, 5.5):
+            for seed in range(2):
+                rng = np.random.default_rng(seed)
+                arrivals = 0.3 + np.arange(450) * T + 0.0076 + rng.gamma(2.0, 1.2e-3, 450)
+                late = rng.random(450) < 0.03
+                arrivals[late] += rng.uniform(0.003, 0.020, late.sum())
+                arrivals = np.sort(arrivals)
+                ticks = 0.3 + off_ms * 1e-3 + np.arange(-9, 450) * T
+                lock = PhaseLock(T, servo_guard_s=0.003, early=early)
+                steps = _simulate(lock, arrivals, 14.0, t0=rng.uniform(0, T), servo=ticks,
+                                  rng=rng, publish_s=0.003)  # fmt: skip
+                n = arrivals[arrivals < steps[-1]]
+                used = np.searchsorted(steps, n[:-1]) < np.searchsorted(steps, n[1:])
+                dropped += int(np.sum(~used[180:]))
+                per = _per_servo_period(steps, ticks[(ticks > 6.0) & (ticks < 14.0)], 0.0033)
+                bad += int(np.sum(per != 1))
+        totals[early] = (dropped, bad)
+    assert totals[True][0] < 0.6 * totals[False][0], totals
+    assert totals[True][1] <= totals[False][1], totals

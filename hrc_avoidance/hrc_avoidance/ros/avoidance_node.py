@@ -87,6 +87,7 @@ class AvoidanceNode(Node):
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_js, topics.COMMAND_QOS)
         self.create_subscription(HumanModelMsg, topics.HUMAN_MODEL, self._on_model, 2, raw=True)
         self.create_subscription(PoseStamped, topics.GOAL, self._on_goal, 2)
+        self.stale_timers = 0
         self.timer = self.create_timer(self.T, self._on_timer)
         self.get_logger().info(f"{self.ctrl.name} at {p['rate_hz']} Hz on {self.robot.name}, "
                                f"shield {p['shield']}, ready (warm-up {warm:.2f} s)")  # fmt: skip
@@ -137,7 +138,7 @@ class AvoidanceNode(Node):
         """Step now or sooner than scheduled for a model that is in (``PhaseLock.early_step``)."""
         at = self.sync.early_step(now)  # the scheduled step is the model's deadline
         if at <= now + 0.0005:
-            self._on_timer()
+            self._step(now)
         elif math.isfinite(at):
             self.timer.timer_period_ns = max(round((at - now) * 1e9), 100_000)
             self.timer.reset()
@@ -150,6 +151,17 @@ class AvoidanceNode(Node):
 
     def _on_timer(self) -> None:
         now = self._now()
+        if self.sync.stale_timer(now):  # fired for a step an early one already made
+            self.stale_timers += 1
+            self.get_logger().info(f"timer event of an early-stepped period ignored "
+                                   f"({self.stale_timers} so far)", throttle_duration_sec=5.0)  # fmt: skip
+            self.timer.timer_period_ns = max(round((self.sync.fire_time(now) - now) * 1e9),
+                                             1_000_000)  # fmt: skip
+            self.timer.reset()
+            return
+        self._step(now)
+
+    def _step(self, now: float) -> None:
         period_ns = max(round(self.sync.step(now) * 1e9), 1_000_000)
         if self.timer.timer_period_ns != period_ns:
             self.timer.timer_period_ns = period_ns

@@ -355,13 +355,25 @@ class PhaseLock:
         self.next_due = nominal + float(np.clip(self.gain * (target - nominal), -limit, limit))
         return max(self.fire_time(now) - now, 0.0)
 
+    def stale_timer(self, now: float) -> bool:
+        """True for a timer callback well before :meth:`fire_time` soon after a step.
+
+        An early step re-arms the timer, but a timer event the executor had already queued
+        still arrives: stepping on it would put a second command in this servo period and
+        move the grid a whole period on (the next period then gets none).
+        """
+        T = self.period_s
+        if not (math.isfinite(self.last_step) and now - self.last_step < 0.5 * T):
+            return False
+        return now < self.fire_time(now) - 0.002
+
     def fire_time(self, now: float) -> float:
         """When the next step runs if its model is not in sooner (≥ ``next_due``).
 
         With early steps (:meth:`early_step`) the phase-locked time matters only for a late
         model, so the step waits for it as long as its command still goes out before the
         servo tick it is due for (2 ``servo_guard_s`` before it, with the slowest recent step
-        time), at most T/2: a model later than the phase lock's lag is used, not dropped,
+        time), at most T/4: a model later than the phase lock's lag is used, not dropped,
         unless it would miss that tick too. Otherwise ``next_due``.
         """
         T = self.period_s
@@ -375,7 +387,9 @@ class PhaseLock:
         # 2 g before that tick: a command sent later could count as the next period's and
         # hold back the next model's early step (every step would then come here)
         latest = nxt - 2.0 * self.servo_guard_s - max(self._delays)
-        return max(self.next_due, min(latest, self.next_due + 0.5 * T))
+        # at most T/4 late: past T/2 (with the timer's own lateness) step() would take it
+        # for a stalled executor and restart the grid at that late step
+        return max(self.next_due, min(latest, self.next_due + 0.25 * T))
 
     def _keep_out(self, target: float) -> float:
         """Move ``target`` so its command is published ``servo_guard_s`` past a servo tick."""

@@ -20,6 +20,7 @@ measured too).
 
 from __future__ import annotations
 
+import shutil
 import tempfile
 import threading
 import time
@@ -148,8 +149,12 @@ def count_dropped(stamps: np.ndarray, period: float) -> int:
 
 
 def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int,
-             log=print) -> dict[str, Any]:  # fmt: skip
-    """Run one case; returns its result row (latency in s, CPU in % of one core)."""
+             log=print, keep: Path | None = None) -> dict[str, Any]:  # fmt: skip
+    """Run one case; returns its result row (latency in s, CPU in % of one core).
+
+    ``keep``: record the run into ``keep/<case name>`` (a bag ``hrc report`` reads) instead of
+    a temporary directory.
+    """
     from hrc_bringup.bench import stats
     from hrc_bringup.launcher import run_graph
     from hrc_bringup.run_report import _sec, command_timing, load_run
@@ -162,7 +167,10 @@ def run_case(case: GraphCase, *, seconds: float, warmup_s: float, domain_id: int
         threading.Timer(seconds - 0.5, cpu.stop).start()
 
     with tempfile.TemporaryDirectory(prefix="hrc-bench-graph-") as tmp:
-        out = Path(tmp) / "run"
+        out = Path(tmp) / "run" if keep is None else Path(keep) / case.name
+        if keep is not None:
+            shutil.rmtree(out, ignore_errors=True)
+            out.parent.mkdir(parents=True, exist_ok=True)
         t_start = time.time()
         code = run_graph(case.specs(out), domain_id=domain_id, timeout_s=seconds,
                          mode=case.mode, log=log, on_start=on_start,

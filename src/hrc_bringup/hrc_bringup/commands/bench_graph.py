@@ -48,7 +48,7 @@ def _run(args: argparse.Namespace) -> int:
         for c in cases:
             print(f"[bench graph] {c.name} ({args.seconds:.0f} s)")
             row = run_case(c, seconds=args.seconds, warmup_s=args.warmup, domain_id=dom,
-                           log=lambda *_: None)  # fmt: skip
+                           log=lambda *_: None, keep=args.keep)  # fmt: skip
             rows.append(row)
             cpu = ", ".join(f"{k} {v:.0f}%" for k, v in row["cpu_percent"].items())
             print(f"  latency p50 {row['median_s'] * 1e3:.1f} ms  p99 {row['p99_s'] * 1e3:.1f} ms"
@@ -83,4 +83,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--warmup", type=float, default=6.0, help="not measured at the start (s)")
     p.add_argument("--quick", action="store_true", help="only the four mode × cloud cases")
     p.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID")
+    p.add_argument(
+        "--keep",
+        type=Path,
+        default=None,
+        help="keep each case's recorded run in this directory (DIR/<case>)",
+    )
     p.set_defaults(func=_run)
