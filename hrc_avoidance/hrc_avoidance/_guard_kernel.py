@@ -8,10 +8,11 @@ arm's capsules and the distances run inside one compiled call around CLIKFR's ow
 :func:`~hrc_avoidance.clikfr._step_kernel.step_kernel`. Same steps and numbers as the Python
 loop (``guard._rollout_python``; a test checks them against each other).
 
-``step_args`` is :meth:`CLIKFR.compiled_step`'s tuple (``lim`` … ``info`` of ``step_kernel``).
-``warp`` (4,): t_anchor, delay, rate, on (> 0.5): the reference runs at
-``τ(t) = t − delay + (rate − 1)(t − t_anchor)`` with its twist × rate (``WarpedReference``).
-``score`` capsules are the arm's whole set (``robot._cap_frames`` …), not CLIKFR's rows.
+:func:`clikfr_rollout_kernel` takes :meth:`CLIKFR.compiled_step`'s tuple (``lim`` … ``info``
+of ``step_kernel``) in the middle of its arguments. ``warp`` (4,): t_anchor, delay, rate, on
+(> 0.5): the reference runs at ``τ(t) = t − delay + (rate − 1)(t − t_anchor)`` with its twist
+× rate (``WarpedReference``). The scored capsules (``s_frames``, ``s_offsets``, ``s_radii``)
+are the arm's whole set (``robot._cap_frames`` …), not CLIKFR's rows.
 """
 
 from __future__ import annotations
@@ -41,9 +42,11 @@ __all__ = ["brake_into", "brake_rollout_kernel", "clikfr_rollout_kernel"]
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _land_margin(q, t_land, mats, axes, ws, s_frames, s_offsets, s_radii, segs, centers,
-                 vel, radii, stamp, cpred, planes, safe_m, plane_safe_m):  # fmt: skip  # pragma: no cover
-    """Margin of the arm at ``q`` against the model predicted to ``t_land``."""
+def _record(q, dq, traj, k, t_land, mats, axes, ws, s_frames, s_offsets, s_radii, segs,
+            centers, vel, radii, stamp, cpred, planes, safe_m, plane_safe_m):  # fmt: skip  # pragma: no cover
+    """Store step ``k``'s command (q, q̇) in ``traj`` and return its margin where it lands."""
+    traj[k, 0] = q
+    traj[k, 1] = dq
     frames, axes_w, origins_w, Tj, Rj, tmp = ws
     frames_into(q, mats, axes, frames, axes_w, origins_w, Tj, Rj, tmp)
     segments_into(frames, s_frames, s_offsets, segs)
@@ -89,12 +92,10 @@ def brake_rollout_kernel(q0, dq0, t0, j0, steps, delay, T, lo, hi, amax, mats, a
         brake_into(q, dq, lo, hi, amax, T, u, v)
         q[:] = u
         dq[:] = v
-        traj[done, 0] = q
-        traj[done, 1] = dq
-        done += 1
         t_land = t0 + (j + delay + 1) * T
-        m = _land_margin(q, t_land, mats, axes, ws, s_frames, s_offsets, s_radii, segs,
-                         centers, vel, radii, stamp, cpred, planes, safe_m, plane_safe_m)  # fmt: skip
+        m = _record(q, dq, traj, done, t_land, mats, axes, ws, s_frames, s_offsets, s_radii,
+                    segs, centers, vel, radii, stamp, cpred, planes, safe_m, plane_safe_m)  # fmt: skip
+        done += 1
         worst = min(worst, m)
         if worst < bound:
             break
@@ -145,12 +146,10 @@ def clikfr_rollout_kernel(
             info0[:] = info
         q[:] = out[0]
         dq[:] = out[1]
-        traj[done, 0] = q
-        traj[done, 1] = dq
-        done += 1
         t_land = t0 + (j + delay + 1) * T
-        m = _land_margin(q, t_land, mats, axes, ws, s_frames, s_offsets, s_radii, segs,
-                         centers, vel, radii, stamp, cpred, s_planes, safe_m, plane_safe_m)  # fmt: skip
+        m = _record(q, dq, traj, done, t_land, mats, axes, ws, s_frames, s_offsets, s_radii,
+                    segs, centers, vel, radii, stamp, cpred, s_planes, safe_m, plane_safe_m)  # fmt: skip
+        done += 1
         worst = min(worst, m)
         if worst < bound:
             break

@@ -461,15 +461,15 @@ class PredictiveGuard:
         T = self.period
         n_steps = self._steps - start
         traj = np.empty((n_steps, 2, len(q0)))
-        if obstacles.n_spheres:
-            c = np.ascontiguousarray(obstacles.centers, dtype=np.float64)
-            r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
-            v = np.ascontiguousarray(obstacles.velocities, dtype=np.float64)
-        else:
-            c, r, v = np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
         planes = self._plane_array(obstacles)
         gp = self.guard_params
-        if i == BRAKE:
+        if i == BRAKE:  # (CLIKFR's rollouts get the spheres from its compiled_step)
+            if obstacles.n_spheres:
+                c = np.ascontiguousarray(obstacles.centers, dtype=np.float64)
+                r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
+                v = np.ascontiguousarray(obstacles.velocities, dtype=np.float64)
+            else:
+                c, r, v = np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
             worst, _ = brake_rollout_kernel(
                 q0, dq0, float(state.t), start, self._steps, self.delay, T, self._lo,
                 self._hi, self._amax, mats, axes, s_frames, s_offsets, self._radii, c, r, v,

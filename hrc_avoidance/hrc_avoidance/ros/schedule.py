@@ -296,9 +296,10 @@ class PhaseLock:
         command intervals stay the phase lock's, as a trajectory controller wants them.
         """
         T = self.period_s
-        if not (self.early and self.servo_guard_s > 0 and self.servo.locked(now)):
+        if not self._early_on(now):
             return math.inf
-        if not (math.isfinite(self.next_due) and now < self.fire_time(now)):
+        fire = self.fire_time(now)
+        if not (math.isfinite(self.next_due) and now < fire):
             return math.inf
         # Only for the step that waits for this model: its expected arrival + the lag. A model
         # later than its own step is not brought to the next one (that step's model may be
@@ -308,10 +309,7 @@ class PhaseLock:
             return math.inf  # no model waiting for a step
         if abs(self.next_due - (self.models.expected(arrived) + self._lag)) >= 0.5 * T:
             return math.inf
-        delay = statistics.median(self._delays) if self._delays else 0.0
-        pub = self.next_due + delay  # the scheduled command's publish time
-        tick = self.servo.expected(pub)
-        prev = tick if tick <= pub else tick - T  # the servo tick before it
+        prev = self._servo_tick_before_scheduled()
         # Its servo period has begun once that tick's joint state is in (the servo reads its
         # command before it reports; a real arm's driver likewise); until then, g past it.
         seen = self.servo.last_s >= prev - 0.5 * self.servo_guard_s
@@ -319,7 +317,17 @@ class PhaseLock:
         if self._last_pub >= prev - self.servo_guard_s:
             return math.inf  # the last command may be this servo period's (a slow step)
         t = max(now, start)
-        return t if t < self.fire_time(now) else math.inf
+        return t if t < fire else math.inf
+
+    def _early_on(self, now: float) -> bool:
+        """Early steps apply: asked for, with the keep-out on and the servo ticks known."""
+        return self.early and self.servo_guard_s > 0 and self.servo.locked(now)
+
+    def _servo_tick_before_scheduled(self) -> float:
+        """The servo tick before the scheduled step's publish (``next_due`` + median delay)."""
+        pub = self.next_due + (statistics.median(self._delays) if self._delays else 0.0)
+        tick = self.servo.expected(pub)
+        return tick if tick <= pub else tick - self.period_s
 
     def published(self, t: float) -> None:
         """The command of the last step was published at ``t``."""
@@ -377,13 +385,9 @@ class PhaseLock:
         unless it would miss that tick too. Otherwise ``next_due``.
         """
         T = self.period_s
-        if not (self.early and self.servo_guard_s > 0 and self.servo.locked(now)):
+        if not (self._early_on(now) and self.models.locked(now) and self._delays):
             return self.next_due
-        if not (self.models.locked(now) and self._delays):
-            return self.next_due
-        pub = self.next_due + statistics.median(self._delays)
-        tick = self.servo.expected(pub)
-        nxt = tick if tick > pub else tick + T  # the tick this command is due for
+        nxt = self._servo_tick_before_scheduled() + T  # the tick this command is due for
         # 2 g before that tick: a command sent later could count as the next period's and
         # hold back the next model's early step (every step would then come here)
         latest = nxt - 2.0 * self.servo_guard_s - max(self._delays)
