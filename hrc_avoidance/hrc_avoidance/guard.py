@@ -19,8 +19,11 @@ commands land, as a margin: the distance less ``safe_m`` (spheres) or ``plane_sa
 (planes). The behaviour in use is kept while its margin is ≥ 0;
 otherwise the best-scoring one is taken (a braking plan is always a candidate), and it is
 left again only for one better by ``hysteresis_m``, or for the default once that one is
-safe. Its first command is what is sent, so a command is still one CLIKFR step (with its
-limits) or one braking step.
+safe. A primary (below) within ``hysteresis_m`` of the best is taken over it: the NMPC
+re-plans every period and its plan, with no candidate safe, is a pessimistic prediction
+(head-on 3040–3100 mm/s: held on a CLIKFR behaviour 8 periods, 4.6–24.6 mm; the NMPC
+alone 43–45 mm; with this rule 35.7–39.7 mm). Its first command is what is sent, so a
+command is still one CLIKFR step (with its limits) or one braking step.
 
 With a ``primary`` controller (the NMPC: ``nmpc``; ``guard: false`` for the NMPC alone) the primary is
 stepped every period and is the preferred behaviour; it is not rolled out but scored by its
@@ -83,6 +86,10 @@ DEFAULT_BEHAVIOURS: tuple[Behaviour, ...] = (
     Behaviour("pause", rate=0.0),
     Behaviour("present", {"lookahead_s": 0.0}),
     Behaviour("back", rate=-1.0),
+    # the task paused, sphere rows active 1.5 s before contact (not 0.5 s) and kept 150 mm
+    # clear (not 30 mm): a sphere sweeping across the upper arm near the base
+    # (crossing_s1920_092: every other behaviour predicted −132 mm, ran −112 mm; this +26)
+    Behaviour("evade", {"activation_horizon_s": 1.5, "sphere_clearance_m": 0.15}, rate=0.0),
 )
 
 
@@ -96,6 +103,8 @@ class GuardParams:
     plane_safe_m: float = 0.005
     hysteresis_m: float = 0.01
     gate_m: float = 0.5
+    plan_knot_tolerance_m: float = 0.001
+    plan_chord_tolerance_m: float = 0.005
     brake: bool = True
 
     def __post_init__(self) -> None:
@@ -105,7 +114,15 @@ class GuardParams:
             )
         check_numbers(
             self,
-            ("horizon_s", "safe_m", "plane_safe_m", "hysteresis_m", "gate_m"),
+            (
+                "horizon_s",
+                "safe_m",
+                "plane_safe_m",
+                "hysteresis_m",
+                "gate_m",
+                "plan_knot_tolerance_m",
+                "plan_chord_tolerance_m",
+            ),
             prefix="guard.",
             positive=("horizon_s",),
         )
@@ -283,7 +300,10 @@ class PredictiveGuard:
         else:
             pick = max(scores, key=lambda i: scores[i][0])
             cur = scores.get(self._using)
-            if cur is not None and cur[0] + self.guard_params.hysteresis_m >= scores[pick][0]:
+            h = self.guard_params.hysteresis_m
+            if d == PRIMARY and scores[d][0] + h >= scores[pick][0]:
+                pick = d  # the primary re-plans each period: overridden only for a clear gain
+            elif cur is not None and cur[0] + h >= scores[pick][0]:
                 pick = self._using
         if pick != self._using:
             self.switches += 1
@@ -402,16 +422,28 @@ class PredictiveGuard:
     ) -> float:
         """Margin of the primary's own plan, continued by plain CLIKFR to the horizon's end.
 
-        ``info["plan"]``: the arm positions from this command on (the NMPC's 0.7 s).
+        ``info["plan"]``: the arm positions from this command on (the NMPC's 0.7 s);
+        ``info["plan_knots"]``: which of them are the plan's own states. The NMPC keeps
+        d_s = ``safe_m`` at its knots with soft rows (``plan_knot_tolerance_m`` = 1 mm
+        counted in its favour there, as its own row tolerance); between two knots the plan
+        is linear in joint space, a chord that cuts toward a sphere the arm curves around
+        (``plan_chord_tolerance_m`` = 5 mm). Planar NMPC thesis row: knots at −0.1 mm,
+        chords at −3 mm; with neither counted the guard overrode the NMPC 14 periods
+        (t/T 1.17; 1.01 with them). 300 crossings: 287 bit-identical, aggregates the same.
         """
         plan = np.asarray(cmd.info.get("plan", np.zeros((0, len(self._lo)))), dtype=float)
         if plan.ndim != 2 or len(plan) == 0:
             plan = np.asarray(cmd.q, dtype=float)[None]
+        knots = np.asarray(cmd.info.get("plan_knots", np.ones(len(plan), dtype=bool)), bool)
+        knot_tol = self.guard_params.plan_knot_tolerance_m
+        chord_tol = self.guard_params.plan_chord_tolerance_m
         T = self.period
         worst = math.inf
         for j, q in enumerate(plan[: self._steps]):
             seg = np.asarray(self.robot.capsule_segments(q))
-            worst = min(worst, self._margin(seg, obstacles, state.t + (j + self.delay + 1) * T))
+            m = self._margin(seg, obstacles, state.t + (j + self.delay + 1) * T)
+            chord = j < len(knots) and not knots[j]
+            worst = min(worst, m + (chord_tol if chord else knot_tol))
         if len(plan) < self._steps:
             prev = plan[-2] if len(plan) > 1 else self._q
             mem = (plan[-1], (plan[-1] - prev) / T)

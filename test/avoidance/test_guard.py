@@ -98,6 +98,22 @@ def test_the_guard_is_what_clears_these(name):
     assert run.metrics.reached and run.metrics.limit_violations == 0
 
 
+@pytest.mark.parametrize("controller", ["clikfr", "nmpc"])
+def test_the_evade_behaviour_is_what_clears_a_sweep_past_the_base(controller, monkeypatch):
+    """A 110 mm sphere sweeps over the base at 0.56 m/s: every other behaviour (and the
+    NMPC's plan) is predicted inside it; the evading one clears (the test can fail)."""
+    from hrc_avoidance.guard import DEFAULT_BEHAVIOURS
+
+    assert DEFAULT_BEHAVIOURS[-1].name == "evade"
+    scn = load_scenario(DATA / "crossing_s1920_092.yaml")
+    run = run_scenario(scn, controller)
+    assert between_samples_min_distance(run, substeps=4) >= 0.0
+    assert run.metrics.reached and run.metrics.limit_violations == 0
+    kw = PredictiveGuard.__init__.__kwdefaults__
+    monkeypatch.setitem(kw, "behaviours", DEFAULT_BEHAVIOURS[:-1])
+    assert between_samples_min_distance(run_scenario(scn, controller), substeps=4) < -0.05
+
+
 def test_switches_are_counted_and_the_brake_stays_in_the_limits(elfin):
     scn = load_scenario(DATA / "crossing_s61803_068.yaml")
     params = {"joint_limits": arm_limits(elfin, scn), "recovery": False}
@@ -156,6 +172,16 @@ def test_the_nmpc_under_the_guard_clears_the_escape_case():
         dataclasses.replace(scn, controllers={**scn.controllers, "nmpc": {"guard": True}}), "nmpc"
     )
     assert between_samples_min_distance(run, substeps=4) >= 0.0
+    assert run.metrics.reached and run.metrics.limit_violations == 0
+
+
+def test_no_behaviour_holds_the_nmpc_off_without_a_clear_gain():
+    """Head-on at 3080 mm/s nothing is predicted safe; a CLIKFR behaviour picked at the start
+    used to be kept while the NMPC's plan was less than 10 mm better: 6.5 mm (the NMPC
+    alone 43 mm). The primary within the hysteresis of the best is taken (the test can fail)."""
+    scn = load_scenario("elfin5_dynamic_headon").with_overrides(speed_mm_s=3080)
+    run = run_scenario(scn, "nmpc")
+    assert run.metrics.min_distance_m > 0.03
     assert run.metrics.reached and run.metrics.limit_violations == 0
 
 

@@ -550,8 +550,12 @@ def test_the_distance_row_keeps_its_gradient_deep_inside_where_the_squared_row_g
         NmpcParams(sphere_row="cubic")
 
 
-def test_coarse_knots_drop_the_rows_of_receding_spheres_only() -> None:
-    """A sphere moving away from the arm's nearest point has no row at a coarse knot."""
+def test_coarse_knots_keep_only_d_s_for_receding_spheres() -> None:
+    """At a coarse knot a sphere moving away from the arm's nearest point keeps d_s, no pad.
+
+    Every row stays on (with none, the plan between fine re-plans ran 4 mm from a slow
+    sphere on the planar thesis row); the approaching sphere keeps its speed pad.
+    """
     q0, _ = _elfin_task()
     ctrl = _controller(horizon=9, coarse_steps=4)
     ctrl.reset(ArmState(q0, np.zeros(6), 0.0))
@@ -566,12 +570,36 @@ def test_coarse_knots_drop_the_rows_of_receding_spheres_only() -> None:
     x_prev = ctrl._fixed_states(ArmState(q0, np.zeros(6), 0.0), q0)
     data = ctrl._data(ArmState(q0, np.zeros(6), 0.0), x_prev, hm, LinePoseReference(
         ELFIN.fk(q0), ELFIN.fk(q0), 1.0))  # fmt: skip
-    off = data.sphere_rows_off
-    assert off is not None and off.shape == (13, ctrl.chain.m, ctrl.problem.K)
-    assert not off[:9].any()  # the fine steps keep every row
-    assert off[9:, :, 0].all() and not off[9:, :, 1].any()
+    pads = data.sphere_pads
+    d_s = ctrl.params.sphere_margin_m
+    assert pads is not None and pads.shape == (13, ctrl.chain.m, ctrl.problem.K)
+    assert np.all(pads[:9, :, :2] > d_s)  # the fine steps: both padded for their speeds
+    assert np.all(pads[9:, :, 0] == d_s)  # receding at the coarse knots: d_s only
+    assert np.all(pads[9:, :, 1] > d_s)  # approaching: still padded
     lbg, _ = ctrl.problem.row_bounds(data)
     sph = lbg[ctrl.problem.n_rows_lin : ctrl.problem.n_rows_lin + 13 * ctrl.chain.m * 8]
     rows = sph.reshape(13, ctrl.chain.m, 8)
-    assert np.all(rows[9:, :, 0] == -np.inf) and np.all(rows[:9, :, 0] == 0.0)
-    assert np.all(rows[:, :, 1] == 0.0)
+    assert np.all(rows[:, :, :2] == 0.0)  # every row of both spheres on
+
+
+def test_the_plan_says_which_samples_are_knots() -> None:
+    """``info["plan_knots"]``: the N_p fine samples and the coarse steps' ends are knots,
+    the samples between them linear; a braking fallback's samples are all real."""
+    q0, ref = _elfin_task()
+    ctrl = _controller(horizon=9, coarse_steps=4, coarse_factor=3, delay_steps=0)
+    arm = DelayedArm(q0, ArmLimits.from_robot(ELFIN), period=T_S, delay=0)
+    ctrl.reset(arm.state)
+    cmd = ctrl.step(arm.state, HumanModel(), ref)
+    knots = cmd.info["plan_knots"]
+    assert knots.shape == (len(cmd.info["plan"]),) == (21,)
+    assert knots[:9].all() and list(np.flatnonzero(~knots)) == [9, 10, 12, 13, 15, 16, 18, 19]
+    ctrl.force_failure = True  # the shifted plan is followed: its knots one sample nearer
+    arm.step(cmd.q)
+    cmd = ctrl.step(arm.state, HumanModel(), ref)
+    assert cmd.info["fallback_kind"] == "shifted_plan"
+    assert list(np.flatnonzero(~cmd.info["plan_knots"])) == [8, 9, 11, 12, 14, 15, 17, 18]
+    blocker = HumanModel(centers=[ELFIN.fk(arm.state.q)[:3, 3]], radii=[0.05])
+    arm.step(cmd.q)
+    cmd = ctrl.step(arm.state, blocker, ref)  # the shifted plan runs into it: CLIKFR or brake
+    assert cmd.info["fallback_kind"] in ("clikfr", "brake")
+    assert cmd.info["plan_knots"].all()

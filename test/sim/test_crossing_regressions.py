@@ -8,7 +8,8 @@ from hrc_sim.scenarios import load_scenario
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "crossings"
 FILES = sorted(DATA.glob("crossing_*.yaml"))
-NMPC = ("005", "006", "008", "011", "s41_063", "s42_010", "s43_001", "s41_078", "s41_079")
+_N = "005 006 008 011 s41_063 s42_010 s43_001 s41_078 s41_079 s1920_092"
+NMPC = tuple(_N.split())
 
 
 def _check(path: Path, controller: str) -> None:

@@ -120,6 +120,7 @@ class NmpcController:
         self._thread_clock = self.params.budget_clock == "thread"
         self._plan: FloatArray = np.zeros((0, self.n))  # future commands not yet sent
         self._slack: FloatArray = np.zeros(0)
+        self._knots: NDArray[np.bool_] = np.zeros(0, dtype=bool)  # see info["plan_knots"]
         self._plan_solved = False  # the current plan comes from a solve (may be shifted on)
         # samples left of that plan's N_p fine steps: only these are followed as a fallback
         # (after them the plan is linear between coarse knots, not a per-sample motion)
@@ -152,6 +153,7 @@ class NmpcController:
         self.fallback_counts = dict.fromkeys(FALLBACK_KINDS, 0)
         self._plan = np.zeros((0, self.n))
         self._slack = np.zeros(0)
+        self._knots = np.zeros(0, dtype=bool)
         self._plan_solved = False
         self._fine_left = 0
         self._sent.clear()
@@ -216,6 +218,8 @@ class NmpcController:
         if ok and not over_budget and not self.force_failure:
             plan, slack = self.problem.unpack_w(w)
             self._plan = self._per_sample(plan, x_prev[1])
+            self._knots = np.zeros(len(self._plan), dtype=bool)
+            self._knots[self.problem.offsets - 1] = True
             self._slack = np.repeat(slack, self.problem.steps)
             self._plan_solved = True
             self._fine_left = self.params.horizon  # samples of the plan from fine steps
@@ -226,15 +230,19 @@ class NmpcController:
             plan, kind, mode = self._fallback(state, x_prev, p, data, obstacles, reference)
             self.fallback_counts[kind] += 1
             fallback = f"{kind} ({why})"
+            if kind != "shifted_plan":  # a CLIKFR step or a braking plan: real samples
+                self._knots = np.ones(len(plan), dtype=bool)
             self._plan, self._slack = plan, np.zeros(len(plan))
             self._plan_solved = kind == "shifted_plan"
             fallback_s = time.perf_counter() - t_fb
         plan_now = self._plan.copy()
+        knots_now = self._knots.copy()
         max_slack = float(np.max(self._slack, initial=0.0))
         x1 = self._clamp(self._plan[0], x_prev)  # the actual position this command aims at
         if mode is Mode.STOPPING and np.allclose(x1, x_prev[1], atol=1e-9):
             mode = Mode.STOPPED
         self._plan = self._plan[1:]
+        self._knots = self._knots[1:]
         self._slack = self._slack[1:]
         self._fine_left -= 1
         dq = (x1 - x_prev[1]) / self.period
@@ -262,6 +270,9 @@ class NmpcController:
             # predicted actual positions at samples k+τ_d+1 … (rad), one per sample: the N_p
             # fine steps, then linear between the coarse knots
             "plan": plan_now,
+            # True where a plan sample is a decision step's knot (or a real sample of a
+            # fallback), False where it is linear between two knots
+            "plan_knots": knots_now,
             "fixed_states": x_prev,  # x_{−1}, x_0 fixed by the past (rad)
             # (L, k, 3) sphere positions the tail rows keep x_N clear of (active slots)
             "tail_centers": data.tail_centers[:, data.sphere_active]
@@ -350,7 +361,7 @@ class NmpcController:
                 )
                 t_last = times[-1] - state.t + np.maximum(tau, self.params.tail_s)
                 tail[-1, : len(idx)] = c + t_last[:, None] * v
-        pads, rows_off = None, None
+        pads = None
         want_pads = not self.pad.is_constant
         coarse = N > self.params.horizon
         if obstacles.n_spheres and (want_pads or coarse):
@@ -363,14 +374,18 @@ class NmpcController:
                 speeds[: len(idx)] = np.linalg.norm(v, axis=1)
                 pads = self._sphere_pads(segs, t_axis, speeds, times - obstacles.stamp)
             if coarse:
-                # coarse knots keep rows only for spheres that come nearer: against a
-                # receding sphere's far-ahead position the padded row (≈ 0.9 m at 3 m/s,
-                # 0.77 s ahead) pulls the arm back toward it (head-on 3000 mm/s: −35 mm;
-                # off: +47 mm)
+                # at the coarse knots a receding sphere's row keeps d_s only, no speed pad:
+                # padded against its far-ahead position (≈ 0.9 m at 3 m/s, 0.77 s ahead) it
+                # pulled the arm back toward it (head-on 3000 mm/s: −35 mm); with no row
+                # at all the plan ran through it between fine re-plans (planar thesis row:
+                # knots 4 mm from the sphere, the guard braked 31 periods, t/T 1.00 → 1.31)
                 vel = np.zeros((K, 3))
                 vel[: len(idx)] = v
-                rows_off = self._receding(segs[1:], t_axis, centers, vel)
-                rows_off[: self.params.horizon] = False
+                receding = self._receding(segs[1:], t_axis, centers, vel)
+                receding[: self.params.horizon] = False
+                if pads is None:
+                    pads = np.full(receding.shape, self.params.sphere_margin_m)
+                pads = np.where(receding, self.params.sphere_margin_m, pads)
         normals = np.tile([0.0, 0.0, 1.0], (P, 1))
         offsets = np.full(P, DUMMY_DISTANCE_M)
         pl_active = np.zeros(P, dtype=bool)
@@ -388,7 +403,6 @@ class NmpcController:
             plane_active=pl_active,
             sphere_pads=pads,
             tail_centers=tail,
-            sphere_rows_off=rows_off,
         )
 
     def _receding(

@@ -28,7 +28,8 @@ class NmpcParams:
         coarse_steps: steps added after the horizon's N_p, each ``coarse_factor`` periods
             long (a non-uniform horizon: prediction long in time, not in steps). The plan
             is linear between their knots; the velocity and acceleration rows use each
-            step's length; at these knots a sphere moving away from the arm has no row.
+            step's length; at these knots a sphere moving away from the arm keeps d_s
+            only (no speed pad).
             0 = the thesis's uniform horizon. 4 (× 3T: 0.7 s) with the distance rows:
             random crossings 95.0 → 97.3 % (seeds 41–43), 95.0 → 96.7 % (never used),
             94.2 → 97.0 % (six more), solve p50 1.4 → 3.0 ms (nmpc/README.md).

@@ -143,8 +143,6 @@ class ProblemData:
             (m); None = the constant ``sphere_margin_m`` everywhere.
         tail_centers: (L, K, 3) sphere centres at the tail times after the horizon
             (``NmpcParams.tail_points``); None = far away (tail rows inactive).
-        sphere_rows_off: (N, m, K) True = that step's capsule–sphere row is disabled (the
-            controller's receding rule at the coarse knots); None = all active slots on.
     """
 
     x_prev: FloatArray
@@ -158,7 +156,6 @@ class ProblemData:
     plane_active: NDArray[np.bool_]
     sphere_pads: FloatArray | None = None
     tail_centers: FloatArray | None = None
-    sphere_rows_off: NDArray[np.bool_] | None = None
 
 
 @dataclass(frozen=True)
@@ -379,9 +376,6 @@ class NmpcProblem:
         lbg = self.lbg_const.copy()
         off = self.n_rows_lin
         lbg[off : off + self.n_rows_sph][~data.sphere_active[self._sph_slot]] = -_INF
-        if data.sphere_rows_off is not None:  # (N, m, K): the in-horizon rows, same order
-            n_h = self.N * self.m * self.K
-            lbg[off : off + n_h][np.asarray(data.sphere_rows_off).reshape(-1)] = -_INF
         off += self.n_rows_sph
         lbg[off:][~data.plane_active[self._pla_slot]] = -_INF
         return lbg, self.ubg_const
