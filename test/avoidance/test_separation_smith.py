@@ -74,16 +74,24 @@ def test_nmpc_sphere_pads_follow_the_critical_point_speed_of_the_plan() -> None:
             speed = np.linalg.norm(p_now - p_before) / ctrl.problem.dts[i]  # step length
             t_i = (2 + ctrl.problem.offsets[i]) * T_S
             expected = 0.02 + 0.1 * speed + (0.1 + 0.2 * t_i) * 1.5
+            if i >= ctrl.params.horizon and (c[0] - p_now) @ v > 0:
+                expected = 0.02  # receding at a coarse knot: d_s only
             assert pads[i, j, 0] == pytest.approx(expected, rel=1e-9)
         prev = x
     at_rest = ctrl._data(
         st, x_prev, hm, ref, ctrl.problem.pack_w(np.tile(q0, (ctrl.problem.N, 1)))
     )
     t_i = (2 + ctrl.problem.offsets) * T_S  # 3 … 11 samples, then the coarse knots 14 … 23
-    expected = 0.02 + (0.1 + 0.2 * t_i) * 1.5  # (t_u + ε·t_i)·‖ĉ‖ only
-    np.testing.assert_allclose(
-        at_rest.sphere_pads[:, :, 0], np.tile(expected[:, None], (1, ctrl.chain.m))
-    )
+    expected = np.tile((0.02 + (0.1 + 0.2 * t_i) * 1.5)[:, None], (1, ctrl.chain.m))
+    seg = ELFIN.capsule_segments(q0)  # (t_u + ε·t_i)·‖ĉ‖ only, d_s where receding
+    for i in range(ctrl.params.horizon, ctrl.problem.N):
+        c = at_rest.centers[i, :1]
+        cs = capsule_sphere(seg[:, 0], seg[:, 1], ELFIN.capsule_radii, c, np.array([0.05]))
+        for j in range(ctrl.chain.m):
+            if (c[0] - cs.point_on_axis[j, 0]) @ v > 0:
+                expected[i, j] = 0.02
+    assert (expected == 0.02).any() and (expected[ctrl.params.horizon :] > 0.02).any()
+    np.testing.assert_allclose(at_rest.sphere_pads[:, :, 0], expected)
 
 
 def test_the_measured_offset_predicts_an_arm_with_one_unknown_sample_of_delay() -> None:
