@@ -95,7 +95,12 @@ DEFAULT_BEHAVIOURS: tuple[Behaviour, ...] = (
 
 @dataclass(frozen=True)
 class GuardParams:
-    """When and how far :class:`PredictiveGuard` looks (SI units)."""
+    """When and how far :class:`PredictiveGuard` looks (SI units).
+
+    ``plan_knot_tolerance_m`` / ``plan_chord_tolerance_m``: what a primary's plan may come
+    nearer than ``safe_m`` at its knots and on the linear chords between them
+    (:meth:`PredictiveGuard._plan_margin`).
+    """
 
     enabled: bool = True
     horizon_s: float = 1.5
