@@ -22,7 +22,7 @@ left again only for one better by ``hysteresis_m``, or for the default once that
 safe. A primary (below) within ``hysteresis_m`` of the best is taken over it: the NMPC
 re-plans every period and its plan, with no candidate safe, is a pessimistic prediction
 (head-on 3040–3100 mm/s: held on a CLIKFR behaviour 8 periods, 4.6–24.6 mm; the NMPC
-alone 43–45 mm; with this rule 35.7–39.7 mm). Its first command is what is sent, so a
+alone 43–45 mm; with this rule 35.7–39.9 mm). Its first command is what is sent, so a
 command is still one CLIKFR step (with its limits) or one braking step.
 
 With a ``primary`` controller (the NMPC: ``nmpc``; ``guard: false`` for the NMPC alone) the primary is
