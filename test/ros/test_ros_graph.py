@@ -222,8 +222,11 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     # carry the models' arrival jitter (±5-10 ms) while each servo period still gets one
     # command (above). Until 2026-12-24 (steps at the phase-locked time only) this asserted
     # ± 10 % for 95 % of them.
+    # In the servo phase where a model is sometimes in time for its period and sometimes
+    # waits for the tick (10-16 ms, below) consecutive intervals are T ± that: 48.4 ms was
+    # seen in CI on 2026-12-24 (±40 % until then).
     iv = np.diff(t[t > t[0] + 1.0])
-    assert 0.6 * T <= np.percentile(iv, 1) and np.percentile(iv, 99) <= 1.4 * T
+    assert 0.5 * T <= np.percentile(iv, 1) and np.percentile(iv, 99) <= 1.5 * T
     # Phase-locked: each model waits for its step at most about the learned lag (the arrival
     # jitter's largest residual + margin, ≤ T/2, plus the servo keep-out's few ms), mostly
     # not at all (stepped on arrival), with little spread; unlocked, the waits would spread
@@ -233,7 +236,12 @@ def test_the_arm_reaches_its_goal_beside_the_replayed_person_at_30_hz(tmp_path, 
     waits = np.array([st.model_age - st.model_latency for st in first_uses(run).values()])
     q25, q50, q75 = np.percentile(waits, [25, 50, 75])
     print(f"tick wait p25/p50/p75 {q25 * 1e3:.1f}/{q50 * 1e3:.1f}/{q75 * 1e3:.1f} ms")
-    assert waits.size > 100 and q75 - q25 < 0.25 * T and q50 < 0.75 * T, (q25, q50, q75)
+    # With early steps a servo phase at the boundary mixes the two (a model in time for its
+    # servo period is stepped at once, the next waits for the tick: CI 2026-12-24 q25 / q50 /
+    # q75 0 / 12.7 / 15.5 ms, zero drops): a quarter stepped on arrival is the lock too.
+    # Unlocked (uniform over 0-T): q25 = T/4 and q75 - q25 = T/2, which fails both.
+    locked = q75 - q25 < 0.25 * T or q25 < 0.002
+    assert waits.size > 100 and locked and q50 < 0.75 * T, (q25, q50, q75)
     # Why no one-process variant of this test (it was here until 2026-12-17): with perception
     # in the same thread as the sim's servo tick and the loop's step, a 13-20 ms perception
     # callback moved commands across ticks (0-15 of 120 periods without one, the lock lost for
