@@ -410,11 +410,17 @@ class PredictiveGuard:
             ).reshape(-1, 4)
         return self._planes
 
-    def _margin(self, seg: FloatArray, obstacles: HumanModel, t: float) -> float:
-        """Smallest distance over ``safe_m`` (spheres at ``t``) or ``plane_safe_m`` (planes).
+    def _landed_margin(
+        self, q: FloatArray, obstacles: HumanModel, state: ArmState, j: int
+    ) -> float:
+        """Margin of the arm at ``q``, the command of step ``j``, where it lands.
 
-        The compiled distances the rollout kernels use (``min_distances_kernel``).
+        Smallest distance over ``safe_m`` (spheres at ``t + (j + τ_d + 1)·T``) or
+        ``plane_safe_m`` (planes): the compiled distances the rollout kernels use
+        (``min_distances_kernel``).
         """
+        seg = self.robot.capsule_segments(q)
+        t = state.t + (j + self.delay + 1) * self.period
         c = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
         r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
         ds, dp = min_distances_kernel(
@@ -445,8 +451,7 @@ class PredictiveGuard:
         T = self.period
         worst = math.inf
         for j, q in enumerate(plan[: self._steps]):
-            seg = np.asarray(self.robot.capsule_segments(q))
-            m = self._margin(seg, obstacles, state.t + (j + self.delay + 1) * T)
+            m = self._landed_margin(q, obstacles, state, j)
             chord = j < len(knots) and not knots[j]
             worst = min(worst, m + (chord_tol if chord else knot_tol))
         if len(plan) < self._steps:
@@ -554,9 +559,7 @@ class PredictiveGuard:
                 first = cmd
             q = np.asarray(cmd.q, dtype=float)
             mem = (q, np.asarray(cmd.dq, dtype=float))
-            seg = np.asarray(self.robot.capsule_segments(q))
-            t_land = state.t + (j + self.delay + 1) * T
-            worst = min(worst, self._margin(seg, obstacles, t_land))
+            worst = min(worst, self._landed_margin(q, obstacles, state, j))
             if worst < bound:
                 break
         return worst, first
