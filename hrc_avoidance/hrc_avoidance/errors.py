@@ -22,7 +22,11 @@ class InvalidParameter(AvoidanceError, ValueError):  # noqa: N818 (style guide n
     def __init__(self, name: str, value: Any, reason: str) -> None:
         self.name = name
         self.value = value
+        self.reason = reason
         super().__init__(f"parameter {name!r} = {value!r}: {reason}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, Any, str]]:  # picklable across processes
+        return type(self), (self.name, self.value, self.reason)
 
 
 class UnknownController(AvoidanceError, KeyError):  # noqa: N818
@@ -37,6 +41,9 @@ class UnknownController(AvoidanceError, KeyError):  # noqa: N818
         self.name = name
         self.known = known
         super().__init__(f"unknown controller {name!r}; known: {', '.join(known)}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, list[str]]]:  # picklable across processes
+        return type(self), (self.name, self.known)
 
     def __str__(self) -> str:
         return str(self.args[0])

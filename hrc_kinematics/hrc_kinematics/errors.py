@@ -26,6 +26,9 @@ class InvalidRobotModel(KinematicsError):  # noqa: N818 (name fixed by the API)
         self.reason = reason
         super().__init__(f"{self.source}: field '{field}': {reason}")
 
+    def __reduce__(self) -> tuple[type, tuple[str, str, str]]:  # picklable across processes
+        return type(self), (self.source, self.field, self.reason)
+
 
 class UnsupportedChain(KinematicsError):  # noqa: N818
     """The requested operation needs a chain structure this robot does not have.

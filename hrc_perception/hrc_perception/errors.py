@@ -34,6 +34,9 @@ class InvalidConfig(PerceptionError):  # noqa: N818 (style guide naming)
         self.reason = reason
         super().__init__(f"{self.source}: field '{field}': {reason}")
 
+    def __reduce__(self) -> tuple[type, tuple[str, str, str]]:  # picklable across processes
+        return type(self), (self.source, self.field, self.reason)
+
 
 class InvalidCloud(PerceptionError):  # noqa: N818 (style guide naming)
     """A point cloud or depth/colour image has the wrong shape, dtype or values.
@@ -76,10 +79,17 @@ class PcdFormatError(PerceptionError):
         self.reason = reason
         super().__init__(f"{self.path}: {reason}")
 
+    def __reduce__(self) -> tuple[type, tuple[str, str]]:  # picklable across processes
+        return type(self), (self.path, self.reason)
+
 
 class InvalidBackground(PerceptionError):  # noqa: N818 (style guide naming)
     """A background model file that cannot be read, or one learned for another camera or grid."""
 
     def __init__(self, source: str | Path, reason: str) -> None:
         self.source = str(source)
+        self.reason = reason
         super().__init__(f"{self.source}: {reason}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, str]]:  # picklable across processes
+        return type(self), (self.source, self.reason)

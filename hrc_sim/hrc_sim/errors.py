@@ -25,4 +25,8 @@ class InvalidScenario(SimError, ValueError):  # noqa: N818
         self.source = source
         self.field = field
         where = f"{source}: {field}" if field else source
+        self.reason = reason
         super().__init__(f"{where}: {reason}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, str, str]]:  # picklable across processes
+        return type(self), (self.source, self.field, self.reason)

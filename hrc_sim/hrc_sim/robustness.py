@@ -99,7 +99,11 @@ class InvalidMismatch(SimError, ValueError):  # noqa: N818 (style guide naming)
     def __init__(self, field: str, value: object, reason: str) -> None:
         self.field = field
         self.value = value
+        self.reason = reason
         super().__init__(f"mismatch {field} = {value!r}: {reason}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, object, str]]:  # picklable across processes
+        return type(self), (self.field, self.value, self.reason)
 
 
 @dataclass(frozen=True)

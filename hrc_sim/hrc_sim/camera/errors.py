@@ -24,6 +24,9 @@ class InvalidCameraConfig(CameraError):  # noqa: N818 (style guide naming)
         self.reason = reason
         super().__init__(f"camera parameter '{field}' = {value!r}: {reason}")
 
+    def __reduce__(self) -> tuple[type, tuple[str, object, str]]:  # picklable across processes
+        return type(self), (self.field, self.value, self.reason)
+
 
 class InvalidScene(CameraError):  # noqa: N818 (style guide naming)
     """A scene element (shape, person, table) has bad geometry.
@@ -37,6 +40,9 @@ class InvalidScene(CameraError):  # noqa: N818 (style guide naming)
         self.element = element
         self.reason = reason
         super().__init__(f"scene element '{element}': {reason}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, str]]:  # picklable across processes
+        return type(self), (self.element, self.reason)
 
 
 class UnreachableTarget(InvalidScene):
@@ -57,6 +63,9 @@ class UnreachableTarget(InvalidScene):
             f"reach target {_fmt(target)} is {distance_m:.3f} m from the shoulder, "
             f"beyond the arm's reach {reach_m:.3f} m even at full lean",
         )
+
+    def __reduce__(self) -> tuple[type, tuple[object, float, float]]:  # type: ignore[override]
+        return type(self), (self.target, self.distance_m, self.reach_m)
 
 
 def _fmt(v: object) -> str:

@@ -66,8 +66,11 @@ class GraphConfigError(ValueError):
     """A launch config that is unreadable or has a bad field (names file and field)."""
 
     def __init__(self, source: str, field: str, reason: str) -> None:
-        self.source, self.field = source, field
+        self.source, self.field, self.reason = source, field, reason
         super().__init__(f"{source}: {field}: {reason}")
+
+    def __reduce__(self) -> tuple[type, tuple[str, str, str]]:  # picklable across processes
+        return type(self), (self.source, self.field, self.reason)
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,9 @@ class MessageError(ValueError):
         self.reason = reason
         super().__init__(f"{self.msg_type}: {reason}")
 
+    def __reduce__(self) -> tuple[type, tuple[str]]:  # picklable across processes
+        return type(self), (self.reason,)
+
 
 class PointCloudMessageError(MessageError):
     """A PointCloud2 without float32 x/y/z, with a wrong size, or no finite point."""
@@ -67,3 +70,6 @@ class ParameterError(ValueError):
         self.node = node
         self.problems = problems
         super().__init__(f"node {node}: bad parameters: " + "; ".join(problems))
+
+    def __reduce__(self) -> tuple[type, tuple[str, list[str]]]:  # picklable across processes
+        return type(self), (self.node, self.problems)
