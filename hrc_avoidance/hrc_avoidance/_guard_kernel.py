@@ -26,6 +26,7 @@ from hrc_kinematics._kernels import (
     min_distances_kernel,
     segments_into,
 )
+from hrc_kinematics._numba_cache import flush_stale_caches
 from hrc_kinematics.limits import braking_speed_nb
 from numba import njit
 
@@ -154,3 +155,6 @@ def clikfr_rollout_kernel(
         if worst < bound:
             break
     return worst, done
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 from hrc_kinematics._kernels import fk_workspace, frames_into, segments_into
+from hrc_kinematics._numba_cache import flush_stale_caches
 from hrc_kinematics.limits import _fmax, clamp_into
 from numba import njit
 
@@ -529,3 +530,6 @@ def period_kernel(
             fk_keys[h] = q_out
             fk_segs[h] = cand
     return q_out, v_out, best, point, proposal, ok
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

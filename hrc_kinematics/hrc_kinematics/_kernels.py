@@ -11,6 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
+from hrc_kinematics._numba_cache import flush_stale_caches
+
 _EPS = 1e-12
 
 
@@ -340,3 +342,6 @@ def capsule_capsule_kernel(a1, b1, r1, a2, b2, r2):  # pragma: no cover - compil
             s_out[i, j] = s
             t_out[i, j] = t
     return dist, q1, q2, s_out, t_out
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

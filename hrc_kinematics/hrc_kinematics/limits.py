@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from hrc_kinematics._numba_cache import flush_stale_caches
 from hrc_kinematics.errors import KinematicsError
 
 __all__ = [
@@ -299,3 +300,6 @@ def braking_trajectory(
         if not np.any(v):
             break
     return np.array(out)
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from hrc_kinematics._numba_cache import flush_stale_caches
 from numpy.typing import NDArray
 
 from hrc_perception.cloud import CameraIntrinsics, Cloud, cloud_from_depth
@@ -251,3 +252,6 @@ def read_rgbd_pngs(
         )
     rgb = None if rgb_path is None else _load(rgb_path, colour=True)
     return cloud_from_depth(depth, intrinsics, rgb, frame=frame)
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

@@ -20,6 +20,7 @@ from typing import Any
 
 import numba
 import numpy as np
+from hrc_kinematics._numba_cache import flush_stale_caches
 from hrc_kinematics.obstacles import UNKNOWN_OBJECT, HumanModel, Plane, Seeding
 from numpy.typing import NDArray
 
@@ -728,3 +729,6 @@ class Perception:
         )  # fmt: skip
         self.last = FrameResult(model, res.debug, res.person_of_sphere)
         return model
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

@@ -18,6 +18,7 @@ from typing import Protocol
 
 import numba
 import numpy as np
+from hrc_kinematics._numba_cache import flush_stale_caches
 from numpy.typing import ArrayLike, NDArray
 
 from hrc_perception.errors import InvalidRobotBody
@@ -129,3 +130,6 @@ def points_off_robot(points: FloatArray, body: RobotBody) -> NDArray[np.bool_]:
     r = body.radii + body.margin_m
     p = np.ascontiguousarray(points, dtype=np.float64)
     return _off_kernel(p, np.ascontiguousarray(seg[:, 0]), ab, ab2, r * r)
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

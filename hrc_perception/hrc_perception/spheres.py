@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+from hrc_kinematics._numba_cache import flush_stale_caches
 from numpy.typing import NDArray
 
 __all__ = ["SphereFit", "fit_spheres"]
@@ -259,3 +260,6 @@ def fit_spheres(
     centers = vis_c + limb_radius * ray
     r = np.array(radii) + limb_radius + margin
     return SphereFit(centers, r, vis_c, np.array(support, dtype=np.int64), dropped)
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

@@ -8,6 +8,7 @@ Measured on elfin5 with 45 rows: numpy ≈ 200 µs per step for the solve, this 
 from __future__ import annotations
 
 import numpy as np
+from hrc_kinematics._numba_cache import flush_stale_caches
 from numba import njit
 
 __all__ = ["solve_kernel"]
@@ -114,3 +115,6 @@ def solve_kernel(
         dq = _box(H, g, lo, hi, use_box, fixed)
         passes += 1
     return dq, passes
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

@@ -15,6 +15,7 @@ import math
 
 import numba
 import numpy as np
+from hrc_kinematics._numba_cache import flush_stale_caches
 from numpy.typing import NDArray
 
 PLANE, CAPSULE, BOX, CYLINDER = 0, 1, 2, 3
@@ -309,3 +310,6 @@ def finish(
                 c = base_rgb[i, k] * shade + gauss_lut[colour_bytes[v, u, k]]
                 c = math.floor(c + 0.5)
                 rgb[v, u, k] = 0 if c < 0 else (255 if c > 255 else np.uint8(c))
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)
