@@ -28,13 +28,22 @@ def register_controller(name: str, factory: Factory) -> None:
 
 
 def _with_recovery(
-    make: Callable[[Mapping[str, Any]], Controller], robot: Any, params: Mapping[str, Any]
+    make: Callable[[Mapping[str, Any]], Controller],
+    robot: Any,
+    params: Mapping[str, Any],
+    defaults: Mapping[str, Any] | None = None,
 ) -> Controller:
-    """``make(params without "recovery")`` wrapped in :class:`GoalRecovery` unless disabled."""
+    """``make(params without "recovery")`` wrapped in :class:`GoalRecovery` unless disabled.
+
+    ``defaults``: this controller's recovery values under the scenario's ``recovery`` mapping.
+    """
     from hrc_avoidance.recovery import GoalRecovery, RecoveryParams
 
     rest = dict(params)
-    rec = RecoveryParams.from_mapping(rest.pop("recovery", None))
+    raw = rest.pop("recovery", None)
+    if defaults and raw is not False:
+        raw = {**defaults, **(raw if isinstance(raw, Mapping) else {})}
+    rec = RecoveryParams.from_mapping(raw)
     ctrl = make(rest)
     if not rec.enabled:
         return ctrl
@@ -86,7 +95,11 @@ def _guarded(robot: Any, params: Mapping[str, Any], period: float, delay: int) -
 
 
 def _clikfr(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:
-    return _with_recovery(lambda p: _guarded(robot, p, period, delay), robot, params)
+    from hrc_avoidance.recovery import CLIKFR_RECOVERY
+
+    return _with_recovery(
+        lambda p: _guarded(robot, p, period, delay), robot, params, CLIKFR_RECOVERY
+    )
 
 
 def _clikfr_thesis(robot: Any, params: Mapping[str, Any], period: float, delay: int) -> Controller:

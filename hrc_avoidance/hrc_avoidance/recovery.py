@@ -25,6 +25,24 @@ all its avoidance rows / constraints as any other motion:
 Durations take ``speed_fraction`` of the joint velocity limits (LSPB peak 1.5× mean) and at
 most ``max_speed_m_s`` of tool speed, at least ``min_duration_s``. A plan that has ended
 without reaching the goal is re-planned (at most every ``interval_s``).
+
+While the task still runs, the same kind of plan is made (at most every 0.1 s, and
+``interval_s`` after the last) once the arm is more than ``lag_m`` behind the reference it
+tracks (the same error measure), no sphere comes within ``clear_m`` of it over the next
+``lag_lookahead_s`` (every 0.1 s), the plan's own arm, every 0.1 s of it, stays ``clear_m``
+from each sphere on its predicted path and no nearer a plane than now, and the plan arrives
+before the tracking would: before ``max(task end, now + lag / return_speed_m_s)``. After a
+dodge the reference has run on; the pose task alone brings the arm back at its feedback
+cap, with the wrist left up to 1–2 rad off by the position-only mode, and finishes after
+the task's end. Why each condition (random crossings, issue 9; ``hrc bench thesis``): the
+look-ahead is long because CLIKFR's looked-ahead rows push the arm off its path 1.2 s
+before a sphere arrives (with 0.5 s the arm was re-planned during its dodge, from rest,
+every ``interval_s``: `crossing_s1920_062` 4–5 plans, t/T 1.28 → 2.77); without the path
+check a line to the goal ran past the slow sphere of ``elfin5_thesis_dynamic`` (10 mm/s:
+91 → 30 mm, t/T 1.44 → 4.22); without the arrival test 2–3 s joint-space plans replaced a
+task that was about to end (head-on 750 / 1000 mm/s: t/T 1.03 / 0.98 → 1.25 / 1.23). The
+plain defaults keep ``lag_m`` = 0 (after the task's end only); CLIKFR's are
+:data:`CLIKFR_RECOVERY`.
 """
 
 from __future__ import annotations
@@ -36,6 +54,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from hrc_kinematics._kernels import min_distances_kernel
 from hrc_kinematics.geometry import capsule_sphere
 from hrc_kinematics.ik import continue_ik
 from hrc_kinematics.obstacles import HumanModel
@@ -46,9 +65,16 @@ from hrc_avoidance._params import check_numbers, switchable
 from hrc_avoidance.errors import InvalidParameter
 from hrc_avoidance.interface import ArmState, Command, Controller, Reference
 
-__all__ = ["GoalRecovery", "JointPathReference", "RecoveryParams", "ShiftedReference"]
+__all__ = [
+    "CLIKFR_RECOVERY",
+    "GoalRecovery",
+    "JointPathReference",
+    "RecoveryParams",
+    "ShiftedReference",
+]
 
 FloatArray = NDArray[np.float64]
+_TRY_EVERY_S = 0.1  # a re-plan during the task refused (its path not clear) is retried this often
 
 
 @dataclass(frozen=True)
@@ -67,6 +93,9 @@ class RecoveryParams:
     min_duration_s: float = 0.3
     tolerance_m: float = 1e-3
     tolerance_rad: float = 0.05
+    lag_m: float = 0.0
+    lag_lookahead_s: float = 1.5
+    return_speed_m_s: float = 0.5
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -85,15 +114,33 @@ class RecoveryParams:
                 "min_duration_s",
                 "tolerance_m",
                 "tolerance_rad",
+                "lag_m",
+                "lag_lookahead_s",
+                "return_speed_m_s",
             ),
             prefix="recovery.",
-            positive=("speed_fraction", "max_speed_m_s"),
+            positive=("speed_fraction", "max_speed_m_s", "return_speed_m_s"),
         )
 
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any] | bool | None) -> RecoveryParams:
         """From a ``recovery:`` mapping (or true/false); unknown keys are errors."""
         return switchable(cls, raw, "recovery")  # type: ignore[no-any-return]
+
+
+#: CLIKFR's recovery, under a scenario's ``recovery`` mapping: the re-plan while the task runs
+#: (``lag_m``, ``return_speed_m_s`` = its feedback cap near obstacles) and plans at up to
+#: 1.0 m/s of tool speed and 0.95 of the joint velocity limits (0.5 m/s / 0.8 were slower than
+#: the pose task's own return). 500 crossings of five used seeds: median t/T 1.48 → 1.42 (per
+#: seed 1.36–1.58 → 1.32–1.47), goal 98.4 → 100 %, collision-free 97.8 → 98.0 %; the thesis
+#: rows' separations unchanged but one (−1.8 mm). The NMPC keeps the plain defaults: with the
+#: re-plan its t/T stayed 1.22 on 300 and one goal was lost (docs/benchmarks.md "Stop 27").
+CLIKFR_RECOVERY: Mapping[str, Any] = {
+    "lag_m": 0.15,
+    "max_speed_m_s": 1.0,
+    "speed_fraction": 0.95,
+    "return_speed_m_s": 0.25,
+}
 
 
 class ShiftedReference:
@@ -170,6 +217,7 @@ class GoalRecovery:
         self._task: Any = None
         self._plan: Any = None
         self._last_plan_t = -math.inf
+        self._last_try_t = -math.inf
         self._goal_q: FloatArray | None = None
         self._errors: deque[tuple[float, float]] = deque(
             maxlen=int(params.stall_s / self.period) + 3
@@ -185,7 +233,7 @@ class GoalRecovery:
         self.inner.reset(state)
         self._q0 = np.array(state.q, dtype=float)
         self._task, self._plan, self._goal_q = None, None, None
-        self._last_plan_t = -math.inf
+        self._last_plan_t = self._last_try_t = -math.inf
         self._errors.clear()
         self.plans = 0
 
@@ -207,14 +255,30 @@ class GoalRecovery:
         self, t: float, cmd: Command, obstacles: HumanModel, task: Reference, active: Any
     ) -> None:
         p = self.recovery_params
+        q = np.asarray(cmd.q, dtype=float)
         if t < float(task.duration) + p.after_s or t < float(active.duration) + p.after_s:
             self._errors.clear()
+            # Far behind the running reference after a dodge, and clear: re-plan to the goal.
+            if p.lag_m > 0 and t - self._last_plan_t >= p.interval_s:
+                lag = self._error(np.asarray(active.sample(t).pose), q)
+                ahead = np.arange(0.0, p.lag_lookahead_s + 1e-9, 0.1)
+                if (
+                    lag > p.lag_m
+                    and t - self._last_try_t >= _TRY_EVERY_S
+                    and self._clear(q, obstacles, t, ahead)
+                ):
+                    self._last_try_t = t
+                    got = self._line(q, task, t) or self._joint(q, task, t)
+                    # only a plan that arrives before the tracking would
+                    t_track = max(float(task.duration), t + lag / p.return_speed_m_s)
+                    if (
+                        got is not None
+                        and t + got[2] < t_track
+                        and self._path_clear(*got[1:], obstacles, t)
+                    ):
+                        self._adopt(got[0], t)
             return
-        q = np.asarray(cmd.q, dtype=float)
-        e = pose_error(np.asarray(task.goal), self.robot.fk(q))
-        err = float(
-            np.linalg.norm(e[:3])
-        ) + self.recovery_params.tolerance_m / p.tolerance_rad * float(np.linalg.norm(e[3:]))
+        err = self._error(np.asarray(task.goal), q)
         self._errors.append((t, err))
         if err <= 2 * p.tolerance_m or t - self._last_plan_t < p.interval_s:
             return
@@ -226,19 +290,35 @@ class GoalRecovery:
             return
         if not self._clear(q, obstacles, t):
             return
-        plan = self._line(q, np.asarray(task.goal)) or self._joint(q, task)
+        self._adopt(self._to_goal(q, task, t), t)
+
+    def _error(self, pose: FloatArray, q: FloatArray) -> float:
+        """Position error plus ``tolerance_m/tolerance_rad`` × orientation error of FK(q)."""
+        p = self.recovery_params
+        e = pose_error(pose, self.robot.fk(q))
+        return float(np.linalg.norm(e[:3])) + p.tolerance_m / p.tolerance_rad * float(
+            np.linalg.norm(e[3:])
+        )
+
+    def _adopt(self, plan: Any, t: float) -> None:
         if plan is not None:
-            self._plan = ShiftedReference(plan, t)
+            self._plan = plan
             self._last_plan_t = t
             self._errors.clear()
             self.plans += 1
 
-    def _clear(self, q: FloatArray, obstacles: HumanModel, t: float) -> bool:
+    def _clear(self, q: FloatArray, obstacles: HumanModel, t: float, ahead: Any = None) -> bool:
+        """No sphere within ``clear_m`` of the arm at ``q`` at each of ``t + ahead``.
+
+        ``ahead`` (s) defaults to now, half ``lookahead_s`` and ``lookahead_s``; spheres on
+        constant-velocity paths.
+        """
         if not obstacles.n_spheres:
             return True
         st = self.robot.state(q)
         seg = st.capsule_segments
-        for dt in (0.0, 0.5 * self.recovery_params.lookahead_s, self.recovery_params.lookahead_s):
+        L = self.recovery_params.lookahead_s
+        for dt in (0.0, 0.5 * L, L) if ahead is None else ahead:
             c = obstacles.predicted_centers(t + dt)
             d = capsule_sphere(seg[:, 0], seg[:, 1], st.capsule_radii, c, obstacles.radii)
             if float(np.min(d.distance)) < self.recovery_params.clear_m:
@@ -251,7 +331,41 @@ class GoalRecovery:
         t_tool = 1.5 * length_m / p.max_speed_m_s
         return max(p.min_duration_s, t_joint, t_tool)
 
-    def _line(self, q: FloatArray, goal: FloatArray) -> Any:
+    def _to_goal(self, q: FloatArray, task: Reference, t: float) -> Any:
+        """The line to the goal, else the joint-space plan (None: neither)."""
+        got = self._line(q, task, t) or self._joint(q, task, t)
+        return None if got is None else got[0]
+
+    def _path_clear(self, path: Any, dur: float, obstacles: HumanModel, t: float) -> bool:
+        """The plan's arm every 0.1 s: ``clear_m`` from each sphere, no nearer a plane than now.
+
+        Spheres on their predicted paths; the plane bound is at most ``clear_m``.
+        """
+        p = self.recovery_params
+        planes = np.ascontiguousarray(
+            [[*pl.normal, pl.offset] for pl in obstacles.planes], dtype=np.float64
+        ).reshape(-1, 4)
+        radii = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
+        plane_floor = -math.inf
+        for k, tk in enumerate(np.append(np.arange(0.0, dur, 0.1), dur)):
+            s, _, _ = lspb(0.0, 1.0, dur, float(tk))
+            st = self.robot.state(path(float(s)))
+            centers = np.ascontiguousarray(
+                obstacles.predicted_centers(t + float(tk)) if obstacles.n_spheres
+                else np.zeros((0, 3)), dtype=np.float64,
+            )  # fmt: skip
+            ds, dp = min_distances_kernel(
+                np.ascontiguousarray(st.capsule_segments), st.capsule_radii, centers, radii,
+                planes,
+            )  # fmt: skip
+            if k == 0:
+                plane_floor = min(dp, p.clear_m) - 0.01
+            if ds < p.clear_m or dp < plane_floor:
+                return False
+        return True
+
+    def _line(self, q: FloatArray, task: Reference, t: float) -> Any:
+        goal = np.asarray(task.goal)
         T0 = self.robot.fk(q)
         ref = LinePoseReference(T0, goal, 1.0)
         lo, hi = (
@@ -267,9 +381,16 @@ class GoalRecovery:
                 return None
             qs.append(nxt)
             cur = nxt
-        travel = np.sum(np.abs(np.diff(np.array(qs), axis=0)), axis=0)
+        path = np.array(qs)
+        travel = np.sum(np.abs(np.diff(path, axis=0)), axis=0)
         dur = self._duration(travel, float(np.linalg.norm(goal[:3, 3] - T0[:3, 3])))
-        return LinePoseReference(T0, goal, dur)
+
+        def joints(s: float) -> FloatArray:  # the IK path at path fraction s
+            x = min(max(s, 0.0), 1.0) * (len(path) - 1)
+            i = min(int(x), len(path) - 2)
+            return path[i] + (x - i) * (path[i + 1] - path[i])  # type: ignore[no-any-return]
+
+        return LinePoseReference(T0, goal, dur, t_start=t), joints, dur
 
     def _goal_branch(self, q: FloatArray, task: Reference) -> FloatArray | None:
         if self._goal_q is None and self._q0 is not None:
@@ -287,10 +408,12 @@ class GoalRecovery:
         res = self.robot.ik(np.asarray(task.goal), q_seed=q)
         return None if not res.success or res.q is None else np.asarray(res.q, dtype=float)
 
-    def _joint(self, q: FloatArray, task: Reference) -> Any:
+    def _joint(self, q: FloatArray, task: Reference, t: float) -> Any:
         qg = self._goal_branch(q, task)
         if qg is None:
             return None
         qg = np.clip(qg, self._lo, self._hi)
         length = float(np.linalg.norm(self.robot.fk(qg)[:3, 3] - self.robot.fk(q)[:3, 3]))
-        return JointPathReference(self.robot, q, qg, self._duration(qg - q, length))
+        dur = self._duration(qg - q, length)
+        plan = ShiftedReference(JointPathReference(self.robot, q, qg, dur), t)
+        return plan, (lambda s: q + s * (qg - q)), dur

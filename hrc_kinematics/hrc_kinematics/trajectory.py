@@ -123,6 +123,8 @@ class LinePoseReference:
         T_goal: ArrayLike,
         duration: float,
         blend_fraction: float = DEFAULT_BLEND_FRACTION,
+        *,
+        t_start: float = 0.0,
     ) -> None:
         self._T0 = np.array(T_start, dtype=float).reshape(4, 4)
         self._T1 = np.array(T_goal, dtype=float).reshape(4, 4)
@@ -132,7 +134,10 @@ class LinePoseReference:
                 raise ValueError(f"{name} is not a finite rigid transform")
         if not duration > 0.0 or not np.isfinite(duration):
             raise ValueError(f"duration must be positive and finite, got {duration}")
+        if not np.isfinite(t_start):
+            raise ValueError(f"t_start must be finite, got {t_start}")
         self._duration = float(duration)
+        self._t0 = float(t_start)
         self._blend = float(blend_fraction)
         self._dp = self._T1[:3, 3] - self._T0[:3, 3]
         self._w = so3_log(self._T0[:3, :3].T @ self._T1[:3, :3])  # body-frame rotation vector
@@ -142,8 +147,13 @@ class LinePoseReference:
 
     @property
     def duration(self) -> float:
-        """Time (s) at which the goal is reached."""
-        return self._duration
+        """Time (s) at which the goal is reached (``t_start`` + the motion's duration)."""
+        return self._t0 + self._duration
+
+    @property
+    def t_start(self) -> float:
+        """Time (s) at which the motion starts (the pose is ``start`` before it)."""
+        return self._t0
 
     @property
     def start(self) -> FloatArray:
@@ -156,8 +166,8 @@ class LinePoseReference:
         return self._T1
 
     def sample(self, t: float) -> PoseSample:
-        """Pose and twist at time ``t`` (clamped to [0, duration])."""
-        s, ds = _lspb_unit(self._duration, float(t), self._blend)
+        """Pose and twist at time ``t`` (clamped to [t_start, duration])."""
+        s, ds = _lspb_unit(self._duration, float(t) - self._t0, self._blend)
         T = np.eye(4)
         T[:3, 3] = self._T0[:3, 3] + s * self._dp
         T[:3, :3] = self._T0[:3, :3] @ so3_exp(s * self._w)
@@ -165,11 +175,11 @@ class LinePoseReference:
         return PoseSample(pose=T, twist=twist)
 
     def samples(self, period: float) -> list[PoseSample]:
-        """Samples at ``0, period, 2·period, …`` up to and including ``duration``."""
+        """Samples at ``t_start, t_start + period, …`` up to and including ``duration``."""
         if not period > 0.0:
             raise ValueError(f"period must be positive, got {period}")
         k = int(np.floor(self._duration / period + 1e-9))
         times = [i * period for i in range(k + 1)]
         if times[-1] < self._duration - 1e-12:
             times.append(self._duration)
-        return [self.sample(t) for t in times]
+        return [self.sample(self._t0 + t) for t in times]

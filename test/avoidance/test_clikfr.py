@@ -278,7 +278,9 @@ def test_fused_kernel_equals_the_numpy_reference_at_random_states(elfin, seed):
     T1 = T0.copy()
     T1[:3, 3] += rng.uniform(-0.3, 0.3, 3)
     T1[:3, :3] = T1[:3, :3] @ elfin.fk(rng.uniform(-0.3, 0.3, 6))[:3, :3]
-    ref = _WobbleReference(T0) if seed % 5 == 4 else LinePoseReference(T0, T1, 2.0)
+    # a line started later (a recovery plan's) on the compiled path too
+    t0 = 0.4 if seed % 3 == 1 else 0.0
+    ref = _WobbleReference(T0) if seed % 5 == 4 else LinePoseReference(T0, T1, 2.0, t_start=t0)
     k = int(rng.integers(0, 13))  # > max_spheres = 8: the nearest get rows
     human = HumanModel(
         centers=T0[:3, 3] + rng.uniform(-0.3, 0.3, (k, 3)),

@@ -243,7 +243,7 @@ def test_compiled_rollouts_equal_the_python_loop(elfin, seed):
     T0 = elfin.fk(q)
     T1 = T0.copy()
     T1[:3, 3] += rng.uniform(-0.3, 0.3, 3)
-    ref = LinePoseReference(T0, T1, 2.0)
+    ref = LinePoseReference(T0, T1, 2.0, t_start=0.05 * (seed % 3))  # a recovery plan's start
     k = int(rng.integers(1, 30))
     tool = T0[:3, 3]
     human = HumanModel(

@@ -79,6 +79,21 @@ def test_line_reference_keeps_a_constant_orientation_when_start_and_goal_agree()
     assert ref.samples(0.5)[-1].pose[0, 3] == pytest.approx(1.0)
 
 
+def test_a_line_reference_with_a_start_time_is_the_same_line_later():
+    T0 = homogeneous(rot_axis([0, 0, 1], 0.4), [0, 0, 0])
+    T1 = homogeneous(rot_axis([1, 0, 0], 0.9), [0.5, -0.2, 0.3])
+    now, later = LinePoseReference(T0, T1, 2.0), LinePoseReference(T0, T1, 2.0, t_start=1.25)
+    assert later.duration == pytest.approx(3.25) and later.t_start == 1.25
+    for t in (-1.0, 0.0, 0.3, 1.0, 1.9, 2.0, 2.5):
+        a, b = now.sample(t), later.sample(t + 1.25)
+        np.testing.assert_allclose(b.pose, a.pose, atol=1e-15)
+        np.testing.assert_allclose(b.twist, a.twist, atol=1e-15)
+    assert np.allclose(later.sample(1.0).pose, T0) and not later.sample(1.0).twist.any()
+    assert len(later.samples(0.5)) == 5 and np.allclose(later.samples(0.5)[-1].pose, T1)
+    with pytest.raises(ValueError, match="t_start"):
+        LinePoseReference(T0, T1, 2.0, t_start=float("nan"))
+
+
 def test_pose_error_uses_the_rotation_vector_not_rpy():
     w = np.array([0.1, -2.9, 0.4])  # near π: RPY differences would wrap, the log map does not
     T = homogeneous(p=[0.1, 0.2, 0.3])

@@ -18,7 +18,7 @@ Layout of the packed inputs (indices below are the only place they are defined):
 * ``planes`` (P, 4): unit normal (toward the robot) and offset;
 * ``refp``: with ``I_REF_MODE = 0`` the pose (16, row-major) and twist (6) to track; with 1
   a straight-line LSPB reference: start pose (16), Δp (3), body rotation vector w (3),
-  duration, blend fraction (as ``hrc_kinematics.trajectory.LinePoseReference``).
+  duration, blend fraction, start time (as ``hrc_kinematics.trajectory.LinePoseReference``).
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 from hrc_kinematics._kernels import _perpendicular, state_kernel
+from hrc_kinematics._numba_cache import flush_stale_caches
 from hrc_kinematics.limits import braking_speed_nb
 from numba import njit
 
@@ -161,6 +162,7 @@ def _so3_log(R, out):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def reference_sample_kernel(refp, t, pose, twist):  # pragma: no cover - compiled
     """LinePoseReference.sample(t) from the packed ``refp`` (mode 1) into pose (4,4), twist (6,)."""
+    t = t - refp[24]  # t_start
     duration = refp[22]
     blend = refp[23]
     tt = min(max(t, 0.0), duration)
@@ -627,3 +629,6 @@ def step_kernel(
     else:
         info[INFO_MIN_DIST] = dp_best
         info[INFO_MIN_CAPSULE] = ip_best % m
+
+
+flush_stale_caches(__name__)  # numba checks only this file (hrc_kinematics._numba_cache)

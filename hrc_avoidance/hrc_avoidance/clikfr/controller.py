@@ -342,7 +342,7 @@ class CLIKFR:
         self._info = np.zeros(sk.INFO_SIZE)
         self._planes_buf = np.zeros((max(self._p_max, 1), 4))
         self._planes_src: tuple[Any, ...] | None = None
-        self._refp = np.zeros(24)
+        self._refp = np.zeros(25)
         self._ref_src: Reference | None = None
         self._line_src: Reference | None = None  # compiled_step's reference and its refp
         self._line_refp: np.ndarray | None = None
@@ -363,19 +363,21 @@ class CLIKFR:
         try:
             T0 = np.asarray(reference.start, dtype=float)  # type: ignore[attr-defined]
             T1 = np.asarray(reference.goal, dtype=float)
-            dur = float(reference.duration)
+            t0 = float(getattr(reference, "t_start", 0.0))
+            dur = float(reference.duration) - t0
         except (AttributeError, TypeError, ValueError):
             return None
         if T0.shape != (4, 4) or T1.shape != (4, 4) or not dur > 0:
             return None
-        refp = np.zeros(24)
+        refp = np.zeros(25)
         refp[:16] = T0.ravel()
         refp[16:19] = T1[:3, 3] - T0[:3, 3]
         refp[19:22] = so3_log(T0[:3, :3].T @ T1[:3, :3])
         refp[22] = dur
         refp[23] = float(getattr(reference, "_blend", DEFAULT_BLEND_FRACTION))
+        refp[24] = t0
         pose, twist = np.empty((4, 4)), np.empty(6)
-        for t in (0.0, 0.13 * dur, 0.5 * dur, 0.91 * dur, 1.2 * dur):
+        for t in t0 + np.array([-0.1, 0.0, 0.13, 0.5, 0.91, 1.2]) * dur:
             sk.reference_sample_kernel(refp, t, pose, twist)
             smp = reference.sample(t)
             if not (np.allclose(pose, smp.pose, atol=1e-12) and np.allclose(twist, smp.twist)):

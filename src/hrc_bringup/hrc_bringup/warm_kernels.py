@@ -8,7 +8,9 @@ the arm must move. Compiled here at set-up, the nodes load the cache in well und
 The cache is cleared first: numba keys a cached kernel on its own file only, so a kernel that
 calls one from another file (the shield's ``period_kernel`` → ``hrc_kinematics._kernels``)
 would keep running the old callee after that file changed. ``make`` runs this whenever a
-source file of these packages changed.
+source file of these packages changed; a run that skips ``make`` (``python -m …``, pytest, a
+node after ``git pull``) is covered at import by ``hrc_kinematics._numba_cache``, which flushes
+only the kernels whose callees' files changed.
 
 Usage: ``python -m hrc_bringup.warm_kernels`` (prints the seconds per part).
 """
