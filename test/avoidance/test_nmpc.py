@@ -421,7 +421,8 @@ def test_with_every_solve_failing_the_nmpc_commands_what_clikfr_alone_would() ->
     lim = ArmLimits.from_robot(ELFIN)
     nmpc = _controller(horizon=4, delay_steps=2)
     nmpc.force_failure = True
-    clik = make_controller("clikfr", ELFIN, {}, period=T_S, delay_samples=2)
+    # the bare NMPC has no goal recovery: nor this CLIKFR (its re-plan during the task differs)
+    clik = make_controller("clikfr", ELFIN, {"recovery": False}, period=T_S, delay_samples=2)
     arms = [DelayedArm(q0, lim, period=T_S, delay=2) for _ in range(2)]
     nmpc.reset(arms[0].state)
     clik.reset(arms[1].state)

@@ -558,12 +558,15 @@ class NmpcController:
         # The NMPC hands CLIKFR its own (offset-corrected) prediction by ``sync``: CLIKFR's
         # own measured feedback would compare the readings with synced, never-sent commands.
         # No predictive guard either: the fallback is itself one candidate scored over the
-        # horizon, and a guard would roll out 45 steps inside each of its N steps.
+        # horizon, and a guard would roll out 45 steps inside each of its N steps. No goal
+        # recovery of its own: it tracks the reference the NMPC tracks (the NMPC's recovery,
+        # outside, re-plans that); CLIKFR's own would re-plan during the task (stop 27).
         params = {
             "guard": False,
             **(self.params.clikfr_params or {}),
             "joint_limits": limits,
             "measured_feedback": False,
+            "recovery": False,
         }
         ctrl = make_controller(
             "clikfr",
