@@ -145,7 +145,7 @@ def test_sync_sets_the_memory_and_the_nmpc_fallback_is_unguarded(elfin):
     from hrc_avoidance.clikfr import CLIKFR
 
     nmpc = make_controller("nmpc", elfin, {})
-    assert isinstance(nmpc.clikfr.inner, CLIKFR)  # GoalRecovery(CLIKFR), as before the guard
+    assert isinstance(nmpc.clikfr, CLIKFR)  # no guard, no recovery of its own (stop 27)
     q0 = np.radians([-90.0, -47.0, 55.0, 0.0, 78.0, 0.0])
     ref = LinePoseReference(elfin.fk(q0), elfin.fk(q0 + 0.05), 1.0)
     far = HumanModel(centers=[[3.0, 3.0, 3.0]], radii=[0.1])
