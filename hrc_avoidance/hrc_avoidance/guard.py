@@ -218,8 +218,6 @@ class PredictiveGuard:
             if all(hasattr(robot, a) for a in packed)
             else None
         )
-        self._planes_src: Any = None
-        self._planes = np.zeros((0, 4))
         self.compiled = True  # False: every rollout in Python (tests compare the two)
         self.switches = 0
         self.rollouts = 0
@@ -361,7 +359,7 @@ class PredictiveGuard:
             return False
         _, dp = min_distances_kernel(
             np.ascontiguousarray(seg), self._radii, np.zeros((0, 3)), np.zeros(0),
-            self._plane_array(obstacles),
+            obstacles.plane_array,
         )  # fmt: skip
         return bool(dp < gate)
 
@@ -401,15 +399,6 @@ class PredictiveGuard:
                    self._lo, self._hi, self._amax, self.period, u, v)  # fmt: skip
         return Command(q=u, dq=v, mode=Mode.STOPPING)
 
-    def _plane_array(self, obstacles: HumanModel) -> FloatArray:
-        """(P, 4) normals and offsets of the model's planes (cached per model)."""
-        if obstacles.planes is not self._planes_src:
-            self._planes_src = obstacles.planes
-            self._planes = np.ascontiguousarray(
-                [[*p.normal, p.offset] for p in obstacles.planes], dtype=np.float64
-            ).reshape(-1, 4)
-        return self._planes
-
     def _landed_margin(
         self, q: FloatArray, obstacles: HumanModel, state: ArmState, j: int
     ) -> float:
@@ -424,7 +413,7 @@ class PredictiveGuard:
         c = np.ascontiguousarray(obstacles.predicted_centers(t), dtype=np.float64)
         r = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
         ds, dp = min_distances_kernel(
-            np.ascontiguousarray(seg), self._radii, c, r, self._plane_array(obstacles)
+            np.ascontiguousarray(seg), self._radii, c, r, obstacles.plane_array
         )
         return min(ds - self.guard_params.safe_m, dp - self.guard_params.plane_safe_m)
 
@@ -503,7 +492,7 @@ class PredictiveGuard:
         T = self.period
         n_steps = self._steps - start
         traj = np.empty((n_steps, 2, len(q0)))
-        planes = self._plane_array(obstacles)
+        planes = obstacles.plane_array
         gp = self.guard_params
         if i == BRAKE:  # (CLIKFR's rollouts get the spheres from its compiled_step)
             if obstacles.n_spheres:

@@ -55,7 +55,6 @@ from typing import Any
 
 import numpy as np
 from hrc_kinematics._kernels import min_distances_kernel
-from hrc_kinematics.geometry import capsule_sphere
 from hrc_kinematics.ik import continue_ik
 from hrc_kinematics.obstacles import HumanModel
 from hrc_kinematics.trajectory import LinePoseReference, PoseSample, lspb, pose_error
@@ -75,6 +74,7 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 _TRY_EVERY_S = 0.1  # a re-plan during the task refused (its path not clear) is retried this often
+_NO_PLANES = np.zeros((0, 4))
 
 
 @dataclass(frozen=True)
@@ -212,6 +212,7 @@ class GoalRecovery:
         self._lo = np.array(lim.lower, dtype=float)
         self._hi = np.array(lim.upper, dtype=float)
         self._vmax = np.array(lim.velocity, dtype=float)
+        self._cap_radii = np.ascontiguousarray(robot.capsule_radii, dtype=np.float64)
         self.plans = 0
         self._q0: FloatArray | None = None
         self._task: Any = None
@@ -259,16 +260,16 @@ class GoalRecovery:
         if t < float(task.duration) + p.after_s or t < float(active.duration) + p.after_s:
             self._errors.clear()
             # Far behind the running reference after a dodge, and clear: re-plan to the goal.
-            if p.lag_m > 0 and t - self._last_plan_t >= p.interval_s:
+            if (
+                p.lag_m > 0
+                and t - self._last_plan_t >= p.interval_s
+                and t - self._last_try_t >= _TRY_EVERY_S
+            ):
                 lag = self._error(np.asarray(active.sample(t).pose), q)
                 ahead = np.arange(0.0, p.lag_lookahead_s + 1e-9, 0.1)
-                if (
-                    lag > p.lag_m
-                    and t - self._last_try_t >= _TRY_EVERY_S
-                    and self._clear(q, obstacles, t, ahead)
-                ):
+                if lag > p.lag_m and self._clear(q, obstacles, t, ahead):
                     self._last_try_t = t
-                    got = self._line(q, task, t) or self._joint(q, task, t)
+                    got = self._to_goal(q, task, t)
                     # only a plan that arrives before the tracking would
                     t_track = max(float(task.duration), t + lag / p.return_speed_m_s)
                     if (
@@ -290,7 +291,8 @@ class GoalRecovery:
             return
         if not self._clear(q, obstacles, t):
             return
-        self._adopt(self._to_goal(q, task, t), t)
+        got = self._to_goal(q, task, t)
+        self._adopt(None if got is None else got[0], t)
 
     def _error(self, pose: FloatArray, q: FloatArray) -> float:
         """Position error plus ``tolerance_m/tolerance_rad`` × orientation error of FK(q)."""
@@ -315,15 +317,24 @@ class GoalRecovery:
         """
         if not obstacles.n_spheres:
             return True
-        st = self.robot.state(q)
-        seg = st.capsule_segments
+        seg = np.ascontiguousarray(self.robot.capsule_segments(q))
         L = self.recovery_params.lookahead_s
         for dt in (0.0, 0.5 * L, L) if ahead is None else ahead:
-            c = obstacles.predicted_centers(t + dt)
-            d = capsule_sphere(seg[:, 0], seg[:, 1], st.capsule_radii, c, obstacles.radii)
-            if float(np.min(d.distance)) < self.recovery_params.clear_m:
+            ds, _ = self._distances(seg, obstacles, t + dt, _NO_PLANES)
+            if ds < self.recovery_params.clear_m:
                 return False
         return True
+
+    def _distances(
+        self, seg: FloatArray, obstacles: HumanModel, t: float, planes: FloatArray
+    ) -> tuple[float, float]:
+        """(nearest sphere at ``t``, nearest of ``planes``) surface distance of capsules ``seg``."""
+        centers = obstacles.predicted_centers(t) if obstacles.n_spheres else np.zeros((0, 3))
+        ds, dp = min_distances_kernel(
+            seg, self._cap_radii, np.ascontiguousarray(centers, dtype=np.float64),
+            np.ascontiguousarray(obstacles.radii, dtype=np.float64), planes,
+        )  # fmt: skip
+        return float(ds), float(dp)
 
     def _duration(self, dq_path: FloatArray, length_m: float) -> float:
         p = self.recovery_params
@@ -332,9 +343,11 @@ class GoalRecovery:
         return max(p.min_duration_s, t_joint, t_tool)
 
     def _to_goal(self, q: FloatArray, task: Reference, t: float) -> Any:
-        """The line to the goal, else the joint-space plan (None: neither)."""
-        got = self._line(q, task, t) or self._joint(q, task, t)
-        return None if got is None else got[0]
+        """The line to the goal, else the joint-space plan; None: neither.
+
+        Returned as (plan, joints at path fraction s, duration).
+        """
+        return self._line(q, task, t) or self._joint(q, task, t)
 
     def _path_clear(self, path: Any, dur: float, obstacles: HumanModel, t: float) -> bool:
         """The plan's arm every 0.1 s: ``clear_m`` from each sphere, no nearer a plane than now.
@@ -342,22 +355,11 @@ class GoalRecovery:
         Spheres on their predicted paths; the plane bound is at most ``clear_m``.
         """
         p = self.recovery_params
-        planes = np.ascontiguousarray(
-            [[*pl.normal, pl.offset] for pl in obstacles.planes], dtype=np.float64
-        ).reshape(-1, 4)
-        radii = np.ascontiguousarray(obstacles.radii, dtype=np.float64)
         plane_floor = -math.inf
         for k, tk in enumerate(np.append(np.arange(0.0, dur, 0.1), dur)):
             s, _, _ = lspb(0.0, 1.0, dur, float(tk))
-            st = self.robot.state(path(float(s)))
-            centers = np.ascontiguousarray(
-                obstacles.predicted_centers(t + float(tk)) if obstacles.n_spheres
-                else np.zeros((0, 3)), dtype=np.float64,
-            )  # fmt: skip
-            ds, dp = min_distances_kernel(
-                np.ascontiguousarray(st.capsule_segments), st.capsule_radii, centers, radii,
-                planes,
-            )  # fmt: skip
+            seg = np.ascontiguousarray(self.robot.capsule_segments(path(float(s))))
+            ds, dp = self._distances(seg, obstacles, t + float(tk), obstacles.plane_array)
             if k == 0:
                 plane_floor = min(dp, p.clear_m) - 0.01
             if ds < p.clear_m or dp < plane_floor:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -119,6 +120,17 @@ class HumanModel:
     def n_spheres(self) -> int:
         """Number of spheres."""
         return int(self.centers.shape[0])
+
+    @cached_property
+    def plane_array(self) -> FloatArray:
+        """(P, 4) unit normals and offsets of :attr:`planes`: the compiled kernels' input.
+
+        Built once per model; contiguous and writable, as the kernels were compiled for (not
+        to be written).
+        """
+        return np.ascontiguousarray(
+            [[*p.normal, p.offset] for p in self.planes], dtype=np.float64
+        ).reshape(-1, 4)
 
     def predicted_centers(self, t: float) -> FloatArray:
         """Sphere centres predicted at time ``t`` with constant velocity (k, 3)."""
